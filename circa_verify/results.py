@@ -1,0 +1,104 @@
+"""What engines return: verdicts, counterexample traces, statistics.
+
+Engines never print (STYLE.md, habit 1): they return a :class:`Verdict`;
+``render`` turns it into text, JSON, SARIF or JUnit. A violation is a result,
+not an exception.
+
+A trace is the same object for both engines (INTERFACE.md section 3):
+numbered steps from an initial state, each with the transition, its kind and
+delay bounds, the exact delay before it (zone engine), the features that
+changed, and at the end the :class:`Reason` it is a failure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+__all__ = ["TraceStep", "Reason", "Trace", "Verdict", "REASON_KINDS"]
+
+#: Why a run is a failure.
+REASON_KINDS = (
+    "missed-preemption",   # latency: D_max(S) is not < L_min(t, S) for t to failure
+    "deadline",            # zone: a transition to failure fires after its clock allows
+    "inappropriate-action",  # an action (or ghost) lands where its precondition is false
+    "ambiguous",           # two rules with different actions both hold
+    "failure-outcome",     # an unpreempted transition goes to failure (general)
+)
+
+
+@dataclass(frozen=True)
+class TraceStep:
+    """One step of a counterexample.
+
+    ``transition`` is the transition's name; ``kind`` its kind, or ``ghost``
+    for a pending ghost landing. ``state`` is the world after the step as
+    ``(feature, value)`` pairs (``None``: FAILURE); ``changed`` lists
+    ``(feature, old, new)``. ``delay`` is the exact time elapsed since the
+    previous step (zone engine), ``None`` where the engine has no clocks.
+    """
+
+    transition: str
+    kind: str
+    dmin: Fraction | None
+    dmax: Fraction | None
+    state: tuple[tuple[str, str], ...] | None
+    changed: tuple[tuple[str, str, str], ...] = ()
+    delay: Fraction | None = None
+    ghost: str | None = None
+    rule: int | None = None
+    node: str | None = None
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Reason:
+    """Why the last state of a trace is a violation.
+
+    ``message`` is the full sentence shown to the user, for example
+    ``R(push-emergency-button) = 30 s is not < L_min(emergency-failure) = 30 s``.
+    ``left``/``right`` are both sides of a violated inequality, when there is
+    one; ``transition`` the transition at fault; ``rules`` the rules at fault.
+    """
+
+    kind: str
+    message: str
+    transition: str | None = None
+    rules: tuple[int, ...] = ()
+    left: Fraction | None = None
+    right: Fraction | None = None
+    left_label: str = ""
+    right_label: str = ""
+    precondition: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in REASON_KINDS:
+            raise ValueError(f"unknown reason kind {self.kind!r}")
+
+
+@dataclass(frozen=True)
+class Trace:
+    """A counterexample: the initial state, the steps, and the reason."""
+
+    engine: str
+    initial: tuple[tuple[str, str], ...]
+    steps: tuple[TraceStep, ...]
+    reason: Reason
+    initial_rule: int | None = None
+
+
+@dataclass
+class Verdict:
+    """An engine's answer for one plan.
+
+    ``evidence`` is engine-specific material the certificate writer turns
+    into a certificate (present when ``verified``); ``stats`` holds figures
+    for the report (nodes, arcs, refinements, zones, seconds, ...).
+    """
+
+    engine: str
+    verified: bool
+    trace: Trace | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+    evidence: Any = None

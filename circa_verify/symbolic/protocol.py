@@ -1,0 +1,84 @@
+"""The contract of a symbolic state space (STYLE.md: dd's ``_abc.py``).
+
+A :class:`StateSpace` is built from a domain's features (plus optional extra
+features, such as the pending ghost of SEMANTICS.md section 3) and holds
+*sets of valid states* as opaque BDD handles. Engines only ever call these
+methods, so they never know which BDD package runs underneath.
+
+Seed, "Notation": a transition is *possibly enabled* at a node ``S`` when
+some state of ``S`` meets its precondition, *necessarily enabled* when all do.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping, Protocol, Sequence, runtime_checkable
+
+from ..model import Literal
+
+__all__ = ["StateSet", "Cube", "StateSpace"]
+
+#: An opaque handle to a set of valid states (a BDD node of the backend).
+StateSet = Any
+
+#: A feature cube: feature -> the values it admits; absent features are free.
+Cube = Mapping[str, frozenset[str]]
+
+
+@runtime_checkable
+class StateSpace(Protocol):
+    """Sets of total assignments to ``features`` (name -> values)."""
+
+    #: the backend's name: ``cudd``, ``autoref`` or ``pyeda``
+    backend: str
+    #: feature name -> its values, in encoding order
+    features: Mapping[str, tuple[str, ...]]
+
+    # -- constants and boolean operations -------------------------------
+    @property
+    def empty(self) -> StateSet: ...
+    @property
+    def full(self) -> StateSet:
+        """Every valid state (invalid codes of the encoding excluded)."""
+    def union(self, a: StateSet, b: StateSet) -> StateSet: ...
+    def intersect(self, a: StateSet, b: StateSet) -> StateSet: ...
+    def difference(self, a: StateSet, b: StateSet) -> StateSet: ...
+    def complement(self, a: StateSet) -> StateSet:
+        """``full - a``."""
+    def equal(self, a: StateSet, b: StateSet) -> bool: ...
+    def subset(self, a: StateSet, b: StateSet) -> bool: ...
+    def is_empty(self, a: StateSet) -> bool: ...
+
+    # -- building sets ----------------------------------------------------
+    def literal(self, literal: Literal) -> StateSet: ...
+    def conjunction(self, literals: Iterable[Literal]) -> StateSet:
+        """States meeting every literal (the empty conjunction is ``full``)."""
+    def assignment(self, values: Mapping[str, str]) -> StateSet:
+        """States where each named feature has the given value."""
+    def cube(self, cube: Cube) -> StateSet: ...
+    def state(self, state: Mapping[str, str]) -> StateSet:
+        """The singleton of one total assignment."""
+
+    # -- transitions ------------------------------------------------------
+    def image(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
+        """``{s[F := v for F, v in assignments] | s in states}``: the
+        features assigned change, the others are kept."""
+    def preimage(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
+        """``{s | s[F := v ...] in states}`` (every valid ``s``)."""
+    def possibly(self, states: StateSet, precondition: Iterable[Literal]) -> bool:
+        """Some state of ``states`` meets the precondition."""
+    def necessarily(self, states: StateSet, precondition: Iterable[Literal]) -> bool:
+        """Every state of ``states`` meets it (vacuously true when empty)."""
+
+    # -- reading sets back --------------------------------------------------
+    def count(self, states: StateSet) -> int: ...
+    def pick(self, states: StateSet) -> dict[str, str] | None:
+        """One state of the set (deterministic for the same set), or None."""
+    def iter_states(self, states: StateSet) -> Iterable[dict[str, str]]:
+        """Every state, in a deterministic order (small sets only)."""
+    def split(self, states: StateSet, feature: str) -> dict[str, StateSet]:
+        """The non-empty parts of ``states`` by the value of ``feature``."""
+    def cubes(self, states: StateSet) -> list[dict[str, frozenset[str]]]:
+        """A short, deterministic list of disjoint feature cubes whose union
+        is ``states`` (features free in a cube are omitted)."""
+    def node_count(self, states: StateSet | Sequence[StateSet]) -> int:
+        """BDD nodes of a set (or shared by several)."""
