@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping, Protocol, Sequence, runtime_checkable
 
-from ..model import Literal
+from ..model import Literal, Transition
 
 __all__ = ["StateSet", "Cube", "StateSpace"]
 
@@ -32,6 +32,8 @@ class StateSpace(Protocol):
     backend: str
     #: feature name -> its values, in encoding order
     features: Mapping[str, tuple[str, ...]]
+    #: the variable order of the features, top of the BDD first
+    order: tuple[str, ...]
 
     # -- constants and boolean operations -------------------------------
     @property
@@ -82,3 +84,26 @@ class StateSpace(Protocol):
         is ``states`` (features free in a cube are omitted)."""
     def node_count(self, states: StateSet | Sequence[StateSet]) -> int:
         """BDD nodes of a set (or shared by several)."""
+
+    # -- additions for the engines (issue 3) --------------------------------
+    # Handles of equal sets of one space compare equal (``==``) and hash
+    # alike, so they can key dicts (plan-graph nodes).
+    def is_full(self, a: StateSet) -> bool: ...
+    def disjoint(self, a: StateSet, b: StateSet) -> bool: ...
+    def union_all(self, sets: Iterable[StateSet]) -> StateSet: ...
+    def from_states(self, states: Iterable[Mapping[str, str]]) -> StateSet:
+        """The set of the given total states."""
+    def contains(self, states: StateSet, state: Mapping[str, str]) -> bool:
+        """The total ``state`` is in ``states``."""
+    def conjunction_of(self, states: StateSet, literals: Iterable[Literal]) -> StateSet:
+        """``states`` cut down to the states meeting every literal."""
+    def image_many(self, states: StateSet, outcomes: Iterable[Mapping[str, str]]) -> StateSet:
+        """The union of the images under each outcome."""
+    def post(self, states: StateSet, precondition: Iterable[Literal], assignments: Mapping[str, str]) -> StateSet:
+        """``image(states & precondition, assignments)``."""
+    def successors(self, states: StateSet, transition: Transition) -> StateSet:
+        """The images of the enabled part under the non-failure outcomes."""
+    def forget(self, states: StateSet, features: Iterable[str]) -> StateSet:
+        """Existential projection: the named features become free."""
+    def values_of(self, states: StateSet, feature: str) -> tuple[str, ...]:
+        """The values the feature takes in ``states``, in declaration order."""

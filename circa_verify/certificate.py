@@ -1,0 +1,146 @@
+"""Certificates of verified plans (INTERFACE.md section 4; SEMANTICS.md s. 5).
+
+A certificate is one JSON file: a common envelope (format version, tool
+version, engine, the sha256 of the domain and plan files with their paths
+relative to the certificate, the response bounds used) and the engine's
+evidence. For the latency engine the evidence is the plan graph the verdict
+rests on: nodes as feature cubes with their rule and pending ghost, ``D_max``
+with its source, the arcs, every ``L_min`` and every preemption inequality,
+as exact strings (``"29999/1000"``). For the zone engine it is the zone
+engine's own JSON-ready invariant, copied as is.
+
+The same inputs give the same bytes: keys sorted, no timestamps, no timing
+figures, lists in a fixed order. :mod:`circa_verify.checker` re-checks a
+certificate without search.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+from .bounds import rule_timings
+from .model import Plan
+from .plangraph import PlanGraph
+from .results import Verdict
+
+__all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
+
+#: the certificate format this module writes and the checker reads
+FORMAT = "circa-verify certificate 1"
+
+
+def sha256_of(path: str | os.PathLike[str]) -> str:
+    """The hex sha256 of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _exact(value: Fraction | None) -> str | None:
+    return None if value is None else str(value)
+
+
+def _relative(path: str, base: Path) -> str:
+    return Path(os.path.relpath(os.path.abspath(path), os.path.abspath(base))).as_posix()
+
+
+def latency_evidence(graph: PlanGraph) -> dict[str, Any]:
+    """The plan graph as JSON-ready evidence (SEMANTICS.md section 5)."""
+    nodes = []
+    for node in graph.nodes:
+        nodes.append({
+            "id": node.id,
+            "cubes": [{feature: list(values) for feature, values in cube} for cube in node.cubes],
+            "rule": node.rule,
+            "ghost": node.ghost,
+            "dmax": _exact(node.dmax),
+            "dmax_source": node.dmax_source,
+            "initial": node.initial,
+        })
+    arcs = [
+        {"source": a.source, "target": a.target, "transition": a.transition, "kind": a.kind, "why": a.why}
+        for a in graph.arcs
+    ]
+    bounds = []
+    for b in graph.bounds:
+        relation = "<" if b.preempted else ">="
+        bounds.append({
+            "transition": b.transition,
+            "node": b.node,
+            "lmin": _exact(b.lmin),
+            "dmax": _exact(b.dmax),
+            "preempted": b.preempted,
+            "inequality": f"D_max = {_exact(b.dmax) or 'inf'} {relation} L_min = {_exact(b.lmin)}",
+        })
+    return {
+        "kind": "latency plan graph",
+        "finest": graph.finest,
+        "features": [[name, list(values)] for name, values in graph.features],
+        "nodes": nodes,
+        "arcs": arcs,
+        "bounds": bounds,
+    }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Fraction):
+        return str(value)
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The certificate of a verified ``verdict`` as JSON-ready data."""
+    if not verdict.verified:
+        raise ValueError("only a verified plan has a certificate")
+    if plan.rules is None:
+        raise ValueError("the plan has no controller")
+    if verdict.evidence is None:
+        raise ValueError("the verdict carries no evidence: run the engine with evidence=True")
+    base = Path(path).parent
+    timings = rule_timings(plan.domain, plan.rules, plan.schedule, dict(plan.response))
+    if verdict.engine == "latency":
+        if not isinstance(verdict.evidence, PlanGraph):
+            raise ValueError("latency evidence must be a PlanGraph")
+        evidence = latency_evidence(verdict.evidence)
+    else:
+        evidence = _plain(verdict.evidence)
+    return {
+        "format": FORMAT,
+        "tool": "circa-verify",
+        "tool_version": __version__,
+        "engine": verdict.engine,
+        "files": {
+            "domain": {"path": _relative(plan.domain.path, base), "sha256": sha256_of(plan.domain.path)},
+            "plan": {"path": _relative(plan.path, base), "sha256": sha256_of(plan.path)},
+        },
+        "response_bounds": [
+            {"rule": t.rule, "action": plan.rules[t.rule].action, "R": str(t.response), "stated": t.stated}
+            for t in timings
+        ],
+        "evidence": evidence,
+    }
+
+
+def certificate_text(data: dict[str, Any]) -> str:
+    """The canonical bytes of a certificate (sorted keys, fixed layout)."""
+    return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=True) + "\n"
+
+
+def write_certificate(plan: Plan, verdict: Verdict, path: str | os.PathLike[str]) -> None:
+    """Write the certificate of a verified plan to ``path`` (byte-identical
+    across runs on the same inputs)."""
+    text = certificate_text(certificate_data(plan, verdict, path))
+    target = Path(path)
+    if target.parent and not target.parent.exists():
+        target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, target)

@@ -1,0 +1,310 @@
+"""The certificate checker: small, separate, and without search.
+
+SEMANTICS.md section 5. :func:`check_certificate` recomputes the sha256 of
+the files a certificate names, reloads the plan, re-derives the response
+bounds from the TAP loop on its own, and re-evaluates every local condition
+of the latency engine's plan graph on explicit states (``world.World`` and
+the certificate's cubes): initial states covered, nodes disjoint, each node's
+rule right and no state ambiguous, ``D_max`` recomputed, every arc's image
+covered by a stated arc, no arc to FAILURE, every stated ``L_min`` at most
+what its definition allows from the stated arcs, every stated preemption
+inequality true. It calls none of the verifier's search or bound code, so a
+bug there cannot vouch for itself. Zone-engine certificates go to
+:func:`circa_verify.zones.certcheck.check_zone_certificate`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError
+from .model import Kind, Plan
+from .world import World
+
+__all__ = ["CheckResult", "check_certificate", "check_certificate_data"]
+
+FORMAT = "circa-verify certificate 1"
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """``ok``, and a message naming the first failing condition (or a summary)."""
+
+    ok: bool
+    message: str
+
+
+class _Invalid(Exception):
+    pass
+
+
+def _fail(message: str) -> None:
+    raise _Invalid(message)
+
+
+def _time(text: Any, what: str) -> Fraction | None:
+    if text is None:
+        return None
+    try:
+        return Fraction(str(text))
+    except (ValueError, ZeroDivisionError):
+        _fail(f"{what} is not an exact time: {text!r}")
+    raise AssertionError("unreachable")
+
+
+def _responses(plan: Plan) -> list[Fraction]:
+    """``R_i`` re-derived from the loop (SEMANTICS.md section 2), on purpose
+    without :mod:`circa_verify.bounds`."""
+    rules = plan.rules or ()
+    runtime = [plan.schedule.test_time + (plan.domain.transition(r.action).wcet or Fraction(0)) for r in rules]
+    loop = list(plan.schedule.loop) or list(range(len(rules)))
+    stated = dict(plan.response)
+    result = []
+    for i, rule in enumerate(rules):
+        if rule.action in stated:
+            result.append(stated[rule.action])
+            continue
+        where = [p for p, r in enumerate(loop) if r == i]
+        if not where:
+            _fail(f"rule {i} is not in the loop")
+        worst = Fraction(0)
+        for k, p in enumerate(where):
+            q = where[k + 1] if k + 1 < len(where) else where[0] + len(loop)
+            worst = max(worst, sum((runtime[loop[m % len(loop)]] for m in range(p, q)), Fraction(0)))
+        result.append(worst + runtime[i])
+    return result
+
+
+def _load(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"no such certificate: {path}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InputError(f"{path}: not a JSON certificate ({error})") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
+    return data
+
+
+def check_certificate(path: str) -> CheckResult:
+    """Re-check the certificate at ``path`` against the files it names."""
+    cert_path = Path(path)
+    data = _load(cert_path)
+    return check_certificate_data(data, cert_path.parent)
+
+
+def check_certificate_data(data: dict[str, Any], base: Path) -> CheckResult:
+    """Re-check certificate ``data`` whose relative paths start at ``base``."""
+    try:
+        message = _check(data, base)
+    except _Invalid as invalid:
+        return CheckResult(False, str(invalid))
+    return CheckResult(True, message)
+
+
+def _check(data: dict[str, Any], base: Path) -> str:
+    if data.get("format") != FORMAT:
+        _fail(f"unknown certificate format {data.get('format')!r} (expected {FORMAT!r})")
+    files = data.get("files")
+    if not isinstance(files, dict) or "domain" not in files or "plan" not in files:
+        _fail("the certificate names no domain and plan files")
+    paths = {}
+    for role in ("domain", "plan"):
+        entry = files[role]
+        target = (base / entry["path"]).resolve()
+        if not target.exists():
+            _fail(f"stale: the {role} file {entry['path']} does not exist")
+        digest = hashlib.sha256(target.read_bytes()).hexdigest()
+        if digest != entry.get("sha256"):
+            _fail(f"stale: the {role} file {entry['path']} has changed (sha256 {digest[:12]}..., "
+                  f"certificate says {str(entry.get('sha256'))[:12]}...)")
+        paths[role] = target
+    from .plan import load_plan
+
+    try:
+        plan = load_plan(str(paths["plan"]))
+    except InputError as error:
+        _fail(f"the plan no longer loads: {error.message}")
+    if Path(plan.domain.path).resolve() != paths["domain"]:
+        _fail(f"the plan's domain is {plan.domain.path}, not the certificate's {files['domain']['path']}")
+    if plan.rules is None:
+        _fail("the plan has no controller")
+    engine = data.get("engine")
+    if engine == "zone":
+        from .zones.certcheck import check_zone_certificate
+
+        problem = check_zone_certificate(data, plan)
+        if problem is not None:
+            _fail(problem)
+        return "zone invariant checked"
+    if engine != "latency":
+        _fail(f"unknown engine {engine!r}")
+    responses = _responses(plan)
+    stated = data.get("response_bounds", [])
+    if len(stated) != len(responses):
+        _fail(f"the certificate states {len(stated)} response bounds, the plan has {len(responses)} rules")
+    for i, (entry, value) in enumerate(zip(stated, responses)):
+        if _time(entry.get("R"), f"R of rule {i}") != value:
+            _fail(f"response bound of rule {i}: the certificate says {entry.get('R')}, the plan gives {value}")
+    return _check_plan_graph(plan, data.get("evidence") or {}, responses)
+
+
+def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Fraction]) -> str:
+    domain = plan.domain
+    world = World(domain, plan.rules)
+    features = [[f.name, list(f.values)] for f in domain.features]
+    if evidence.get("features") != features:
+        _fail("the certificate's features are not the domain's")
+    nodes = evidence.get("nodes", [])
+    arcs = evidence.get("arcs", [])
+    bounds = evidence.get("bounds", [])
+    rules = plan.rules or ()
+    owner: dict[tuple[tuple[int, ...], int | None], int] = {}
+    members: list[list[tuple[int, ...]]] = []
+    for k, node in enumerate(nodes):
+        if node.get("id") != k:
+            _fail(f"node {k} has id {node.get('id')}")
+        ghost = node.get("ghost")
+        if ghost is not None and not (isinstance(ghost, int) and 0 <= ghost < len(rules)):
+            _fail(f"node {k}: no rule {ghost} for its ghost")
+        states: list[tuple[int, ...]] = []
+        for cube in node.get("cubes", []):
+            choices = []
+            for f in domain.features:
+                values = cube.get(f.name, list(f.values))
+                unknown = [v for v in values if v not in f.values]
+                if unknown:
+                    _fail(f"node {k}: {f.name} has no value {unknown[0]}")
+                choices.append([f.values.index(v) for v in values])
+            unknown_features = set(cube) - {f.name for f in domain.features}
+            if unknown_features:
+                _fail(f"node {k}: no feature {sorted(unknown_features)[0]}")
+            for state in itertools.product(*choices):
+                key = (tuple(state), ghost)
+                if key in owner:
+                    _fail(f"nodes {owner[key]} and {k} overlap at {world.describe(key[0])}")
+                owner[key] = k
+                states.append(tuple(state))
+        if not states:
+            _fail(f"node {k} holds no state")
+        members.append(states)
+    # rule, ambiguity, dwell
+    dwell: list[Fraction | None] = []
+    reliables = [t for t in domain.transitions if t.kind is Kind.RELIABLE]
+    for k, node in enumerate(nodes):
+        for s in members[k]:
+            if world.rule_of(s) != node.get("rule"):
+                _fail(f"node {k} states rule {node.get('rule')}, but rule {world.rule_of(s)} applies "
+                      f"in {world.describe(s)}")
+            if world.ambiguity(s) is not None:
+                a, b = world.ambiguity(s)  # type: ignore[misc]
+                _fail(f"node {k} holds an ambiguous state ({world.describe(s)}: rules {a} and {b})")
+        values: list[Fraction] = []
+        if node.get("rule") is not None:
+            values.append(responses[node["rule"]])
+        for r in reliables:
+            if r.max_delay is not None and all(world.enabled(r, s) for s in members[k]):
+                values.append(r.max_delay)
+        if node.get("ghost") is not None:
+            values.append(responses[node["ghost"]])
+        d = min(values) if values else None
+        if _time(node.get("dmax"), f"D_max of node {k}") != d:
+            _fail(f"node {k}: the certificate says D_max = {node.get('dmax')}, the definition gives "
+                  f"{'inf' if d is None else d}")
+        dwell.append(d)
+    # initial states
+    for s in world.initial_states():
+        if (s, None) not in owner:
+            _fail(f"initial state {world.describe(s)} is in no node")
+    # arcs
+    stated_arcs: set[tuple[int, str, str, int]] = set()
+    for a in arcs:
+        if a.get("target") is None:
+            _fail(f"arc {a.get('transition')} from node {a.get('source')} goes to FAILURE")
+        for end in ("source", "target"):
+            if not (isinstance(a.get(end), int) and 0 <= a[end] < len(nodes)):
+                _fail(f"arc {a.get('transition')}: no node {a.get(end)}")
+        stated_arcs.add((a["source"], a["transition"], a["kind"], a["target"]))
+    # bounds: stated L_min and preemption per (t, node)
+    timed = [t for t in domain.transitions if not t.volitional and t.dmin > 0]
+    lmin: dict[tuple[str, int], Fraction] = {}
+    preempted: dict[tuple[str, int], bool] = {}
+    for b in bounds:
+        key = (b.get("transition"), b.get("node"))
+        value = _time(b.get("lmin"), f"L_min({key[0]}) at node {key[1]}")
+        if value is None:
+            _fail(f"L_min({key[0]}) at node {key[1]} is infinite")
+        lmin[key] = value  # type: ignore[assignment]
+        preempted[key] = bool(b.get("preempted"))
+    possibly = {(t.name, k): any(world.enabled(t, s) for s in members[k]) for t in timed for k in range(len(nodes))}
+    for t in timed:
+        for k in range(len(nodes)):
+            if possibly[(t.name, k)] and (t.name, k) not in lmin:
+                _fail(f"no L_min({t.name}) stated at node {k}, where {t.name} is possibly enabled")
+    for (name, k), value in lmin.items():
+        t = domain.transition(name)
+        if value > t.dmin:
+            _fail(f"L_min({name}) at node {k} is {value}, above dmin({name}) = {t.dmin}")
+    for source, label, kind, target in stated_arcs:
+        for t in timed:
+            if (label == t.name and kind == t.kind.value) or not possibly[(t.name, source)]:
+                continue
+            if (t.name, target) not in lmin:
+                continue
+            d = dwell[source]
+            allowed = Fraction(0) if d is None else max(Fraction(0), lmin[(t.name, source)] - d)
+            if lmin[(t.name, target)] > allowed:
+                _fail(f"L_min({t.name}) at node {target} is {lmin[(t.name, target)]}, but the arc "
+                      f"{label} from node {source} allows at most {allowed}")
+    for (name, k), flag in preempted.items():
+        if flag and not (dwell[k] is not None and dwell[k] < lmin[(name, k)]):
+            _fail(f"preemption of {name} at node {k} is false: D_max = "
+                  f"{'inf' if dwell[k] is None else dwell[k]} is not < L_min = {lmin[(name, k)]}")
+    # every arc's image is covered
+    def need(source: int, label: str, kind: str, succ: tuple[int, ...], ghost: int | None, why: str) -> None:
+        target = owner.get((succ, ghost))
+        if target is None:
+            _fail(f"{label} from node {source} reaches {world.describe(succ)}"
+                  f"{'' if ghost is None else f' (ghost {ghost})'}, which is in no node ({why})")
+        if (source, label, kind, target) not in stated_arcs:
+            _fail(f"the arc {label} from node {source} to node {target} is not stated")
+
+    for k, node in enumerate(nodes):
+        ghost = node.get("ghost")
+        for s in members[k]:
+            rule = world.rule_of(s)
+            for t in domain.transitions:
+                if t.volitional or not world.enabled(t, s):
+                    continue
+                if t.dmin > 0 and preempted.get((t.name, k)):
+                    continue
+                for succ in world.outcomes(t, s):
+                    if succ is None:
+                        _fail(f"{t.name} is not preempted at node {k} and goes to FAILURE from {world.describe(s)}")
+                    if ghost is not None:
+                        need(k, t.name, t.kind.value, succ, ghost, "ghost kept")
+                        continue
+                    need(k, t.name, t.kind.value, succ, None, "")
+                    if rule is not None and world.rule_of(succ) != rule:
+                        need(k, t.name, t.kind.value, succ, rule, "a pending ghost")
+            acting = rule if ghost is None else ghost
+            if acting is None:
+                continue
+            action = domain.transition(rules[acting].action)
+            kind = "action" if ghost is None else "ghost"
+            if not world.enabled(action, s):
+                _fail(f"{'the ghost of ' if ghost is not None else ''}{action.name} is inappropriate at node {k} "
+                      f"({world.describe(s)})")
+            for succ in world.outcomes(action, s):
+                if succ is None:
+                    _fail(f"{action.name} goes to FAILURE from node {k}")
+                need(k, action.name, kind, succ, None, kind)
+    return (f"{len(nodes)} nodes, {len(stated_arcs)} arcs, {sum(preempted.values())} preemption "
+            f"inequalities and {len(lmin)} L_min bounds checked")

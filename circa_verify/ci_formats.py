@@ -1,0 +1,303 @@
+"""Verdicts as CI reports: SARIF 2.1.0 for code scanning, JUnit XML for test views.
+
+Renderers only (STYLE.md, habit 1): they read :class:`~circa_verify.results.Verdict`
+objects and the model's source spans, and compute nothing. One SARIF result
+per violation, located at the domain line of the transition at fault or the
+plan line of the rule at fault, with the counterexample trace (as the text
+renderer prints it) in its message and as a code flow; one JUnit test case
+per plan, a violation being a ``<failure>`` that carries the trace.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any, Sequence
+
+from . import __version__
+from .model import Plan, Span
+from .results import REASON_KINDS, Trace, TraceStep, Verdict
+from .timeq import format_time
+
+__all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text"]
+
+SARIF_SCHEMA_URI = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
+TOOL_NAME = "circa-verify"
+TOOL_URI = "https://pypi.org/project/circa-verify/"
+
+#: One SARIF reporting rule per reason kind (results.REASON_KINDS).
+SARIF_RULES: dict[str, tuple[str, str, str]] = {
+    "missed-preemption": (
+        "MissedPreemption",
+        "A transition to failure is not preempted",
+        "In the plan graph of SEMANTICS.md section 4, D_max(S) is not < L_min(t, S) for a transition t "
+        "that leads to FAILURE: the controller may not act before t can fire.",
+    ),
+    "deadline": (
+        "DeadlineMissed",
+        "A transition to failure can fire before the controller acts",
+        "In the exact semantics (SEMANTICS.md section 3) a run reaches FAILURE through a transition whose "
+        "clock reached its MIN-DELAY before any action preempted it.",
+    ),
+    "inappropriate-action": (
+        "InappropriateAction",
+        "An action takes effect where its precondition is false",
+        "An action (or a ghost: an action started on an earlier snapshot) lands in a state where its "
+        "precondition does not hold, which sends the world to FAILURE (seed, 'Ghosting').",
+    ),
+    "ambiguous": (
+        "AmbiguousController",
+        "Two rules with different actions both hold in a reachable state",
+        "The controller is not a function of the state there: the RTS would run whichever TAP it tests first "
+        "(SEMANTICS.md section 2).",
+    ),
+    "failure-outcome": (
+        "FailureReachable",
+        "An unpreempted transition leads to failure",
+        "A transition with the outcome failure can fire in a reachable state.",
+    ),
+}
+
+_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS}
+
+
+# -- shared pieces ------------------------------------------------------------------
+
+def trace_text(plan: Plan, verdict: Verdict) -> str:
+    """The verdict as the text renderer prints it (the trace included)."""
+    try:
+        from .render import render_verdict
+    except ImportError:
+        render_verdict = None
+    if render_verdict is not None:
+        return render_verdict(plan, verdict, "text").rstrip("\n")
+    if verdict.trace is None:
+        return f"{plan.path}: {'verified' if verdict.verified else 'violation'} ({verdict.engine} engine)"
+    from .simulate import format_trace
+
+    return f"{plan.path}: violation ({verdict.engine} engine)\n" + format_trace(verdict.trace)
+
+
+def _uri(path: str, base: str) -> str:
+    """A repository-relative URI (forward slashes) when the file lies under
+    ``base``, else an absolute ``file://`` URI."""
+    absolute = os.path.abspath(path)
+    try:
+        relative = os.path.relpath(absolute, base)
+    except ValueError:
+        relative = None
+    if relative is not None and not relative.startswith(".."):
+        return Path(relative).as_posix()
+    return Path(absolute).as_uri()
+
+
+def _fault_spans(plan: Plan, trace: Trace | None) -> tuple[Span | None, list[tuple[Span, str]]]:
+    """The primary location of a violation and related ones (with labels).
+
+    Ambiguity and inappropriate actions are the controller's fault: the plan
+    line of the rule. Deadlines, missed preemptions and failure outcomes are
+    located at the domain line of the transition that goes to failure, with
+    the rules involved as related locations.
+    """
+    related: list[tuple[Span, str]] = []
+    rule_spans = {rule.index: rule.span for rule in plan.iter_rules()}
+    if trace is None:
+        return plan.span_of("controller"), related
+    reason = trace.reason
+    transition_span = None
+    if reason.transition:
+        try:
+            transition_span = plan.domain.transition(reason.transition).span
+        except KeyError:
+            transition_span = None
+    rules_at_fault = [(i, rule_spans.get(i)) for i in reason.rules]
+    primary: Span | None
+    if reason.kind in ("ambiguous", "inappropriate-action") and rules_at_fault and rules_at_fault[0][1] is not None:
+        primary = rules_at_fault[0][1]
+        for i, span in rules_at_fault[1:]:
+            if span is not None:
+                related.append((span, f"rule {i}"))
+        if transition_span is not None:
+            related.append((transition_span, f"{reason.transition} (its precondition)"))
+    else:
+        primary = transition_span
+        for i, span in rules_at_fault:
+            if span is not None:
+                related.append((span, f"rule {i}"))
+        if primary is None and rules_at_fault and rules_at_fault[0][1] is not None:
+            primary = rules_at_fault[0][1]
+    if primary is None:
+        primary = plan.span_of("controller") or plan.span_of("domain")
+    return primary, related
+
+
+def _artifact(path: str, base: str) -> dict[str, Any]:
+    uri = _uri(path, base)
+    artifact: dict[str, Any] = {"uri": uri}
+    if not uri.startswith("file:"):
+        artifact["uriBaseId"] = "SRCROOT"
+    return artifact
+
+
+def _physical(span: Span | None, fallback_path: str, base: str) -> dict[str, Any]:
+    if span is None:
+        return {"artifactLocation": _artifact(fallback_path, base), "region": {"startLine": 1}}
+    return {"artifactLocation": _artifact(span.path, base),
+            "region": {"startLine": max(1, span.line), "startColumn": max(1, span.column)}}
+
+
+def _step_text(number: int, step: TraceStep) -> str:
+    delay = "" if step.delay is None else f"after {format_time(step.delay)}: "
+    if step.state is None:
+        target = "FAILURE"
+    else:
+        target = ", ".join(f"{f} {old} -> {new}" for f, old, new in step.changed) or "no change"
+    return f"{number}. {delay}{step.transition} ({step.kind}) -> {target}"
+
+
+def _code_flow(plan: Plan, trace: Trace, base: str) -> dict[str, Any]:
+    locations = []
+    initial = ", ".join(f"{f}={v}" for f, v in trace.initial)
+    start_span = plan.domain.features[0].span if plan.domain.features else None
+    locations.append({"location": {"physicalLocation": _physical(start_span, plan.domain.path, base),
+                                   "message": {"text": f"0. initial state {initial}"}},
+                      "nestingLevel": 0, "executionOrder": 0})
+    for number, step in enumerate(trace.steps, 1):
+        try:
+            span = plan.domain.transition(step.transition).span
+        except KeyError:
+            span = None
+        locations.append({"location": {"physicalLocation": _physical(span, plan.domain.path, base),
+                                       "message": {"text": _step_text(number, step)}},
+                          "nestingLevel": 0, "executionOrder": number})
+    return {"message": {"text": trace.reason.message},
+            "threadFlows": [{"locations": locations}]}
+
+
+# -- SARIF -----------------------------------------------------------------------------
+
+def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = None) -> str:
+    """One SARIF 2.1.0 log with one run: the tool, its rules (one per reason
+    kind), and one result per violation. Paths are relative to ``base``
+    (default: the current directory, the repository root in CI)."""
+    root = os.path.abspath(base or os.getcwd())
+    kinds = list(REASON_KINDS)
+    rules = []
+    for kind in kinds:
+        name, short, full = SARIF_RULES[kind]
+        rules.append({
+            "id": _RULE_IDS[kind],
+            "name": name,
+            "shortDescription": {"text": short},
+            "fullDescription": {"text": full},
+            "defaultConfiguration": {"level": "error"},
+            "properties": {"tags": ["real-time", "verification", "circa"]},
+        })
+    results = []
+    artifacts: dict[str, int] = {}
+    artifact_list: list[dict[str, Any]] = []
+
+    def artifact_index(path: str) -> None:
+        uri = _uri(path, root)
+        if uri not in artifacts:
+            artifacts[uri] = len(artifact_list)
+            artifact_list.append({"location": _artifact(path, root)})
+
+    for plan, verdict in items:
+        artifact_index(plan.path)
+        artifact_index(plan.domain.path)
+        if verdict.verified:
+            continue
+        trace = verdict.trace
+        kind = trace.reason.kind if trace is not None else "failure-outcome"
+        primary, related = _fault_spans(plan, trace)
+        summary = trace.reason.message if trace is not None else "violation"
+        text = f"{plan.path}: {summary}\n\n{trace_text(plan, verdict)}"
+        result: dict[str, Any] = {
+            "ruleId": _RULE_IDS[kind],
+            "ruleIndex": kinds.index(kind),
+            "level": "error",
+            "message": {"text": text},
+            "locations": [{"physicalLocation": _physical(primary, plan.path, root)}],
+            "partialFingerprints": {
+                "circaViolation/v1": hashlib.sha256(
+                    "\0".join([_uri(plan.path, root), kind, (trace.reason.transition or "") if trace else "",
+                               ",".join(map(str, trace.reason.rules)) if trace else ""]).encode()).hexdigest(),
+            },
+            "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root)},
+        }
+        if related:
+            result["relatedLocations"] = [
+                {"id": k + 1, "physicalLocation": _physical(span, plan.path, root), "message": {"text": label}}
+                for k, (span, label) in enumerate(related)]
+        if trace is not None and trace.steps:
+            result["codeFlows"] = [_code_flow(plan, trace, root)]
+        results.append(result)
+    log = {
+        "$schema": SARIF_SCHEMA_URI,
+        "version": "2.1.0",
+        "runs": [{
+            "tool": {"driver": {
+                "name": TOOL_NAME,
+                "version": __version__,
+                "semanticVersion": __version__,
+                "informationUri": TOOL_URI,
+                "rules": rules,
+            }},
+            "originalUriBaseIds": {"SRCROOT": {"uri": Path(root).as_uri() + "/"}},
+            "artifacts": artifact_list,
+            "invocations": [{"executionSuccessful": True}],
+            "columnKind": "unicodeCodePoints",
+            "results": results,
+        }],
+    }
+    return json.dumps(log, indent=2, ensure_ascii=False) + "\n"
+
+
+# -- JUnit XML -----------------------------------------------------------------------
+
+def _seconds(verdict: Verdict) -> str:
+    value = verdict.stats.get("seconds") if isinstance(verdict.stats, dict) else None
+    if isinstance(value, (int, float)) and value >= 0:
+        return f"{value:.3f}"
+    return "0"
+
+
+_XML_ILLEGAL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
+
+
+def _xml_text(text: str) -> str:
+    return _XML_ILLEGAL.sub("?", text)
+
+
+def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-verify") -> str:
+    """One ``<testsuites>`` holding one ``<testsuite>`` with one
+    ``<testcase>`` per plan; a violation is a ``<failure>`` whose ``message``
+    is the reason and whose text is the trace."""
+    failures = sum(1 for _, verdict in items if not verdict.verified)
+    total = sum(float(_seconds(verdict)) for _, verdict in items)
+    root = ET.Element("testsuites", name=suite, tests=str(len(items)), failures=str(failures), errors="0",
+                      time=f"{total:.3f}")
+    testsuite = ET.SubElement(root, "testsuite", name=suite, tests=str(len(items)), failures=str(failures),
+                              errors="0", skipped="0", time=f"{total:.3f}")
+    properties = ET.SubElement(testsuite, "properties")
+    ET.SubElement(properties, "property", name="tool", value=f"{TOOL_NAME} {__version__}")
+    for plan, verdict in items:
+        case = ET.SubElement(testsuite, "testcase", name=plan.path, classname=f"{suite}.{verdict.engine}",
+                             file=plan.path, time=_seconds(verdict))
+        text = trace_text(plan, verdict)
+        if not verdict.verified:
+            trace = verdict.trace
+            message = trace.reason.message if trace is not None else "violation"
+            kind = trace.reason.kind if trace is not None else "violation"
+            failure = ET.SubElement(case, "failure", message=_xml_text(message), type=kind)
+            failure.text = _xml_text(text) + "\n"
+        else:
+            out = ET.SubElement(case, "system-out")
+            out.text = _xml_text(text) + "\n"
+    ET.indent(root, space="  ")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

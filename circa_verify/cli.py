@@ -1,0 +1,489 @@
+"""The ``circa-verify`` command (INTERFACE.md section 3).
+
+``main(argv=None) -> int`` is callable from tests (STYLE.md: mypy's main).
+Exit codes mean one thing each: 0 verified / clean / valid, 1 violation /
+invalid / none exists, 2 bad input, 3 internal error or an engine that is not
+available. Bad input is turned into exit 2 here, at the edge, and only here;
+no traceback is shown without ``--debug``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import importlib
+import json
+import os
+import sys
+import tempfile
+import time
+import traceback
+from fractions import Fraction
+from pathlib import Path
+from typing import Callable, Sequence
+
+from . import __version__
+from .errors import CircaError, EngineUnavailable, InputError, did_you_mean
+
+__all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
+
+ENGINES = ("latency", "zone")
+BACKENDS = ("auto", "cudd", "autoref", "pyeda")
+FORMATS = ("text", "json", "sarif", "junit")
+COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate")
+
+EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+class _Output:
+    """Where the command writes: stdout for results, stderr for diagnostics."""
+
+    def __init__(self, quiet: bool = False) -> None:
+        self.quiet = quiet
+
+    def result(self, text: str) -> None:
+        if text:
+            sys.stdout.write(text if text.endswith("\n") else text + "\n")
+
+    def info(self, text: str) -> None:
+        if not self.quiet:
+            sys.stderr.write(text + "\n")
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    """argparse that raises instead of exiting, so usage errors exit 2 via
+    the same path as every other bad input."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(f"{self.prog}: error: {message}\n{self.format_usage().rstrip()}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _engine_module(name: str, feature: str):
+    """Import an engine module, or say plainly that it is not available."""
+    try:
+        return importlib.import_module(f"circa_verify.{name}")
+    except ModuleNotFoundError as error:
+        if error.name and error.name.startswith("circa_verify"):
+            raise EngineUnavailable(f"{feature} is not available in this version of circa_verify") from error
+        raise
+
+
+# -- shared options --------------------------------------------------------
+
+def _common(parser: argparse.ArgumentParser, *, engine: bool = True, fmt: bool = True) -> None:
+    if engine:
+        parser.add_argument("--engine", choices=ENGINES, help="latency (the seed's CIRCA model, default) or zone (exact dense time)")
+        parser.add_argument("--backend", choices=BACKENDS, default="auto", help="BDD package (auto picks the fastest installed)")
+    if fmt:
+        parser.add_argument("--format", choices=FORMATS, default="text", help="output format")
+    parser.add_argument("--quiet", action="store_true", help="print only the verdict")
+    parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _ArgumentParser(
+        prog="circa-verify",
+        description="Plan and formally verify hard real-time controllers in the CIRCA model.",
+        epilog="With a plan file and no command, 'verify' is assumed: circa-verify plan.yaml",
+    )
+    parser.add_argument("--version", action="version", version=f"circa-verify {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_ArgumentParser)
+
+    verify = sub.add_parser("verify", help="verify plans (synthesizing first if a plan has no controller)",
+                            description="Verify each plan; exit 0 if all are verified, 1 on any violation.")
+    verify.add_argument("plans", nargs="+", metavar="PLAN.yaml")
+    verify.add_argument("--cert", metavar="CERT.json", help="write the certificate here (one plan only)")
+    verify.add_argument("--dot", metavar="FILE", help="write the plan graph as Graphviz DOT, counterexample highlighted")
+    verify.add_argument("--svg", metavar="FILE", help="write the plan graph as SVG (needs Graphviz 'dot')")
+    verify.add_argument("--timeline", metavar="FILE", help="write an SVG timeline of the counterexample")
+    verify.add_argument("--output", "-o", metavar="FILE", help="write the report to FILE instead of standard output")
+    _common(verify)
+
+    lint = sub.add_parser("lint", help="parse and check domain and plan files; print a summary")
+    lint.add_argument("files", nargs="+", metavar="FILE")
+    _common(lint, engine=False, fmt=False)
+
+    check = sub.add_parser("check", help="re-check certificates against the files they name, without search")
+    check.add_argument("certs", nargs="+", metavar="CERT.json")
+    _common(check, engine=False, fmt=False)
+
+    synth = sub.add_parser("synth", help="synthesize a controller (DAP planning, TAP compilation, scheduling)")
+    synth.add_argument("domain", metavar="DOMAIN.circa")
+    synth.add_argument("-o", "--output", required=True, metavar="PLAN.yaml", help="the plan file to write")
+    synth.add_argument("--no-abstraction", action="store_true", help="classic CIRCA planner over concrete states (baseline)")
+    synth.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    _common(synth, fmt=False)
+
+    taps = sub.add_parser("taps", help="TAPs with minimized tests, Max-per and Runtime (seed Fig. 3), and the loop")
+    taps.add_argument("plan", metavar="PLAN.yaml")
+    taps.add_argument("-o", "--output", metavar="OUT.yaml", help="write the compiled TAPs and loop back as a plan")
+    taps.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    _common(taps, fmt=False)
+
+    export = sub.add_parser("export", help="the closed loop as a UPPAAL or TChecker model")
+    export.add_argument("plan", metavar="PLAN.yaml")
+    export.add_argument("--to", required=True, choices=("uppaal", "tchecker"))
+    export.add_argument("-o", "--output", required=True, metavar="FILE")
+    export.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    _common(export, engine=False, fmt=False)
+
+    simulate = sub.add_parser("simulate", help="run the TAP loop against a randomized world")
+    simulate.add_argument("plan", metavar="PLAN.yaml")
+    simulate.add_argument("--runs", type=int, default=1000)
+    simulate.add_argument("--seed", type=int, default=0)
+    simulate.add_argument("--horizon", metavar="TIME", help="simulated time per run, e.g. 120s (default: 3x the largest finite bound)")
+    simulate.add_argument("--replay", metavar="TRACE.json", help="drive the world along a zone-engine counterexample")
+    simulate.add_argument("--event-mean", metavar="TIME", help="mean time between an event's enabling and its firing")
+    simulate.add_argument("--temporal-mean", metavar="TIME", help="mean extra delay of a temporal after its minimum")
+    _common(simulate, engine=False, fmt=False)
+    return parser
+
+
+def _normalize_argv(argv: list[str]) -> list[str]:
+    """``circa-verify plan.yaml ...`` means ``circa-verify verify plan.yaml ...``."""
+    for position, word in enumerate(argv):
+        if word in ("-h", "--help", "--version"):
+            return argv
+        if word.startswith("-"):
+            continue
+        if word in COMMANDS:
+            return argv
+        if not os.path.exists(word) and "." not in word and difflib.get_close_matches(word, COMMANDS, n=1):
+            raise _UsageError(f"circa-verify: error: unknown command {word!r} ({did_you_mean(word, COMMANDS, 'commands')})")
+        return argv[:position] + ["verify"] + argv[position:]
+    return argv
+
+
+# -- output files ----------------------------------------------------------
+
+def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
+    """Write atomically; never overwrite an input the user wrote."""
+    target = Path(path)
+    for source in protect:
+        try:
+            if target.exists() and target.resolve() == Path(source).resolve():
+                raise InputError(f"refusing to overwrite the input file {source}", hint="choose another output path")
+        except OSError:
+            pass
+    if target.exists() and not force:
+        raise InputError(f"{path} exists already", hint="pass --force to overwrite it, or choose another path")
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"cannot write {path}: the folder {parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
+            handle.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+# -- commands --------------------------------------------------------------
+
+def _load_plan(path: str):
+    from .plan import load_plan
+
+    return load_plan(path)
+
+
+def _engine_for(plan, args) -> str:
+    return args.engine or plan.engine or "latency"
+
+
+def _run_engine(plan, engine: str, backend: str, evidence: bool):
+    if engine == "latency":
+        module = _engine_module("latency", "the latency engine")
+        return module.verify_latency(plan, backend=backend, evidence=evidence)
+    module = _engine_module("zones.engine", "the zone engine (--engine zone)")
+    return module.verify_zone(plan, evidence=evidence)
+
+
+def _synthesized(plan, args, out: _Output):
+    """A plan without a controller is planned first (INTERFACE.md s. 3)."""
+    dap = _engine_module("dap", "the planner (a plan without a controller)")
+    out.info(f"{plan.path}: no controller: synthesizing one")
+    result = dap.synthesize(plan.domain, backend=args.backend)
+    if result.plan is None:
+        return None, result
+    return dap.with_plan_settings(result.plan, plan), result
+
+
+def _cmd_verify(args, out: _Output) -> int:
+    if args.cert and len(args.plans) > 1:
+        raise InputError("--cert names one certificate: give one plan with it")
+    for option in ("dot", "svg", "timeline"):
+        if getattr(args, option) and len(args.plans) > 1:
+            raise InputError(f"--{option} draws one plan: give one plan with it")
+    from .render import render_verdict
+
+    items = []
+    worst = EXIT_OK
+    reports = []
+    for path in args.plans:
+        plan = _load_plan(path)
+        if plan.rules is None:
+            planned, synthesis = _synthesized(plan, args, out)
+            if planned is None:
+                dap = _engine_module("dap", "the planner")
+                reports.append(dap.render_no_plan(synthesis))
+                worst = max(worst, EXIT_VIOLATION)
+                continue
+            plan = planned
+        engine = _engine_for(plan, args)
+        cert_path = args.cert or _plan_certificate_path(plan)
+        started = time.perf_counter()
+        verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
+        verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
+        items.append((plan, verdict))
+        if args.format in ("text", "json"):
+            reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
+        if verdict.verified and cert_path:
+            from .certificate import write_certificate
+
+            write_certificate(plan, verdict, cert_path)
+            out.info(f"certificate written to {cert_path}")
+        if not verdict.verified:
+            worst = max(worst, EXIT_VIOLATION)
+        _pictures(plan, verdict, args, out)
+    if args.format == "sarif":
+        from .ci_formats import render_sarif
+
+        reports = [render_sarif(items)]
+    elif args.format == "junit":
+        from .ci_formats import render_junit
+
+        reports = [render_junit(items)]
+    text = "\n".join(r.rstrip("\n") for r in reports if r)
+    if args.output:
+        _write_file(args.output, text + "\n", protect=args.plans)
+    else:
+        out.result(text)
+    return worst
+
+
+def _plan_certificate_path(plan) -> str | None:
+    if not plan.certificate:
+        return None
+    return str(Path(plan.path).parent / plan.certificate)
+
+
+def _pictures(plan, verdict, args, out: _Output) -> None:
+    if not (args.dot or args.svg or args.timeline):
+        return
+    if args.dot or args.svg:
+        from .dot import render_dot
+        from .plangraph import explicit_plan_graph
+
+        dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
+        if args.dot:
+            _write_file(args.dot, dot_text, protect=[plan.path, plan.domain.path])
+            out.info(f"plan graph written to {args.dot}")
+        if args.svg:
+            from .pictures import dot_to_svg
+
+            _write_file(args.svg, dot_to_svg(dot_text), protect=[plan.path, plan.domain.path])
+            out.info(f"plan graph picture written to {args.svg}")
+    if args.timeline:
+        if verdict.trace is None:
+            out.info("no counterexample: no timeline to draw")
+        else:
+            from .timeline import render_timeline_svg
+
+            _write_file(args.timeline, render_timeline_svg(verdict.trace, plan), protect=[plan.path, plan.domain.path])
+            out.info(f"timeline written to {args.timeline}")
+
+
+def _cmd_lint(args, out: _Output) -> int:
+    from .lint import lint_file, render_lint
+
+    texts = [render_lint(lint_file(path)) for path in args.files]
+    if not args.quiet:
+        out.result("\n\n".join(texts))
+    return EXIT_OK
+
+
+def _cmd_check(args, out: _Output) -> int:
+    from .checker import check_certificate
+
+    worst = EXIT_OK
+    for path in args.certs:
+        result = check_certificate(path)
+        if result.ok:
+            out.result(f"{path}: valid: {result.message}" if result.message else f"{path}: valid")
+        else:
+            out.result(f"{path}: INVALID: {result.message}")
+            worst = EXIT_VIOLATION
+    return worst
+
+
+def _cmd_synth(args, out: _Output) -> int:
+    from .grammar import load_domain
+
+    domain = load_domain(args.domain)
+    dap = _engine_module("dap", "the planner (synth)")
+    if Path(args.output).exists() and not args.force:
+        raise InputError(f"{args.output} exists already", hint="pass --force to overwrite it, or choose another path")
+    result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
+    out.result(dap.render_synthesis(result))
+    if result.plan is None:
+        return EXIT_VIOLATION
+    text = dap.synthesized_plan_text(result, args.output, args.domain)
+    _write_file(args.output, text, force=True, protect=[args.domain])
+    out.info(f"plan written to {args.output}")
+    return EXIT_OK
+
+
+def _cmd_taps(args, out: _Output) -> int:
+    plan = _load_plan(args.plan)
+    taps = _engine_module("taps", "the TAP compiler")
+    report = taps.compile_taps(plan, backend=args.backend)
+    out.result(taps.render_taps(report))
+    if args.output:
+        if not report.schedulable:
+            raise InputError("no loop meets every Max-per: nothing to write", hint="see the report above")
+        _write_file(args.output, taps.tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
+        out.info(f"plan written to {args.output}")
+    return EXIT_OK if report.schedulable else EXIT_VIOLATION
+
+
+def _cmd_export(args, out: _Output) -> int:
+    plan = _load_plan(args.plan)
+    if plan.rules is None:
+        raise InputError(f"{args.plan} has no controller to export", hint="run 'circa-verify synth' first")
+    if args.to == "tchecker":
+        module = _engine_module("export.tchecker", "the TChecker exporter")
+        _write_file(args.output, module.export_tchecker(plan), force=args.force, protect=[args.plan, plan.domain.path])
+    else:
+        module = _engine_module("export.uppaal", "the UPPAAL exporter")
+        xml_text, query_text = module.export_uppaal(plan)
+        _write_file(args.output, xml_text, force=args.force, protect=[args.plan, plan.domain.path])
+        query_path = str(Path(args.output).with_suffix(".q"))
+        _write_file(query_path, query_text, force=args.force, protect=[args.plan, plan.domain.path])
+        out.info(f"query written to {query_path}")
+    out.info(f"model written to {args.output}")
+    return EXIT_OK
+
+
+def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
+    if text is None:
+        return None
+    from .timeq import parse_time_text
+
+    try:
+        value = parse_time_text(text)
+    except ValueError:
+        raise InputError(f"{option} {text!r} is not a time", hint="write e.g. 120s, 500ms or 30") from None
+    if value <= 0:
+        raise InputError(f"{option} must be positive, not {text}")
+    return value
+
+
+def _cmd_simulate(args, out: _Output) -> int:
+    plan = _load_plan(args.plan)
+    if plan.rules is None:
+        raise InputError(f"{args.plan} has no controller to simulate", hint="run 'circa-verify synth' first")
+    sim = _engine_module("simulate", "the simulator")
+    if args.runs <= 0:
+        raise InputError(f"--runs must be positive, not {args.runs}")
+    if args.replay:
+        try:
+            with open(args.replay, encoding="utf-8") as handle:
+                trace_data = json.load(handle)
+        except OSError as error:
+            raise InputError(f"cannot read {args.replay}: {error.strerror}") from None
+        except json.JSONDecodeError as error:
+            raise InputError(f"{args.replay}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
+        report = sim.replay(plan, trace_data)
+    else:
+        options = {}
+        event_mean = _parse_cli_time(args.event_mean, "--event-mean")
+        temporal_mean = _parse_cli_time(args.temporal_mean, "--temporal-mean")
+        if event_mean is not None:
+            options["event_mean"] = event_mean
+        if temporal_mean is not None:
+            options["temporal_mean"] = temporal_mean
+        progress = None if args.quiet or not sys.stderr.isatty() else _progress_bar(args.runs)
+        report = sim.simulate(plan, runs=args.runs, seed=args.seed,
+                              horizon=_parse_cli_time(args.horizon, "--horizon"), progress=progress, **options)
+        if progress is not None:
+            sys.stderr.write("\n")
+    out.result(sim.render_simulation(report))
+    return EXIT_VIOLATION if report.failures else EXIT_OK
+
+
+def _progress_bar(total: int) -> Callable[[int], None]:
+    def draw(done: int) -> None:
+        width = 40
+        filled = width * done // max(total, 1)
+        sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs")
+        sys.stderr.flush()
+
+    return draw
+
+
+_HANDLERS = {
+    "verify": _cmd_verify,
+    "lint": _cmd_lint,
+    "check": _cmd_check,
+    "synth": _cmd_synth,
+    "taps": _cmd_taps,
+    "export": _cmd_export,
+    "simulate": _cmd_simulate,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status (never raises)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in words
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(_normalize_argv(words))
+    except _UsageError as error:
+        sys.stderr.write(str(error) + "\n")
+        return EXIT_BAD_INPUT
+    except SystemExit as exit_:  # --help and --version
+        return int(exit_.code or 0)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    out = _Output(quiet=getattr(args, "quiet", False))
+    try:
+        return _HANDLERS[args.command](args, out)
+    except InputError as error:
+        sys.stderr.write(error.render() + "\n")
+        if debug:
+            traceback.print_exc()
+        return EXIT_BAD_INPUT
+    except EngineUnavailable as error:
+        sys.stderr.write(f"circa-verify: {error}; exit 3\n")
+        return EXIT_INTERNAL
+    except CircaError as error:
+        sys.stderr.write(f"circa-verify: error: {error}\n")
+        if debug:
+            traceback.print_exc()
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("circa-verify: interrupted\n")
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as error:  # the one place an internal error is caught
+        if debug:
+            traceback.print_exc()
+        sys.stderr.write(
+            f"circa-verify: internal error: {type(error).__name__}: {error}\n"
+            "  sorry: this is a bug in circa_verify; run again with --debug for the traceback and report it\n"
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

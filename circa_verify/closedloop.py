@@ -1,0 +1,323 @@
+"""The closed loop of a controller and its world as one timed automaton.
+
+SEMANTICS.md section 3 (seed, "Transition timing", "Ghosting"): this is THE
+construction of that automaton; the zone engine (:mod:`circa_verify.zones`)
+and both exporters (:mod:`circa_verify.export`) read it, and nothing else
+builds section 3 edges except the independent re-derivations kept on purpose
+for replaying runs and checking certificates (:mod:`circa_verify.zones.reference`).
+
+Locations are ``(s, g, b)``: ``s`` a world state (a tuple of value indices,
+:mod:`circa_verify.world`) or ``None`` for FAILURE, ``g`` the rule whose
+ghost is pending (or ``None``), and ``b`` which of the two *episode clocks*
+``e0``/``e1`` currently plays ``y``; the other one plays ``z``. Section 3
+asks that ``z`` take the value ``y`` had when a ghost is created: instead of
+copying a clock (which UPPAAL cannot do) the two clocks swap roles (``b``
+flips) and the new ``y`` is reset. Every edge is thus a guard ``x >= c``, a
+list of clocks reset to 0 and a target; every invariant is ``x <= c``: the
+automaton is diagonal-free, which makes LU extrapolation sound.
+
+Times are scaled to integers by the least common multiple of the
+denominators of every constant (``scale`` ticks per second), so the DBMs and
+the exported models count in ticks; :meth:`ClosedLoop.seconds` maps back.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from fractions import Fraction
+from math import lcm
+from typing import Iterator
+
+from .bounds import response_bounds
+from .model import Plan, Transition
+from .world import State, World
+
+__all__ = ["Location", "FAILURE_LOCATION", "Edge", "ClosedLoop", "build_closed_loop"]
+
+#: ``(state, ghost rule, which episode clock plays y)``; state ``None`` is FAILURE.
+Location = tuple[State | None, int | None, int]
+FAILURE_LOCATION: Location = (None, None, 0)
+
+
+@dataclass(frozen=True)
+class Edge:
+    """One edge of the automaton (SEMANTICS.md section 3, edge kinds 1-3).
+
+    ``kind`` is the transition's kind (``event``, ``temporal``,
+    ``reliable-temporal``), ``action`` for the current action of the rule
+    (edge 2) or ``ghost`` for a pending ghost landing (edge 3). ``guard`` is
+    ``((clock, ticks), ...)`` meaning ``clock >= ticks``; ``resets`` the clocks
+    set to 0 (in increasing order). ``outcome`` indexes the transition's
+    outcomes (``None`` for an inappropriate action, which goes to FAILURE
+    without taking effect). ``ghost_created`` marks the second edge of a
+    nonvolitional step that leaves a rule's region (the action in flight).
+    """
+
+    source: Location
+    target: Location
+    kind: str
+    transition: str
+    outcome: int | None
+    guard: tuple[tuple[int, int], ...]
+    resets: tuple[int, ...]
+    ghost_created: bool = False
+    inappropriate: bool = False
+
+    @property
+    def to_failure(self) -> bool:
+        return self.target[0] is None
+
+
+class ClosedLoop:
+    """The timed automaton of SEMANTICS.md section 3 for one plan.
+
+    Clock 0 is the DBM reference; clocks ``1..`` are the transition clocks
+    ``x_t`` (nonvolitional ``t`` with ``dmin > 0`` or finite ``dmax``, in domain
+    order) and then the episode clocks ``e0``, ``e1`` (when the controller has
+    rules). Edges are computed on demand and cached.
+    """
+
+    def __init__(self, plan: Plan) -> None:
+        if plan.rules is None:
+            raise ValueError("the plan has no controller: synthesize one first")
+        self.plan = plan
+        self.domain = plan.domain
+        self.rules = tuple(plan.rules)
+        self.world = World(plan.domain, self.rules)
+        #: ``R_i`` per rule, exact seconds, from :func:`circa_verify.bounds.response_bounds` only.
+        self.response: tuple[Fraction, ...] = response_bounds(plan)
+        self.nonvolitional: tuple[Transition, ...] = plan.domain.nonvolitional
+        self.clocked: tuple[Transition, ...] = tuple(t for t in self.nonvolitional if t.has_clock)
+        self.clock_of: dict[str, int] = {t.name: k + 1 for k, t in enumerate(self.clocked)}
+        names = ["0"] + [f"x({t.name})" for t in self.clocked]
+        if self.rules:
+            self.episode: tuple[int, int] | None = (len(names), len(names) + 1)
+            names += ["e0", "e1"]
+        else:
+            self.episode = None
+        #: Clock names, index 0 the reference clock ``0``.
+        self.clock_names: tuple[str, ...] = tuple(names)
+        self.scale = self._scale()
+        self.actions = tuple(self.world.action_of(i) for i in range(len(self.rules)))
+        self._edges: dict[Location, tuple[Edge, ...]] = {}
+        self._rule: dict[State, int | None] = {}
+        self._enabled: dict[State, frozenset[str]] = {}
+
+    # -- time ---------------------------------------------------------------
+    def _scale(self) -> int:
+        constants: list[Fraction] = list(self.response)
+        for t in self.clocked:
+            constants.append(t.dmin)
+            if t.dmax is not None:
+                constants.append(t.dmax)
+        scale = 1
+        for value in constants:
+            scale = lcm(scale, Fraction(value).denominator)
+        return scale
+
+    def ticks(self, seconds: Fraction) -> int:
+        value = Fraction(seconds) * self.scale
+        if value.denominator != 1:
+            raise ValueError(f"{seconds} s is not a whole number of ticks of 1/{self.scale} s")
+        return int(value)
+
+    def seconds(self, ticks: int | Fraction) -> Fraction:
+        return Fraction(ticks) / self.scale
+
+    @property
+    def clock_count(self) -> int:
+        """Number of clocks, not counting the reference clock."""
+        return len(self.clock_names) - 1
+
+    def max_constants(self) -> tuple[list[int | None], list[int | None]]:
+        """Per-clock ``L`` (largest constant in a lower-bound guard) and ``U``
+        (largest in an upper-bound invariant), in ticks; ``None`` is -inf."""
+        lower: list[int | None] = [None] * len(self.clock_names)
+        upper: list[int | None] = [None] * len(self.clock_names)
+        for t in self.clocked:
+            k = self.clock_of[t.name]
+            if t.dmin > 0:
+                lower[k] = self.ticks(t.dmin)
+            if t.dmax is not None:
+                upper[k] = self.ticks(t.dmax)
+        if self.episode is not None:
+            top = max(self.ticks(r) for r in self.response)
+            for k in self.episode:
+                upper[k] = top
+        return lower, upper
+
+    # -- the discrete part --------------------------------------------------
+    def rule_of(self, state: State) -> int | None:
+        rule = self._rule.get(state, -1)
+        if rule == -1:
+            rule = self.world.rule_of(state)
+            self._rule[state] = rule
+        return rule
+
+    def enabled(self, state: State) -> frozenset[str]:
+        """Names of the nonvolitional transitions enabled in ``state``."""
+        names = self._enabled.get(state)
+        if names is None:
+            names = frozenset(t.name for t in self.nonvolitional if self.world.enabled(t, state))
+            self._enabled[state] = names
+        return names
+
+    def ambiguity(self, location: Location) -> tuple[int, int] | None:
+        state = location[0]
+        return None if state is None else self.world.ambiguity(state)
+
+    def is_violation(self, location: Location) -> bool:
+        """FAILURE, or a world state where two rules with different actions hold."""
+        return location[0] is None or self.ambiguity(location) is not None
+
+    def initial_locations(self) -> list[Location]:
+        return [(s, None, 0) for s in self.world.initial_states()]
+
+    def y_clock(self, location: Location) -> int | None:
+        return None if self.episode is None else self.episode[location[2]]
+
+    def z_clock(self, location: Location) -> int | None:
+        return None if self.episode is None else self.episode[1 - location[2]]
+
+    def invariant(self, location: Location) -> tuple[tuple[int, int], ...]:
+        """``((clock, ticks), ...)`` meaning ``clock <= ticks`` (section 3)."""
+        state, ghost, _ = location
+        if state is None:
+            return ()
+        bounds: list[tuple[int, int]] = []
+        enabled = self.enabled(state)
+        for t in self.clocked:
+            if t.dmax is not None and t.name in enabled:
+                bounds.append((self.clock_of[t.name], self.ticks(t.dmax)))
+        rule = self.rule_of(state)
+        if rule is not None:
+            bounds.append((self.y_clock(location), self.ticks(self.response[rule])))
+        if ghost is not None:
+            bounds.append((self.z_clock(location), self.ticks(self.response[ghost])))
+        return tuple(bounds)
+
+    def active_clocks(self, location: Location) -> frozenset[int]:
+        """Clocks whose value can matter before they are next reset: ``x_t``
+        for enabled ``t``, ``y`` where a rule applies, ``z`` where a ghost is
+        pending. The others may be freed without changing any run's future."""
+        state, ghost, _ = location
+        if state is None:
+            return frozenset()
+        enabled = self.enabled(state)
+        active = {self.clock_of[t.name] for t in self.clocked if t.name in enabled}
+        if self.rule_of(state) is not None:
+            active.add(self.y_clock(location))
+        if ghost is not None:
+            active.add(self.z_clock(location))
+        return frozenset(active)
+
+    def _newly_enabled_resets(self, state: State, successor: State, fired: str | None) -> list[int]:
+        before = self.enabled(state)
+        after = self.enabled(successor)
+        return [
+            self.clock_of[t.name]
+            for t in self.clocked
+            if t.name in after and (t.name == fired or t.name not in before)
+        ]
+
+    def edges(self, location: Location) -> tuple[Edge, ...]:
+        """Every edge out of ``location``, in a fixed order: nonvolitional
+        transitions in domain order, then the current action, then the ghost."""
+        cached = self._edges.get(location)
+        if cached is None:
+            cached = tuple(self._compute_edges(location))
+            self._edges[location] = cached
+        return cached
+
+    def _compute_edges(self, location: Location) -> Iterator[Edge]:
+        state, ghost, role = location
+        if state is None:
+            return
+        world = self.world
+        rule = self.rule_of(state)
+        enabled = self.enabled(state)
+        e0 = self.episode[0] if self.episode else None
+        y = self.y_clock(location)
+        # 1. nonvolitional transitions
+        for t in self.nonvolitional:
+            if t.name not in enabled:
+                continue
+            guard: tuple[tuple[int, int], ...] = ()
+            if t.has_clock and t.dmin > 0:
+                guard = ((self.clock_of[t.name], self.ticks(t.dmin)),)
+            for k, successor in enumerate(world.outcomes(t, state)):
+                if successor is None:
+                    yield Edge(location, FAILURE_LOCATION, str(t.kind), t.name, k, guard, ())
+                    continue
+                resets = self._newly_enabled_resets(state, successor, t.name)
+                new_rule = self.rule_of(successor)
+                if new_rule == rule:
+                    yield Edge(location, (successor, ghost, role), str(t.kind), t.name, k, guard, tuple(resets))
+                elif ghost is not None:
+                    yield Edge(location, (successor, ghost, role), str(t.kind), t.name, k, guard,
+                               tuple(sorted(resets + [y])))
+                else:
+                    # a new episode: the new y is e0, the old y's value no longer matters
+                    yield Edge(location, (successor, None, 0), str(t.kind), t.name, k, guard,
+                               tuple(sorted(resets + [e0])) if e0 is not None else tuple(resets))
+                    if rule is not None:
+                        # the action may be in flight: a ghost, z = old y (swap roles), new y = 0
+                        new_y = self.episode[1 - role]
+                        yield Edge(location, (successor, rule, 1 - role), str(t.kind), t.name, k, guard,
+                                   tuple(sorted(resets + [new_y])), ghost_created=True)
+        # 2. the current action (only when no ghost is pending)
+        if rule is not None and ghost is None:
+            yield from self._action_edges(location, self.actions[rule], "action", new_episode=True)
+        # 3. the pending ghost
+        if ghost is not None:
+            yield from self._action_edges(location, self.actions[ghost], "ghost", new_episode=False)
+
+    def _action_edges(self, location: Location, action: Transition, kind: str, *, new_episode: bool) -> Iterator[Edge]:
+        state, _, role = location
+        if not self.world.enabled(action, state):
+            yield Edge(location, FAILURE_LOCATION, kind, action.name, None, (), (), inappropriate=True)
+            return
+        rule = self.rule_of(state)
+        e0 = self.episode[0] if self.episode else None
+        for k, successor in enumerate(self.world.outcomes(action, state)):
+            if successor is None:
+                yield Edge(location, FAILURE_LOCATION, kind, action.name, k, (), ())
+                continue
+            resets = self._newly_enabled_resets(state, successor, None)
+            if new_episode or self.rule_of(successor) != rule:
+                yield Edge(location, (successor, None, 0), kind, action.name, k, (),
+                           tuple(sorted(resets + [e0])) if e0 is not None else tuple(resets))
+            else:
+                yield Edge(location, (successor, None, role), kind, action.name, k, (), tuple(resets))
+
+    # -- whole automaton (exporters) ----------------------------------------
+    def reachable_locations(self) -> list[Location]:
+        """Locations reachable from the initial ones along edges, ignoring
+        clocks (a superset of those the timed semantics reaches), in
+        breadth-first order."""
+        seen: dict[Location, None] = {}
+        queue = deque(self.initial_locations())
+        for location in queue:
+            seen.setdefault(location, None)
+        while queue:
+            location = queue.popleft()
+            for edge in self.edges(location):
+                if edge.target not in seen:
+                    seen[edge.target] = None
+                    queue.append(edge.target)
+        return list(seen)
+
+    def describe(self, location: Location) -> str:
+        state, ghost, _ = location
+        if state is None:
+            return "FAILURE"
+        text = self.world.describe(state)
+        if ghost is not None:
+            text += f" [ghost of {self.actions[ghost].name} (rule {ghost}) pending]"
+        return text
+
+
+def build_closed_loop(plan: Plan) -> ClosedLoop:
+    """The timed automaton of SEMANTICS.md section 3 for ``plan``."""
+    return ClosedLoop(plan)

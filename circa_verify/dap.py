@@ -1,0 +1,1181 @@
+"""The Dynamic Abstraction Planner: synthesize a safe controller.
+
+Seed, "Dynamic Abstraction Planning", "DAP Technique" (Fig. 4 and 5) and
+"Actions"; SEMANTICS.md sections 2 and 4. The planner begins with every
+non-failure state in one abstract node, assigns to each reachable node an
+action necessarily enabled there (or no-op), and splits a node by the values
+of one feature where no assignment works. Splitting only ever divides a node
+by a feature's values, so every node is a feature *cube*; the planner keeps
+them as per-feature bit masks (exact, and cheaper than BDD calls for cube
+algebra) and hands the unions (each action's region, the rule tests) to the
+TAP compiler or the cube minimizer below.
+
+The plan graph the search keeps is SEMANTICS.md section 4 read on the
+abstract nodes, built *incrementally* (arcs only grow, ``L_min`` only
+shrinks, so a violation found on a partial assignment stays a violation
+under every extension and the search may prune there):
+
+- a graph node is ``(leaf, ghost)``; ``D_max`` is the least of ``R`` of the
+  leaf's action, ``dmax`` of every reliable temporal *necessarily* enabled on
+  the leaf and ``R`` of the pending ghost;
+- for each nonvolitional ``t`` with ``dmin(t) > 0`` and each node where ``t``
+  is possibly enabled, ``W(t, X) = max over ep(t, X) of W(t, X') + D_max(X')``
+  (capped at ``dmin(t)``), so ``L_min(t, X) = dmin(t) - W(t, X)``: the seed's
+  depth-first search with its path-cost termination, kept up to date by
+  relaxation as arcs appear;
+- ``t`` is preempted at ``X`` iff ``D_max(X) < L_min(t, X)`` (strict);
+  otherwise its arcs go to every leaf meeting its image (FAILURE for a
+  failure outcome: a *conflict*); ghosts follow section 4.
+
+Search (refinement search, seed "DAP Technique"): depth first over the
+reachable unassigned leaves in creation order. The alternatives at a leaf are
+its actions (ordered: those that disable the most threats, then the most goal
+literals gained, then the shortest WCET), no-op, and splits by a feature
+(ordered by the counterexamples: features of the precondition of the
+transition that could not be preempted, of the action the leaf needs, of the
+transitions that loop inside the leaf; and the features the failed
+alternatives' conflicts named). A conflict undoes the alternative
+(chronological backtracking over a trail); the budget bounds the decisions.
+
+Planner and scheduler in step (seed, "Actions"): the search plans against
+assumed response bounds ``H``; start with each action's best bound
+(``2 r``, a loop of that TAP alone), then the round-robin bounds of the TAPs
+the last plan used, until the plan uses only TAPs whose loop meets the bounds
+it assumed (smaller ``R`` never removes a preemption, so the plan stays
+safe); the scheduler (:func:`circa_verify.schedule.find_loop`) builds the loop.
+If the best bounds admit no plan, no schedule can, and the reason says why.
+"""
+
+from __future__ import annotations
+
+import heapq
+import os
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any, Callable, Iterable, Sequence
+
+from .bounds import max_separations
+from .model import Domain, Kind, Literal, Plan, Rule, Schedule
+from .timeq import format_time
+
+__all__ = [
+    "NoPlanReason",
+    "SynthesisStats",
+    "SynthesisResult",
+    "synthesize",
+    "write_synthesized_plan",
+    "plan_yaml",
+    "DEFAULT_BUDGET",
+]
+
+#: Decisions (alternatives tried) the search may make per planning round.
+DEFAULT_BUDGET = 200_000
+
+NOOP = -1  # the no-op "action"
+#: a debugging hook: a callable taking one line per search decision
+_TRACE: Callable[[str], None] | None = None
+_NV, _ACT, _GHOST = 0, 1, 2  # arc label kinds
+
+
+# -- results ----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class NoPlanReason:
+    """Why no plan exists, in the domain's terms (never a bare "no plan").
+
+    ``kind``: ``unpreemptable-event`` (an event to failure is enabled in a
+    reachable state), ``deadline`` (the best response bound any enabled action
+    could get is not below the bound the transition allows), ``no-action``
+    (no action enabled there disables the threat), ``unschedulable`` (no TAP
+    loop meets the bounds), ``budget`` (the search ran out; the most specific
+    dead end is given). ``cube`` is the state set as ``(feature, values)``.
+    """
+
+    kind: str
+    message: str
+    cube: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    transition: str | None = None
+    needed: Fraction | None = None
+    best: Fraction | None = None
+    best_action: str | None = None
+    proved: bool = True
+
+    def __str__(self) -> str:
+        return self.message
+
+
+@dataclass
+class SynthesisStats:
+    """Figures for the report (issue 7, deliverable 3)."""
+
+    planner: str = "dap"
+    nodes_created: int = 0
+    splits: int = 0
+    backtracks: int = 0
+    decisions: int = 0
+    plan_nodes: int = 0
+    graph_nodes: int = 0
+    taps: int = 0
+    reachable_states: int = 0
+    rounds: int = 0
+    seconds: float = 0.0
+    verified_by: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+@dataclass
+class SynthesisResult:
+    """``plan`` (None when none was found), the figures, and ``why`` not."""
+
+    plan: Plan | None
+    stats: SynthesisStats
+    why: NoPlanReason | None = None
+    verdict: Any = None
+    nodes: tuple[tuple[tuple[tuple[str, tuple[str, ...]], ...], str | None], ...] = ()
+    response: tuple[tuple[str, Fraction], ...] = ()
+
+    @property
+    def found(self) -> bool:
+        return self.plan is not None
+
+
+# -- compiled domain ----------------------------------------------------------------
+
+class _Compiled:
+    """A domain as bit masks: a cube is a tuple of per-feature value masks."""
+
+    def __init__(self, domain: Domain) -> None:
+        self.domain = domain
+        self.names = domain.feature_names
+        self.index = {n: k for k, n in enumerate(self.names)}
+        self.values = [f.values for f in domain.features]
+        self.vindex = [{v: j for j, v in enumerate(vs)} for vs in self.values]
+        self.full = tuple((1 << len(vs)) - 1 for vs in self.values)
+        self.trans = domain.transitions
+        self.pre = [self.cube_of(t.pre) for t in self.trans]
+        self.effects: list[tuple[tuple[tuple[int, int], ...] | None, ...]] = []
+        for t in self.trans:
+            outs = []
+            for o in t.outcomes:
+                if o.failure:
+                    outs.append(None)
+                else:
+                    outs.append(tuple((self.index[f], 1 << self.vindex[self.index[f]][v]) for f, v in o.assignments))
+            self.effects.append(tuple(outs))
+        self.nonvol = [i for i, t in enumerate(self.trans) if not t.volitional]
+        self.timed = [i for i in self.nonvol if self.trans[i].dmin > 0]
+        self.actions = [i for i, t in enumerate(self.trans) if t.volitional]
+        self.reliable = [i for i in self.nonvol if self.trans[i].kind is Kind.RELIABLE]
+        self.failing = {i for i, t in enumerate(self.trans) if t.leads_to_failure}
+        self.initial = self.cube_of(domain.initial)
+        self.goals = [self.cube_of((g,)) for g in domain.goals]
+        self.pre_features = [frozenset(k for k in range(len(self.names)) if self.pre[i][k] != self.full[k])
+                             for i in range(len(self.trans))]
+        self.post_features = [frozenset(k for eff in self.effects[i] if eff for k, _ in eff)
+                              for i in range(len(self.trans))]
+
+    def cube_of(self, literals: Iterable[Literal]) -> tuple[int, ...]:
+        masks = list(self.full)
+        for lit in literals:
+            k = self.index[lit.feature]
+            allowed = 0
+            for v in lit.allowed:
+                allowed |= 1 << self.vindex[k][v]
+            masks[k] &= allowed
+        return tuple(masks)
+
+    @staticmethod
+    def meets(a: Sequence[int], b: Sequence[int]) -> bool:
+        return all(x & y for x, y in zip(a, b))
+
+    @staticmethod
+    def within(a: Sequence[int], b: Sequence[int]) -> bool:
+        return all(x & ~y == 0 for x, y in zip(a, b))
+
+    def image(self, cube: Sequence[int], t: int, effect) -> tuple[int, ...]:
+        out = [x & y for x, y in zip(cube, self.pre[t])]
+        for k, bit in effect:
+            out[k] = bit
+        return tuple(out)
+
+    def size(self, cube: Sequence[int]) -> int:
+        n = 1
+        for m in cube:
+            n *= bin(m).count("1")
+        return n
+
+    def describe(self, cube: Sequence[int]) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        """The constrained features of a cube, with their values."""
+        out = []
+        for k, m in enumerate(cube):
+            if m != self.full[k]:
+                out.append((self.names[k], tuple(v for j, v in enumerate(self.values[k]) if m >> j & 1)))
+        return tuple(out)
+
+    def text(self, cube: Sequence[int]) -> str:
+        parts = []
+        for name, vs in self.describe(cube):
+            parts.append(f"({name} {vs[0]})" if len(vs) == 1 else f"({name} (ONE-OF {' '.join(vs)}))")
+        return " ".join(parts) if parts else "(any state)"
+
+    def goal_count(self, cube: Sequence[int]) -> int:
+        return sum(1 for g in self.goals if self.within(cube, g))
+
+
+class _Conflict(Exception):
+    """A violation on the current (partial) plan graph."""
+
+    def __init__(self, kind: str, node: tuple[int, int], transition: int | None,
+                 dmax: Fraction | None = None, lmin: Fraction | None = None) -> None:
+        super().__init__(kind)
+        self.kind = kind          # missed-preemption | event | inappropriate | failure-outcome
+        self.node = node
+        self.transition = transition
+        self.dmax = dmax
+        self.lmin = lmin
+
+
+def _lt(a: Fraction | None, b: Fraction | None) -> bool:
+    """``a < b`` with None as infinity."""
+    if a is None:
+        return False
+    if b is None:
+        return True
+    return a < b
+
+
+# -- the incremental plan graph ---------------------------------------------------
+
+class _Graph:
+    """SEMANTICS.md section 4 on a partition into cubes, with a trail for undo.
+
+    ``concrete`` True: every leaf is one state, created on demand (the
+    classic planner); otherwise leaves are the split tree's leaves (DAP).
+    """
+
+    def __init__(self, c: _Compiled, response: Sequence[Fraction | None], concrete: bool) -> None:
+        self.c = c
+        self.R = response            # by transition index (actions only)
+        self.concrete = concrete
+        self.cubes: list[tuple[int, ...]] = []
+        self.children: dict[int, tuple[int, dict[int, int]]] = {}
+        self.state_ids: dict[tuple[int, ...], int] = {}
+        self.assign: dict[int, int] = {}
+        self.reached: set[tuple[int, int]] = set()
+        self.of_leaf: dict[int, set[tuple[int, int]]] = {}
+        self.out: dict[tuple[int, int], list[tuple[int, int, tuple[int, int]]]] = {}
+        self.inn: dict[tuple[int, int], list[tuple[tuple[int, int], int, int, tuple[int, ...]]]] = {}
+        self.W: dict[tuple[int, tuple[int, int]], Fraction] = {}
+        self.fired: set[tuple[tuple[int, int], int]] = set()
+        self.active: set[tuple[int, int]] = set()
+        # provenance, for conflict-directed backjumping
+        self.parent: dict[tuple[int, int], tuple[tuple[int, int], int, int] | None] = {}
+        self.wsrc: dict[tuple[int, tuple[int, int]], tuple[int, int]] = {}
+        self.leaf_parent: dict[int, int] = {}
+        self.created_by: dict[int, int] = {}
+        self.decided_by: dict[int, int] = {}
+        self.depth = -1
+        self.initial_nodes: set[tuple[int, int]] = set()
+        self.trail: list[Callable[[], None]] = []
+        self.heap: list[int] = []
+        self.work: list[tuple] = []
+        self.splits = 0
+
+    # -- trail ----------------------------------------------------------------
+    def mark(self) -> int:
+        return len(self.trail)
+
+    def undo(self, mark: int) -> None:
+        trail = self.trail
+        while len(trail) > mark:
+            trail.pop()()
+        self.work.clear()
+
+    # -- leaves -----------------------------------------------------------------
+    def new_leaf(self, cube: tuple[int, ...]) -> int:
+        self.cubes.append(cube)
+        return len(self.cubes) - 1
+
+    def leaves_meeting(self, cube: tuple[int, ...]) -> list[int]:
+        if self.concrete:
+            key = tuple(cube)
+            leaf = self.state_ids.get(key)
+            if leaf is None:
+                leaf = self.state_ids[key] = self.new_leaf(key)
+            return [leaf]
+        result = []
+        stack = [0]
+        while stack:
+            n = stack.pop()
+            split = self.children.get(n)
+            if split is None:
+                result.append(n)
+                continue
+            k, kids = split
+            mask = cube[k]
+            for bit, child in kids.items():
+                if mask & bit:
+                    stack.append(child)
+        result.sort()
+        return result
+
+    def is_leaf(self, n: int) -> bool:
+        return n not in self.children
+
+    def start(self) -> None:
+        """Reach the initial nodes."""
+        c = self.c
+        if self.concrete:
+            import itertools
+            choices = [[1 << j for j in range(len(c.values[k])) if c.initial[k] >> j & 1] for k in range(len(c.names))]
+            for combo in itertools.product(*choices):
+                leaf = self.leaves_meeting(tuple(combo))[0]
+                self.initial_nodes.add((leaf, NOOP))
+        else:
+            root = self.new_leaf(c.full)
+            if c.meets(c.full, c.initial):
+                self.initial_nodes.add((root, NOOP))
+        for node in sorted(self.initial_nodes):
+            self._reach(node)
+        self._run()
+
+    # -- frontier ---------------------------------------------------------------
+    def _is_frontier(self, leaf: int) -> bool:
+        return leaf not in self.assign and leaf not in self.children and bool(self.of_leaf.get(leaf))
+
+    def frontier(self) -> int | None:
+        heap = self.heap
+        while heap:
+            leaf = heap[0]
+            if self._is_frontier(leaf):
+                return leaf
+            heapq.heappop(heap)
+        return None
+
+    # -- the graph --------------------------------------------------------------
+    def dmax(self, node: tuple[int, int]) -> Fraction | None:
+        leaf, ghost = node
+        best: Fraction | None = None
+        act = self.assign.get(leaf, NOOP)
+        if act != NOOP:
+            best = self.R[act]
+        cube = self.cubes[leaf]
+        for r in self.c.reliable:
+            if self.c.within(cube, self.c.pre[r]):
+                d = self.c.trans[r].dmax
+                if best is None or (d is not None and d < best):
+                    best = d
+        if ghost != NOOP:
+            g = self.R[ghost]
+            if best is None or (g is not None and g < best):
+                best = g
+        return best
+
+    def lmin(self, t: int, node: tuple[int, int]) -> Fraction:
+        return self.c.trans[t].dmin - self.W.get((t, node), Fraction(0))
+
+    def _reach(self, node: tuple[int, int], via: tuple[tuple[int, int], int, int] | None = None) -> None:
+        if node in self.reached:
+            return
+        self.reached.add(node)
+        self.parent[node] = via
+        leaf = node[0]
+        group = self.of_leaf.setdefault(leaf, set())
+        group.add(node)
+
+        def undo() -> None:
+            self.reached.discard(node)
+            self.parent.pop(node, None)
+            group.discard(node)
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        if leaf in self.assign:
+            self.work.append(("activate", node))
+        else:
+            heapq.heappush(self.heap, leaf)
+
+    def _add_arc(self, source: tuple[int, int], kind: int, t: int, image: tuple[int, ...], ghost_mode: int) -> None:
+        """Arcs from ``source`` to every leaf meeting ``image``.
+
+        ``ghost_mode``: the ghost the target carries (NOOP: none); for a
+        nonvolitional arc out of ``(S, none)`` where rule ``i`` applies, the
+        target ``(S', i)`` is added where ``S'``'s rule is not ``i``.
+        """
+        for leaf in self.leaves_meeting(image):
+            self._link(source, kind, t, image, (leaf, ghost_mode))
+            if kind == _NV and source[1] == NOOP and ghost_mode == NOOP:
+                rule = self.assign.get(source[0], NOOP)
+                if rule != NOOP and leaf in self.assign and self.assign[leaf] != rule:
+                    self._link(source, kind, t, image, (leaf, rule))
+
+    def _link(self, source, kind, t, image, target) -> None:
+        outs = self.out.setdefault(source, [])
+        ins = self.inn.setdefault(target, [])
+        outs.append((kind, t, target))
+        ins.append((source, kind, t, image))
+
+        def undo() -> None:
+            outs.pop()
+            ins.pop()
+        self.trail.append(undo)
+        self._reach(target, (source, kind, t))
+        self._relax_all(source, kind, t, target)
+
+    def _relax_all(self, source, kind, t, target) -> None:
+        c = self.c
+        cube = self.cubes[source[0]]
+        for u in c.timed:
+            if kind == _NV and u == t:
+                continue
+            if c.meets(cube, c.pre[u]):
+                self.work.append(("relax", u, source, target))
+
+    def _relax(self, u: int, source, target) -> None:
+        c = self.c
+        if not self.is_leaf(target[0]) or not c.meets(self.cubes[target[0]], c.pre[u]):
+            return
+        cap = c.trans[u].dmin
+        d = self.dmax(source)
+        base = self.W.get((u, source), Fraction(0))
+        new = cap if d is None else min(cap, base + d)
+        key = (u, target)
+        old = self.W.get(key)
+        if old is not None and new <= old:
+            return
+        if old is None and new <= 0:
+            return
+        self.W[key] = new
+        old_src = self.wsrc.get(key)
+        self.wsrc[key] = source
+
+        def undo() -> None:
+            if old is None:
+                del self.W[key]
+                del self.wsrc[key]
+            else:
+                self.W[key] = old
+                self.wsrc[key] = old_src
+        self.trail.append(undo)
+        if target[0] in self.assign and target in self.reached:
+            self.work.append(("check", u, target))
+            for kind, t, nxt in self.out.get(target, ()):
+                if kind == _NV and t == u:
+                    continue
+                self.work.append(("relax", u, target, nxt))
+
+    def _check(self, u: int, node) -> None:
+        if (node, u) in self.fired:
+            return
+        if not _lt(self.dmax(node), self.lmin(u, node)):
+            self._fire(node, u)
+
+    def _fire(self, node, t: int) -> None:
+        c = self.c
+        key = (node, t)
+        self.fired.add(key)
+        self.trail.append(lambda: self.fired.discard(key))
+        cube = self.cubes[node[0]]
+        for effect in c.effects[t]:
+            if effect is None:
+                if c.trans[t].dmin == 0:
+                    raise _Conflict("event", node, t)
+                raise _Conflict("missed-preemption", node, t, self.dmax(node), self.lmin(t, node))
+            self._add_arc(node, _NV, t, c.image(cube, t, effect), node[1])
+
+    def _activate(self, node) -> None:
+        c = self.c
+        if node in self.active:
+            return
+        self.active.add(node)
+        self.trail.append(lambda: self.active.discard(node))
+        leaf, ghost = node
+        cube = self.cubes[leaf]
+        d = self.dmax(node)
+        for t in c.nonvol:
+            if not c.meets(cube, c.pre[t]) or (node, t) in self.fired:
+                continue
+            if c.trans[t].dmin == 0 or not _lt(d, self.lmin(t, node)):
+                self._fire(node, t)
+        acting = self.assign[leaf] if ghost == NOOP else ghost
+        if acting == NOOP:
+            return
+        kind = _ACT if ghost == NOOP else _GHOST
+        if not c.within(cube, c.pre[acting]):
+            raise _Conflict("inappropriate", node, acting)
+        for effect in c.effects[acting]:
+            if effect is None:
+                raise _Conflict("failure-outcome", node, acting)
+            self._add_arc(node, kind, acting, c.image(cube, acting, effect), NOOP)
+
+    def _run(self) -> None:
+        work = self.work
+        while work:
+            task = work.pop()
+            op = task[0]
+            if op == "relax":
+                self._relax(task[1], task[2], task[3])
+            elif op == "check":
+                self._check(task[1], task[2])
+            else:
+                node = task[1]
+                if node in self.reached and node[0] in self.assign and self.is_leaf(node[0]):
+                    self._activate(node)
+
+    # -- decisions ----------------------------------------------------------------
+    def assign_action(self, leaf: int, action: int) -> None:
+        """Give ``leaf`` an action (or NOOP); raises :class:`_Conflict`."""
+        self.assign[leaf] = action
+        self.decided_by[leaf] = self.depth
+
+        def undo() -> None:
+            del self.assign[leaf]
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        try:
+            for node in sorted(self.of_leaf.get(leaf, ())):
+                self.work.append(("activate", node))
+            # ghosts into this leaf, deferred until its rule was known
+            for source, kind, t, image in list(self.inn.get((leaf, NOOP), ())):
+                if kind != _NV or source[1] != NOOP:
+                    continue
+                rule = self.assign.get(source[0], NOOP)
+                if rule != NOOP and rule != action:
+                    self._link(source, kind, t, image, (leaf, rule))
+            self._run()
+        except _Conflict:
+            self.work.clear()
+            raise
+
+    def split(self, leaf: int, k: int) -> list[int]:
+        """Split an unassigned leaf by the values of feature ``k``."""
+        cube = self.cubes[leaf]
+        kids: dict[int, int] = {}
+        for j in range(len(self.c.values[k])):
+            bit = 1 << j
+            if cube[k] & bit:
+                child = list(cube)
+                child[k] = bit
+                kids[bit] = self.new_leaf(tuple(child))
+                self.leaf_parent[kids[bit]] = leaf
+                self.created_by[kids[bit]] = self.depth
+        self.children[leaf] = (k, kids)
+        self.splits += 1
+
+        def undo() -> None:
+            del self.children[leaf]
+            self.splits -= 1
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        try:
+            for node in sorted(self.of_leaf.get(leaf, ())):
+                for source, kind, t, image in list(self.inn.get(node, ())):
+                    for child in kids.values():
+                        if self.c.meets(self.cubes[child], image):
+                            target = (child, node[1])
+                            self._link(source, kind, t, image, target)
+                if node in self.initial_nodes:
+                    for child in kids.values():
+                        if self.c.meets(self.cubes[child], self.c.initial):
+                            cnode = (child, NOOP)
+                            if cnode not in self.initial_nodes:
+                                self.initial_nodes.add(cnode)
+                                self.trail.append(lambda cnode=cnode: self.initial_nodes.discard(cnode))
+                            self._reach(cnode)
+            self._run()
+        except _Conflict:
+            self.work.clear()
+            raise
+        return list(kids.values())
+
+    # -- provenance ---------------------------------------------------------------------
+    def culprits(self, conflict: "_Conflict") -> set[int]:
+        """The decisions (stack depths) a conflict rests on: the leaves on the
+        path that reached its node, the enabling predecessors that lowered
+        ``L_min``, recursively, and the splits that created those leaves.
+        Keeping these decisions keeps the conflict (the graph is monotone)."""
+        leaves: set[int] = set()
+        seen: set = set()
+        timed = set(self.c.timed)
+        stack: list[tuple] = [("node", conflict.node)]
+        if conflict.kind == "missed-preemption" and conflict.transition is not None:
+            stack.append(("w", conflict.transition, conflict.node))
+        while stack:
+            item = stack.pop()
+            if item in seen:
+                continue
+            seen.add(item)
+            if item[0] == "node":
+                node = item[1]
+                leaves.add(node[0])
+                via = self.parent.get(node)
+                if via is not None:
+                    src, kind, t = via
+                    stack.append(("node", src))
+                    if kind == _NV and t in timed:
+                        stack.append(("w", t, src))
+            else:
+                _, u, node = item
+                src = self.wsrc.get((u, node))
+                if src is not None:
+                    stack.append(("node", src))
+                    stack.append(("w", u, src))
+        out: set[int] = set()
+        for leaf in leaves:
+            if leaf in self.assign:
+                out.add(self.decided_by[leaf])
+            n = leaf
+            while n in self.created_by:
+                out.add(self.created_by[n])
+                n = self.leaf_parent[n]
+        out.discard(-1)
+        return out
+
+    # -- reading the result ---------------------------------------------------------
+    def live_leaves(self) -> list[int]:
+        return sorted({n[0] for n in self.reached if self.is_leaf(n[0])})
+
+
+# -- the search -----------------------------------------------------------------------
+
+@dataclass
+class _DeadEnd:
+    leaf_cube: tuple[int, ...]
+    conflicts: list[tuple[int | None, _Conflict | None, tuple[int, ...]]]  # (alternative action, conflict, its cube)
+    order: int
+    reached_by: str = ""
+
+
+class _Search:
+    """Depth-first refinement search over a :class:`_Graph`."""
+
+    def __init__(self, c: _Compiled, response: Sequence[Fraction | None], *, concrete: bool,
+                 budget: int, deadline: float | None) -> None:
+        self.c = c
+        self.g = _Graph(c, response, concrete)
+        self.concrete = concrete
+        self.budget = budget
+        self.deadline = deadline
+        self.decisions = 0
+        self.backtracks = 0
+        self.dead_ends: list[_DeadEnd] = []
+        self.exhausted = False
+        self.start_conflict: _Conflict | None = None
+
+    # -- heuristics ---------------------------------------------------------------
+    def threats(self, cube) -> list[int]:
+        c = self.c
+        return [t for t in c.nonvol if t in c.failing and c.meets(cube, c.pre[t])]
+
+    def alternatives(self, leaf: int, named: Iterable[int] = ()) -> list[tuple[str, int]]:
+        c = self.c
+        cube = self.g.cubes[leaf]
+        threats = self.threats(cube)
+        certain_event = any(c.trans[t].dmin == 0 and c.within(cube, c.pre[t]) for t in threats)
+        timed_threats = [t for t in threats if c.trans[t].dmin > 0]
+        actions: list[tuple[tuple, int]] = []
+        here = c.goal_count(cube)
+        for a in c.actions:
+            if not c.within(cube, c.pre[a]) or None in c.effects[a]:
+                continue
+            images = [c.image(cube, a, e) for e in c.effects[a]]
+            disables = sum(1 for t in timed_threats if not any(c.meets(img, c.pre[t]) for img in images))
+            gain = min(c.goal_count(img) for img in images) - here
+            stays = sum(1 for img in images if c.meets(img, cube))
+            actions.append(((-disables, -gain, stays, c.trans[a].wcet, c.trans[a].name), a))
+        actions.sort()
+        ordered: list[tuple[str, int]] = []
+        if timed_threats:
+            ordered = [("act", a) for _, a in actions] + [("act", NOOP)]
+        else:
+            positive = [("act", a) for key, a in actions if key[1] < 0]
+            rest = [("act", a) for key, a in actions if key[1] >= 0]
+            ordered = positive + [("act", NOOP)] + rest
+        if certain_event:
+            return []
+        if self.concrete:
+            return ordered
+        splits = [("split", k) for k in self.split_features(cube, threats, named)]
+        if not threats:
+            return ordered + splits
+        if len(timed_threats) < len(threats) or not actions:
+            return splits + ordered
+        # DAP: the best assignment first, then refinement, then the others
+        return ordered[:1] + splits + ordered[1:]
+
+    def split_features(self, cube, threats, named: Iterable[int]) -> list[int]:
+        c = self.c
+        free = [k for k in range(len(cube)) if cube[k] & (cube[k] - 1)]
+        if not free:
+            return []
+        score = {k: 0 for k in free}
+        for t in threats:
+            if not c.within(cube, c.pre[t]):
+                for k in c.pre_features[t]:
+                    if k in score:
+                        score[k] += 8
+        for a in c.actions:
+            if c.meets(cube, c.pre[a]) and not c.within(cube, c.pre[a]):
+                useful = any(not c.meets(c.image(cube, a, e), c.pre[t]) for t in threats for e in c.effects[a] if e)
+                for k in c.pre_features[a]:
+                    if k in score:
+                        score[k] += 4 if useful else 1
+        if threats:
+            for u in c.nonvol:
+                if c.meets(cube, c.pre[u]) and any(e and c.meets(c.image(cube, u, e), cube) for e in c.effects[u]):
+                    for k in c.post_features[u]:
+                        if k in score:
+                            score[k] += 2
+        for k in named:
+            if k in score:
+                score[k] += 3
+        for g in c.goals:
+            for k in range(len(cube)):
+                if k in score and g[k] != c.full[k]:
+                    score[k] += 1
+        ranked = sorted((k for k in free if score[k] > 0), key=lambda k: (-score[k], k))
+        return ranked or free
+
+    def named_features(self, conflict: _Conflict, leaf: int) -> set[int]:
+        """Features a conflict points at, free in ``leaf``: the precondition
+        of the transition not preempted (or of the action at fault)."""
+        c = self.c
+        cube = self.g.cubes[leaf]
+        out = set()
+        if conflict.transition is not None:
+            out |= c.pre_features[conflict.transition]
+            out |= c.post_features[conflict.transition]
+        return {k for k in out if cube[k] & (cube[k] - 1)}
+
+    def _alt_text(self, kind: str, value: int) -> str:
+        if kind == "split":
+            return f"split on {self.c.names[value]}"
+        return "no-op" if value == NOOP else self.c.trans[value].name
+
+    def reached_by(self, leaf: int) -> str:
+        """How the search reached ``leaf``: the arc in, and, for a temporal
+        not preempted there, the inequality that failed."""
+        g, c = self.g, self.c
+        for node in sorted(g.of_leaf.get(leaf, ())):
+            via = g.parent.get(node)
+            if via is None:
+                return "an initial state"
+            src, kind, t = via
+            name = c.trans[t].name
+            where = c.text(g.cubes[src[0]])
+            if kind == _NV and c.trans[t].dmin > 0:
+                return (f"reached from {where} by the {c.trans[t].kind} {name}, not preempted there: "
+                        f"D_max = {format_time(g.dmax(src))} is not < L_min({name}) = {format_time(g.lmin(t, src))}")
+            what = {_NV: f"the {c.trans[t].kind} {name}", _ACT: f"the action {name}", _GHOST: f"the late action {name}"}[kind]
+            return f"reached from {where} by {what}"
+        return ""
+
+    # -- the loop -------------------------------------------------------------------
+    def run(self) -> bool:
+        g = self.g
+        try:
+            g.start()
+        except _Conflict as conflict:
+            self.start_conflict = conflict
+            return False
+        # entry: [leaf, alternatives, next index, mark, conflicts, named features, conflict set]
+        stack: list[list] = []
+        while True:
+            leaf = g.frontier()
+            if leaf is None:
+                return True
+            stack.append([leaf, self.alternatives(leaf), 0, g.mark(), [], set(), set()])
+            while True:
+                depth = len(stack) - 1
+                entry = stack[depth]
+                leaf, alts, _, mark, conflicts, named, cset = entry
+                success = False
+                while entry[2] < len(alts):
+                    if self.decisions >= self.budget or (self.deadline is not None and time.perf_counter() > self.deadline):
+                        self.exhausted = True
+                        return False
+                    kind, value = alts[entry[2]]
+                    entry[2] += 1
+                    g.undo(mark)
+                    g.depth = depth
+                    self.decisions += 1
+                    try:
+                        if kind == "act":
+                            g.assign_action(leaf, value)
+                        else:
+                            g.split(leaf, value)
+                        success = True
+                        if _TRACE:
+                            _TRACE(f"{depth} {self.c.text(g.cubes[leaf])}: {self._alt_text(kind, value)} ok")
+                        break
+                    except _Conflict as conflict:
+                        if _TRACE:
+                            _TRACE(f"{depth} {self.c.text(g.cubes[leaf])}: {self._alt_text(kind, value)} -> {conflict.kind} "
+                                   f"{self.c.trans[conflict.transition].name if conflict.transition is not None else ''} at "
+                                   f"{self.c.text(g.cubes[conflict.node[0]])} ghost={conflict.node[1]} D={conflict.dmax} L={conflict.lmin}"
+                                   f" culprits={sorted(g.culprits(conflict) - {depth})}")
+                        cset |= g.culprits(conflict) - {depth}
+                        cube = g.cubes[conflict.node[0]]
+                        conflicts.append((value if kind == "act" else None, conflict, cube))
+                        new = self.named_features(conflict, leaf) - named
+                        if new and not self.concrete:
+                            named |= new
+                            done = set(alts)
+                            extra = [("split", k) for k in self.split_features(g.cubes[leaf], self.threats(g.cubes[leaf]), named)
+                                     if ("split", k) not in done]
+                            alts[entry[2]:entry[2]] = extra
+                if success:
+                    break
+                g.undo(mark)
+                self.dead_ends.append(_DeadEnd(g.cubes[leaf], conflicts, len(self.dead_ends),
+                                               self.reached_by(leaf)))
+                self.backtracks += 1
+                if not cset:
+                    return False          # the conflicts rest on no decision: no plan
+                target = max(cset)
+                del stack[target + 1:]
+                stack[target][6] |= cset - {target}
+
+
+# -- the why ------------------------------------------------------------------------------
+
+def _best_bound(c: _Compiled, cube, t: int, response) -> tuple[Fraction | None, str | None]:
+    """The least response bound of an action necessarily enabled on ``cube``
+    whose every outcome disables ``t`` (None: no such action)."""
+    best: tuple[Fraction, str] | None = None
+    for a in c.actions:
+        if not c.within(cube, c.pre[a]) or None in c.effects[a]:
+            continue
+        if any(c.meets(c.image(cube, a, e), c.pre[t]) for e in c.effects[a]):
+            continue
+        r = response[a]
+        if best is None or r < best[0]:
+            best = (r, c.trans[a].name)
+    return (best[0], best[1]) if best else (None, None)
+
+
+def _reason(search: _Search, response, proved: bool) -> NoPlanReason:
+    c = search.c
+    conflict_list: list[tuple[tuple[int, ...], _Conflict]] = []
+    if search.start_conflict is not None:
+        cf = search.start_conflict
+        conflict_list.append((search.g.cubes[cf.node[0]], cf))
+    # the most specific dead end's own conflicts first
+    for dead in sorted(search.dead_ends, key=lambda d: (c.size(d.leaf_cube), d.order)):
+        for _alt, cf, cube in dead.conflicts:
+            if cf is not None:
+                conflict_list.append((cube, cf))
+    rank = {"event": 0, "missed-preemption": 1, "inappropriate": 2, "failure-outcome": 3}
+    chosen = None
+    if conflict_list:
+        # prefer the most specific state, then the most telling kind
+        chosen = min(conflict_list, key=lambda item: (c.size(item[0]), rank.get(item[1].kind, 9)))
+    if chosen is None:
+        dead = sorted(search.dead_ends, key=lambda d: (c.size(d.leaf_cube), d.order))
+        cube = dead[0].leaf_cube if dead else c.full
+        t = next((x for x in search.threats(cube)), None)
+        msg = (f"no plan: in {c.text(cube)} every assignment and refinement failed"
+               + (f" against {c.trans[t].name}" if t is not None else ""))
+        return _finish(NoPlanReason("budget" if not proved else "no-action", msg, c.describe(cube),
+                                    c.trans[t].name if t is not None else None, proved=proved), proved)
+    cube, cf = chosen
+    where = c.text(cube)
+    name = c.trans[cf.transition].name if cf.transition is not None else None
+    if cf.kind == "event":
+        msg = (f"in the reachable state(s) {where}, the event {name} leads to failure; "
+               f"an event may happen at once (delay 0), so no action can preempt it")
+        return _finish(NoPlanReason("unpreemptable-event", msg, c.describe(cube), name, Fraction(0), None, None, proved), proved)
+    if cf.kind == "missed-preemption":
+        t = cf.transition
+        needed = c.trans[t].dmin - search.g.W.get((t, cf.node), Fraction(0)) if cf.lmin is None else cf.lmin
+        best, best_action = _best_bound(c, cube, t, response)
+        kind_text = f"{c.trans[t].kind} {name}"
+        if best is None:
+            msg = (f"in the reachable state(s) {where}, the {kind_text} leads to failure after "
+                   f"{format_time(c.trans[t].dmin)} and no action enabled in all of them disables it "
+                   f"(its precondition {c.text(c.pre[t])} stays true)")
+            return _finish(NoPlanReason("no-action", msg, c.describe(cube), name, needed, None, None, proved), proved)
+        msg = (f"in the reachable state(s) {where}, the {kind_text} leads to failure: it must be preempted "
+               f"within L_min = {format_time(needed)}, but the best response bound any enabled action could get is "
+               f"R({best_action}) = {format_time(best)}, which is not < {format_time(needed)}")
+        if needed < c.trans[t].dmin:
+            msg += f" (MIN-DELAY {format_time(c.trans[t].dmin)}, less the dwell of the states before it)"
+        return _finish(NoPlanReason("deadline", msg, c.describe(cube), name, needed, best, best_action, proved), proved)
+    if cf.kind == "inappropriate":
+        msg = (f"in the reachable state(s) {where}, the action {name} could land (as a ghost) where its "
+               f"precondition {c.text(c.pre[cf.transition])} is false")
+        return _finish(NoPlanReason("inappropriate", msg, c.describe(cube), name, proved=proved), proved)
+    msg = f"in the reachable state(s) {where}, the action {name} has an outcome to failure"
+    return _finish(NoPlanReason("failure-outcome", msg, c.describe(cube), name, proved=proved), proved)
+
+
+def _finish(reason: NoPlanReason, proved: bool) -> NoPlanReason:
+    if proved:
+        return reason
+    return NoPlanReason("budget", "the search budget ran out before a plan was found; the most specific dead end: "
+                        + reason.message, reason.cube, reason.transition, reason.needed, reason.best,
+                        reason.best_action, False)
+
+
+# -- from nodes to rules --------------------------------------------------------------
+
+def _expand(c: _Compiled, cube: tuple[int, ...], off: Sequence[tuple[int, ...]]) -> tuple[int, ...]:
+    """Widen each feature of ``cube`` to its whole domain where that keeps it
+    clear of ``off`` (espresso's EXPAND step, greedy, feature order)."""
+    cur = list(cube)
+    for k in range(len(cur)):
+        if cur[k] == c.full[k]:
+            continue
+        trial = list(cur)
+        trial[k] = c.full[k]
+        if not any(c.meets(trial, o) for o in off):
+            cur = trial
+    return tuple(cur)
+
+
+def _minimized_tests(c: _Compiled, regions: dict[int, list[tuple[int, ...]]]) -> dict[int, list[tuple[int, ...]]]:
+    """A test per action: cubes covering its leaves, clear of every other
+    reachable leaf (unreachable states are don't-cares)."""
+    tests: dict[int, list[tuple[int, ...]]] = {}
+    for a, cubes in regions.items():
+        if a == NOOP:
+            continue
+        off = [cube for b, cs in regions.items() if b != a for cube in cs]
+        chosen: list[tuple[int, ...]] = []
+        for cube in cubes:
+            if any(c.within(cube, done) for done in chosen):
+                continue
+            wide = _expand(c, cube, off)
+            chosen = [x for x in chosen if not c.within(x, wide)]
+            chosen.append(wide)
+        tests[a] = chosen
+    return tests
+
+
+def _literals(c: _Compiled, cube: tuple[int, ...]) -> tuple[Literal, ...]:
+    lits = []
+    for k, m in enumerate(cube):
+        if m == c.full[k]:
+            continue
+        allowed = frozenset(v for j, v in enumerate(c.values[k]) if m >> j & 1)
+        lits.append(Literal(c.names[k], allowed, False, tuple(v for v in c.values[k] if v in allowed)))
+    return tuple(lits)
+
+
+def _build_plan(c: _Compiled, g: _Graph, test_time: Fraction, domain: Domain) -> tuple[Plan, dict, list[int]]:
+    regions: dict[int, list[tuple[int, ...]]] = {}
+    for leaf in g.live_leaves():
+        regions.setdefault(g.assign[leaf], []).append(g.cubes[leaf])
+    tests = _minimized_tests(c, regions)
+    used = sorted(tests, key=lambda a: c.trans[a].name)
+    rules = tuple(Rule(i, tuple(_literals(c, cube) for cube in tests[a]), c.trans[a].name) for i, a in enumerate(used))
+    plan = Plan(path=os.path.join(os.path.dirname(domain.path) or ".", "synthesized.yaml"), domain=domain,
+                rules=rules, schedule=Schedule(test_time=test_time, loop=tuple(range(len(rules)))))
+    return plan, regions, used
+
+
+# -- scheduling -------------------------------------------------------------------------
+
+def _round_robin(c: _Compiled, used: Sequence[int], test_time: Fraction) -> dict[int, Fraction]:
+    total = sum((test_time + c.trans[a].wcet for a in used), Fraction(0))
+    return {a: total + test_time + c.trans[a].wcet for a in used}
+
+
+def _loop_for(c: _Compiled, used: Sequence[int], test_time: Fraction, bounds: dict[int, Fraction]):
+    """A loop of the rules ``used`` (in order) whose ``R_i <= bounds[a_i]``,
+    or None. The scheduler builds it; round robin is tried first."""
+    if not used:
+        return ()
+    runtimes = [test_time + c.trans[a].wcet for a in used]
+    rr = tuple(range(len(used)))
+    seps = max_separations(rr, runtimes)
+    if all(s + r <= bounds[a] for s, r, a in zip(seps, runtimes, used)):
+        return rr
+    try:
+        from .schedule import find_loop
+    except ImportError:
+        return None
+    max_pers = [bounds[a] - r for a, r in zip(used, runtimes)]
+    if any(m < r for m, r in zip(max_pers, runtimes)):
+        return None
+    result = find_loop(runtimes, max_pers, explain=False)
+    return tuple(result.loop) if result.exists else None
+
+
+# -- entry points ------------------------------------------------------------------------
+
+def _verify(plan: Plan, backend: str):
+    """The latency engine's verdict on ``plan`` (None when not available)."""
+    try:
+        from .latency import verify_latency
+    except ImportError:
+        verify_latency = None
+    if verify_latency is not None:
+        return verify_latency(plan, backend=backend), "latency"
+    from .plangraph import explicit_plan_graph
+    graph = explicit_plan_graph(plan)
+    from .results import Verdict
+    return Verdict("latency", graph.verified, None, dict(graph.stats)), "plangraph"
+
+
+def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget: int = DEFAULT_BUDGET,
+                test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True,
+                planner: str = "dap") -> SynthesisResult:
+    """The shared planning loop of :func:`synthesize` and the classic planner."""
+    started = time.perf_counter()
+    deadline = None if seconds is None else started + seconds
+    c = _Compiled(domain)
+    stats = SynthesisStats(planner=planner)
+    bad_wcet = [c.trans[a].name for a in c.actions if not (test_time + (c.trans[a].wcet or 0)) > 0]
+    if bad_wcet:
+        raise ValueError(f"runtimes must be positive: action {bad_wcet[0]} has none")
+    # H0: every action at its best bound (its TAP alone in the loop)
+    hypothesis: dict[int, Fraction] = {a: 2 * (test_time + c.trans[a].wcet) for a in c.actions}
+    assumed: set[int] = set()
+    seen: list[frozenset[int]] = []
+    while True:
+        stats.rounds += 1
+        response: list[Fraction | None] = [None] * len(c.trans)
+        for a in c.actions:
+            response[a] = hypothesis[a]
+        search = _Search(c, response, concrete=concrete, budget=budget, deadline=deadline)
+        ok = search.run()
+        stats.nodes_created += len(search.g.cubes)
+        stats.splits += search.g.splits
+        stats.backtracks += search.backtracks
+        stats.decisions += search.decisions
+        if not ok:
+            stats.seconds = time.perf_counter() - started
+            proved = not search.exhausted
+            why = _reason(search, response, proved)
+            if assumed and stats.rounds > 1 and proved:
+                why = NoPlanReason(
+                    "unschedulable",
+                    f"a plan exists only with response bounds no TAP loop of its actions meets: "
+                    f"with the loop's bounds ({', '.join(f'R({c.trans[a].name}) = {format_time(hypothesis[a])}' for a in sorted(assumed))}) "
+                    f"planning fails because {why.message}",
+                    why.cube, why.transition, why.needed, why.best, why.best_action, True)
+            return SynthesisResult(None, stats, why)
+        g = search.g
+        plan, regions, used = _build_plan(c, g, test_time, domain)
+        loop = _loop_for(c, used, test_time, hypothesis)
+        if loop is None:
+            key = frozenset(used) | frozenset(assumed)
+            if key in seen:
+                stats.seconds = time.perf_counter() - started
+                return SynthesisResult(None, stats, NoPlanReason(
+                    "unschedulable", "no TAP loop of the actions "
+                    + ", ".join(c.trans[a].name for a in sorted(key)) + " meets the response bounds the plan needs",
+                    proved=False))
+            seen.append(key)
+            assumed |= set(used)
+            # the bounds a round-robin loop of every action used so far gives
+            rr = _round_robin(c, sorted(assumed), test_time)
+            hypothesis = {a: rr.get(a, hypothesis[a]) for a in c.actions}
+            for a in c.actions:
+                if a not in assumed:
+                    hypothesis[a] = rr[next(iter(rr))] - (test_time + c.trans[next(iter(rr))].wcet) + 2 * (test_time + c.trans[a].wcet)
+            continue
+        plan = Plan(path=plan.path, domain=domain, rules=plan.rules,
+                    schedule=Schedule(test_time=test_time, loop=loop))
+        stats.plan_nodes = len(g.live_leaves())
+        stats.graph_nodes = len([n for n in g.reached if g.is_leaf(n[0])])
+        stats.taps = len(plan.rules or ())
+        stats.reachable_states = sum(c.size(g.cubes[leaf]) for leaf in g.live_leaves())
+        nodes = tuple((c.describe(g.cubes[leaf]), None if g.assign[leaf] == NOOP else c.trans[g.assign[leaf]].name)
+                      for leaf in g.live_leaves())
+        result = SynthesisResult(plan, stats, None, None, nodes,
+                                 tuple((c.trans[a].name, hypothesis[a]) for a in used))
+        if verify:
+            verdict, engine = _verify(plan, backend)
+            result.verdict = verdict
+            stats.verified_by = engine if verdict.verified else None
+            if not verdict.verified:
+                stats.seconds = time.perf_counter() - started
+                raise RuntimeError(f"planner bug: the synthesized plan does not verify ({engine}): "
+                                   f"{getattr(getattr(verdict, 'trace', None), 'reason', None)}")
+        stats.seconds = time.perf_counter() - started
+        return result
+
+
+def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = True, budget: int = DEFAULT_BUDGET,
+               test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True) -> SynthesisResult:
+    """Synthesize a controller for ``domain`` (issue 7).
+
+    ``abstraction`` False runs the classic CIRCA planner over concrete
+    states. ``budget`` bounds the decisions per round, ``seconds`` the time.
+    With ``verify`` the plan is checked by the latency engine before it is
+    returned (a plan it rejects is a planner bug and raises).
+
+    >>> from circa_verify.grammar import parse_domain
+    >>> d = parse_domain(open('/work/shared/spec/conformance/emergency.circa').read(), 'e.circa')
+    >>> r = synthesize(d, verify=False)
+    >>> [rule.action for rule in r.plan.rules]
+    ['push-emergency-button']
+    """
+    return plan_search(domain, concrete=not abstraction, backend=backend, budget=budget, test_time=test_time,
+                       seconds=seconds, verify=verify, planner="dap" if abstraction else "classic")
+
+
+# -- writing the plan file -------------------------------------------------------------------
+
+_PLAIN = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.")
+
+
+def _scalar(text: str) -> str:
+    if text and set(text) <= _PLAIN and not text[0] in "-.":
+        return text
+    return "'" + text.replace("'", "''") + "'"
+
+
+def _when(literals: tuple[Literal, ...], domain: Domain) -> str:
+    parts = []
+    for lit in literals:
+        values = domain.feature(lit.feature).values
+        allowed = [v for v in values if v in lit.allowed]
+        rest = [v for v in values if v not in lit.allowed]
+        if len(allowed) == 1:
+            text = _scalar(allowed[0])
+        elif len(rest) == 1 and len(allowed) > 1:
+            text = "{not: " + _scalar(rest[0]) + "}"
+        else:
+            text = "[" + ", ".join(_scalar(v) for v in allowed) + "]"
+        parts.append(f"{_scalar(lit.feature)}: {text}")
+    return "{" + ", ".join(parts) + "}"
+
+
+def plan_yaml(plan: Plan, domain_ref: str, stats: SynthesisStats | None = None) -> str:
+    """The plan file text (INTERFACE.md section 2)."""
+    lines = ["# synthesized by circa-verify synth"
+             + (f" ({stats.planner}: {stats.plan_nodes} plan nodes, {stats.nodes_created} nodes created, "
+                f"{stats.splits} splits, {stats.backtracks} backtracks)" if stats else ""),
+             f"domain: {_scalar(domain_ref)}", "controller:"]
+    for rule in plan.iter_rules():
+        if len(rule.test) == 1:
+            lines.append(f"  - when: {_when(rule.test[0], plan.domain)}")
+        else:
+            lines.append("  - when:")
+            for cube in rule.test:
+                lines.append(f"      - {_when(cube, plan.domain)}")
+        lines.append(f"    do: {_scalar(rule.action)}")
+    if not plan.rules:
+        lines[-1] = "controller: []"
+    lines.append("schedule:")
+    lines.append(f"  test-time: {_scalar(format_time(plan.schedule.test_time).replace(' ', ''))}")
+    if plan.rules:
+        lines.append("  loop: [" + ", ".join(str(i) for i in plan.schedule.loop) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def write_synthesized_plan(result: SynthesisResult, path: str, domain_path: str) -> str:
+    """Write ``result.plan`` to ``path`` with ``domain:`` relative to it;
+    returns the text. Raises ValueError when there is no plan."""
+    if result.plan is None:
+        raise ValueError(f"no plan to write: {result.why}")
+    ref = os.path.relpath(os.path.abspath(domain_path), os.path.dirname(os.path.abspath(path)) or ".")
+    text = plan_yaml(result.plan, ref, result.stats)
+    with open(path, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    return text

@@ -1,0 +1,803 @@
+"""The latency-bound verifier: the seed's CIRCA model on BDD node sets.
+
+Seed, "Definitions" and "Algorithm"; SEMANTICS.md section 4, exactly. The
+verdict is the verdict of the *finest* plan graph (one node per reachable
+``(state, pending ghost)``), computed without enumerating states:
+
+1. **Coarse pass.** Nodes are the rule regions paired with a pending ghost
+   (one node per rule, plus "no rule"), cut down to the states reachable when
+   no transition is ever preempted (a superset of every plan graph's states,
+   closed under every arc), with the seed's possibly/necessarily enabled
+   readings. A coarse graph that verifies proves the finest one
+   (SEMANTICS.md sections 4 and 5: refining never loses precision), and its
+   nodes are the certificate.
+2. **Refinement.** Otherwise the coarse counterexample may be spurious, and
+   the nodes are refined to the finest partition, held symbolically: node
+   sets are BDDs over the world features plus ``@ghost``, and states that
+   share their bound values stay together. For each nonvolitional ``t`` with
+   ``dmin(t) > 0`` the sets ``Ge_s(t) = {n : W(t, n) >= s}``, where
+   ``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)``, are computed for the
+   finitely many sums ``s`` of dwell values below ``dmin(t)``; ``t`` is not
+   preempted at ``n`` iff ``n in Ge_dmin(t)`` (equivalent to
+   ``D_max(n) >= L_min(t, n)``). Reachability given the preemption sets and
+   preemption sets given the arcs alternate until stable (both monotone: the
+   least fixpoint of section 4).
+
+The fixpoint returns its iterates (BFS layers); :func:`_witness` builds the
+counterexample from them, backwards, with concrete states (omega style).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Iterable, Mapping, Sequence
+
+from .bounds import response_bounds
+from .model import Kind, Literal, Plan, Transition
+from .plangraph import Bound, PlanArc, PlanGraph, PlanNode, dwell, latency_lower_bounds
+from .results import Reason, Trace, TraceStep, Verdict
+from .symbolic import make_space
+from .timeq import format_time, time_lt
+from .world import World
+
+__all__ = ["verify_latency", "GHOST"]
+
+#: The engine's own feature: the pending ghost (``none`` or a rule index).
+GHOST = "@ghost"
+
+Set = Any
+
+
+def _ghost_value(rule: int | None) -> str:
+    return "none" if rule is None else str(rule)
+
+
+# -- the closed loop of section 3, symbolically ------------------------------
+
+class _Loop:
+    """The sets the latency semantics needs, on one state space."""
+
+    def __init__(self, plan: Plan, backend: str) -> None:
+        if plan.rules is None:
+            raise ValueError("the plan has no controller: synthesize one first")
+        self.plan = plan
+        self.domain = domain = plan.domain
+        self.rules = plan.rules
+        self.response = response_bounds(plan)
+        self.world = World(domain, plan.rules)
+        n = len(self.rules)
+        self.space = sp = make_space(domain, backend, extra=[(GHOST, ("none",) + tuple(str(i) for i in range(n)))])
+        self.none = sp.assignment({GHOST: "none"})
+        self.ghost_is = [sp.assignment({GHOST: str(i)}) for i in range(n)]
+        holds = [self._test(rule.test) for rule in self.rules]
+        self.region: list[Set] = []
+        earlier = sp.empty
+        for h in holds:
+            self.region.append(sp.difference(h, earlier))
+            earlier = sp.union(earlier, h)
+        self.norule = sp.complement(earlier)
+        self.ambiguous = sp.empty
+        for a in range(n):
+            for b in range(a + 1, n):
+                if self.rules[a].action != self.rules[b].action:
+                    self.ambiguous = sp.union(self.ambiguous, sp.intersect(holds[a], holds[b]))
+        self.pre = {t.name: sp.conjunction(t.pre) for t in domain.transitions}
+        self.init = sp.intersect(sp.conjunction(domain.initial), self.none)
+        leave = sp.empty
+        for i in range(n):
+            leave = sp.union(leave, sp.difference(self.ghost_is[i], self.region[i]))
+        #: ``(s', i)`` with ``rule(s') != i``: where a created ghost may land
+        self.leave_tag = leave
+        self.nonvolitional = domain.nonvolitional
+        self.timed = tuple(t for t in domain.nonvolitional if t.dmin > 0)
+        self.actions: dict[str, tuple[int, ...]] = {}
+        for rule in self.rules:
+            self.actions.setdefault(rule.action, ())
+            self.actions[rule.action] += (rule.index,)
+        #: nodes whose action (current, or pending ghost) is ``a``
+        self.acting: dict[str, Set] = {}
+        for name, indices in self.actions.items():
+            current = sp.intersect(self.none, self._union(self.region[i] for i in indices))
+            ghosts = self._union(self.ghost_is[i] for i in indices)
+            self.acting[name] = sp.union(current, ghosts)
+        self._dwell_classes()
+
+    def _union(self, sets: Iterable[Set]) -> Set:
+        result = self.space.empty
+        for s in sets:
+            result = self.space.union(result, s)
+        return result
+
+    def _test(self, test: Sequence[Sequence[Literal]]) -> Set:
+        return self._union(self.space.conjunction(cube) for cube in test)
+
+    def _dwell_classes(self) -> None:
+        """``D_max`` by value: ``at_least(d)`` = (no rule, or a rule with
+        ``R >= d``) and no enabled reliable with ``dmax < d`` and (no ghost, or
+        a ghost with ``R >= d``)."""
+        sp = self.space
+        reliables = self.domain.by_kind(Kind.RELIABLE)
+        values = sorted(set(self.response) | {r.max_delay for r in reliables if r.max_delay is not None})
+
+        def at_least(d: Fraction) -> Set:
+            rules = sp.union(self.norule, self._union(self.region[i] for i, r in enumerate(self.response) if r >= d))
+            ghosts = sp.union(self.none, self._union(self.ghost_is[i] for i, r in enumerate(self.response) if r >= d))
+            result = sp.intersect(rules, ghosts)
+            for r in reliables:
+                if r.max_delay is not None and r.max_delay < d:
+                    result = sp.difference(result, self.pre[r.name])
+            return result
+
+        #: the nodes with infinite dwell: no rule, no reliable, no ghost
+        self.infinite = sp.intersect(self.norule, self.none)
+        for r in reliables:
+            self.infinite = sp.difference(self.infinite, self.pre[r.name])
+        levels = [at_least(d) for d in values]
+        #: ``(d, nodes with D_max = d)``, ascending
+        self.dwell_classes: list[tuple[Fraction, Set]] = []
+        for k, d in enumerate(values):
+            upper = levels[k + 1] if k + 1 < len(values) else self.infinite
+            part = sp.difference(levels[k], upper)
+            if not sp.is_empty(part):
+                self.dwell_classes.append((d, part))
+
+    # -- arcs -----------------------------------------------------------------
+    def tag(self, nodes: Set) -> Set:
+        """``(s, i)`` for every ``(s, none)`` in ``nodes`` where rule ``i`` applies."""
+        sp = self.space
+        plain = sp.intersect(nodes, self.none)
+        return self._union(
+            sp.image(sp.intersect(plain, self.region[i]), {GHOST: str(i)}) for i in range(len(self.rules))
+        )
+
+    def allowed(self, t: Transition, sources: Set, unpreempted: Mapping[str, Set]) -> Set:
+        """The nodes of ``sources`` with an arc of nonvolitional ``t``."""
+        src = self.space.intersect(sources, self.pre[t.name])
+        if t.dmin > 0:
+            src = self.space.intersect(src, unpreempted[t.name])
+        return src
+
+    def post(self, sources: Set, unpreempted: Mapping[str, Set], tagged_unpreempted: Mapping[str, Set],
+             exclude: str | None = None) -> Set:
+        """Every node an arc from ``sources`` reaches (FAILURE aside), over
+        arcs labelled other than ``exclude`` (a nonvolitional transition)."""
+        sp = self.space
+        out = []
+        tagged = None
+        for t in self.nonvolitional:
+            if t.name == exclude:
+                continue
+            src = self.allowed(t, sources, unpreempted)
+            if sp.is_empty(src):
+                continue
+            if tagged is None:
+                tagged = self.tag(sources)
+            tsrc = sp.intersect(sp.intersect(tagged, self.pre[t.name]), tagged_unpreempted[t.name])
+            for o in t.outcomes:
+                if o.failure:
+                    continue
+                out.append(sp.image(src, o.as_dict()))
+                if not sp.is_empty(tsrc):
+                    out.append(sp.intersect(sp.image(tsrc, o.as_dict()), self.leave_tag))
+        for name in self.actions:
+            src = sp.intersect(sp.intersect(sources, self.acting[name]), self.pre[name])
+            if sp.is_empty(src):
+                continue
+            for o in self.domain.transition(name).outcomes:
+                if not o.failure:
+                    out.append(sp.image(src, {**o.as_dict(), GHOST: "none"}))
+        return self._union(out)
+
+    def tagged(self, unpreempted: Mapping[str, Set]) -> dict[str, Set]:
+        """``tag`` of every preemption set (events: of every node)."""
+        everything = self.tag(self.space.full)
+        return {t.name: (self.tag(unpreempted[t.name]) if t.dmin > 0 else everything) for t in self.nonvolitional}
+
+    def bad(self, reached: Set, unpreempted: Mapping[str, Set]) -> Set:
+        """Reached nodes with an arc to FAILURE, or an ambiguous state."""
+        sp = self.space
+        result = sp.intersect(reached, self.ambiguous)
+        for t in self.nonvolitional:
+            if t.leads_to_failure:
+                result = sp.union(result, self.allowed(t, reached, unpreempted))
+        for name in self.actions:
+            acting = sp.intersect(reached, self.acting[name])
+            result = sp.union(result, sp.difference(acting, self.pre[name]))
+            if self.domain.transition(name).leads_to_failure:
+                result = sp.union(result, sp.intersect(acting, self.pre[name]))
+        return result
+
+
+# -- the exact fixpoint -------------------------------------------------------
+
+@dataclass
+class _Fixpoint:
+    """The iterates of the least fixpoint: BFS layers and preemption sets."""
+
+    layers: list[Set]
+    reached: Set
+    unpreempted: dict[str, Set]
+    tagged_unpreempted: dict[str, Set]
+    iterations: int
+    thresholds: int
+
+
+def _sums_below(values: Sequence[Fraction], limit: Fraction) -> list[Fraction]:
+    """Every sum of one or more of ``values`` (with repetition) below ``limit``."""
+    found: set[Fraction] = set()
+    frontier = [v for v in values if v < limit]
+    found.update(frontier)
+    while frontier:
+        nxt = []
+        for s in frontier:
+            for v in values:
+                total = s + v
+                if total < limit and total not in found:
+                    found.add(total)
+                    nxt.append(total)
+        frontier = nxt
+    return sorted(found)
+
+
+def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set],
+                 tagged_unpreempted: Mapping[str, Set]) -> tuple[list[Fraction], dict[Fraction, Set], dict[Fraction, Set], Set]:
+    """``Ge_s(t)`` for every threshold ``s``: the reached, ``t``-enabled nodes
+    with ``W(t, n) >= s``, and the cached ``Post_{!=t}(Ge_s)``.
+
+    ``n in Ge_s`` iff ``D_max(n) >= s`` or some enabling predecessor ``p`` has
+    ``W(t, p) >= s - D_max(n)``; ``W(t, p)`` is a sum of dwell values, so
+    ``s - D_max(n)`` rounds up to the next such sum, which is below ``s``.
+    """
+    sp = loop.space
+    enabled = sp.intersect(reached, loop.pre[t.name])
+    classes = [(d, sp.intersect(part, enabled)) for d, part in loop.dwell_classes]
+    classes = [(d, part) for d, part in classes if not sp.is_empty(part)]
+    infinite = sp.intersect(enabled, loop.infinite)
+    thresholds = _sums_below([d for d, _ in classes], t.dmin) + [t.dmin]
+    ge: dict[Fraction, Set] = {}
+    posts: dict[Fraction, Set] = {}
+
+    def post_of(level: Fraction) -> Set:
+        if level not in posts:
+            posts[level] = sp.intersect(
+                loop.post(ge[level], unpreempted, tagged_unpreempted, exclude=t.name), enabled)
+        return posts[level]
+
+    def ceil(x: Fraction) -> Fraction | None:
+        for s in thresholds:
+            if s >= x:
+                return s
+        return None
+
+    for s in thresholds:
+        result = infinite
+        for d, part in classes:
+            if d > s:
+                result = sp.union(result, part)
+                continue
+            level = ceil(s - d)
+            if level is None or level >= s:
+                raise RuntimeError(f"threshold {s - d} has no smaller sum (internal error)")
+            result = sp.union(result, sp.intersect(part, post_of(level)))
+        ge[s] = result
+    return thresholds, ge, posts, enabled
+
+
+def _fixpoint(loop: _Loop) -> _Fixpoint:
+    """The least plan graph: reachability and preemption, alternated."""
+    sp = loop.space
+    unpreempted = {t.name: sp.empty for t in loop.timed}
+    iterations = 0
+    thresholds = 0
+    while True:
+        iterations += 1
+        tagged = loop.tagged(unpreempted)
+        layers = [loop.init]
+        reached = loop.init
+        frontier = loop.init
+        while not sp.is_empty(frontier):
+            frontier = sp.difference(loop.post(frontier, unpreempted, tagged), reached)
+            if sp.is_empty(frontier):
+                break
+            layers.append(frontier)
+            reached = sp.union(reached, frontier)
+        fresh = {}
+        for t in loop.timed:
+            levels, ge, _posts, _enabled = _weight_sets(loop, t, reached, unpreempted, tagged)
+            thresholds = max(thresholds, len(levels))
+            fresh[t.name] = ge[t.dmin]
+        if all(sp.equal(fresh[name], unpreempted[name]) for name in fresh):
+            return _Fixpoint(layers, reached, unpreempted, tagged, iterations, thresholds)
+        unpreempted = fresh
+
+
+# -- the coarse pass -----------------------------------------------------------
+
+def _coarse(loop: _Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
+    """The plan graph with one node per rule region and pending ghost."""
+    sp = loop.space
+    n = len(loop.rules)
+    # Blocks cover the untimed reachable set (every arc present): it holds
+    # every node of the finest graph and is closed under every arc, so the
+    # coarse graph's nodes cover every image.
+    everything = {t.name: sp.full for t in loop.timed}
+    tagged_all = loop.tagged(everything)
+    untimed = frontier = loop.init
+    while not sp.is_empty(frontier):
+        frontier = sp.difference(loop.post(frontier, everything, tagged_all), untimed)
+        untimed = sp.union(untimed, frontier)
+    regions: list[tuple[int | None, Set]] = [(i, sp.intersect(loop.region[i], untimed)) for i in range(n)]
+    regions.append((None, sp.intersect(loop.norule, untimed)))
+    blocks: list[tuple[int | None, int | None, Set]] = []
+    for r, region in regions:
+        for g in [None] + list(range(n)):
+            part = sp.intersect(region, loop.none if g is None else loop.ghost_is[g])
+            if not sp.is_empty(part):
+                blocks.append((r, g, part))
+    reliables = loop.domain.by_kind(Kind.RELIABLE)
+    dwells: dict[int, Fraction | None] = {}
+    sources: dict[int, str] = {}
+    for k, (r, g, part) in enumerate(blocks):
+        cands: list[tuple[Fraction, str]] = []
+        if r is not None:
+            cands.append((loop.response[r], f"R({loop.rules[r].action})"))
+        for rel in reliables:
+            if rel.max_delay is not None and sp.subset(part, loop.pre[rel.name]):
+                cands.append((rel.max_delay, f"dmax({rel.name})"))
+        if g is not None:
+            cands.append((loop.response[g], f"R({loop.rules[g].action}) of the pending ghost"))
+        if cands:
+            best = min(v for v, _ in cands)
+            dwells[k], sources[k] = best, next(s for v, s in cands if v == best)
+        else:
+            dwells[k], sources[k] = None, "D_max (no rule applies)"
+
+    def meets(target: Set) -> list[int]:
+        return [k for k, (_, _, part) in enumerate(blocks) if not sp.is_empty(sp.intersect(part, target))]
+
+    # candidate arcs of every block (label, kind, target or None, why) if nothing were preempted
+    candidates: dict[int, list[tuple[str, str, int | None, str]]] = {}
+    for k, (r, g, part) in enumerate(blocks):
+        arcs: list[tuple[str, str, int | None, str]] = []
+        for t in loop.nonvolitional:
+            src = sp.intersect(part, loop.pre[t.name])
+            if sp.is_empty(src):
+                continue
+            for o in t.outcomes:
+                if o.failure:
+                    arcs.append((t.name, t.kind.value, None, "failure-outcome"))
+                    continue
+                succ = sp.image(src, o.as_dict())
+                arcs.extend((t.name, t.kind.value, j, "") for j in meets(succ))
+                if g is None and r is not None:
+                    created = sp.intersect(sp.image(sp.image(src, {GHOST: str(r)}), o.as_dict()), loop.leave_tag)
+                    arcs.extend((t.name, t.kind.value, j, "ghost-created") for j in meets(created))
+        acting = g if g is not None else r
+        if acting is not None:
+            name = loop.rules[acting].action
+            kind = "action" if g is None else "ghost"
+            src = sp.intersect(part, loop.pre[name])
+            if not sp.subset(part, loop.pre[name]):
+                arcs.append((name, kind, None, "inappropriate"))
+            if not sp.is_empty(src):
+                for o in loop.domain.transition(name).outcomes:
+                    if o.failure:
+                        arcs.append((name, kind, None, "failure-outcome"))
+                    else:
+                        arcs.extend((name, kind, j, "") for j in meets(sp.image(src, {**o.as_dict(), GHOST: "none"})))
+        candidates[k] = sorted(set(arcs), key=lambda a: (a[0], a[1], -1 if a[2] is None else a[2], a[3]))
+    possibly = {(t.name, k): not sp.is_empty(sp.intersect(part, loop.pre[t.name]))
+                for t in loop.timed for k, (_, _, part) in enumerate(blocks)}
+    kinds = {t.name: t.kind.value for t in loop.nonvolitional}
+    initial = set(meets(loop.init))
+    nodes = set(initial)
+    arcs_in: set[tuple[int, str, str, int | None, str]] = set()
+    lmins: dict[str, dict[int, Fraction]] = {}
+    while True:
+        lmins = {}
+        for t in loop.timed:
+            enabled = {k for k in nodes if possibly[(t.name, k)]}
+            edges = [(s, d) for s, name, kind, d, _ in arcs_in
+                     if d is not None and not (name == t.name and kind == t.kind.value)]
+            lmins[t.name] = latency_lower_bounds(enabled, edges, dwells, t.dmin)
+        new = set()
+        for k in nodes:
+            for name, kind, d, why in candidates[k]:
+                if kind in kinds.values() and name in lmins and kind == kinds[name]:
+                    if time_lt(dwells[k], lmins[name][k]):
+                        continue
+                new.add((k, name, kind, d, why))
+        if new <= arcs_in:
+            break
+        arcs_in |= new
+        nodes |= {a[3] for a in new if a[3] is not None}
+    ambiguous = {k for k in nodes if not sp.is_empty(sp.intersect(blocks[k][2], loop.ambiguous))}
+    failing = any(a[3] is None for a in arcs_in) or bool(ambiguous)
+    stats = {"coarse_nodes": len(nodes), "coarse_arcs": len(arcs_in)}
+    if failing:
+        return False, None, stats
+    order = sorted(nodes)
+    ids = {k: j for j, k in enumerate(order)}
+    features = tuple((f.name, tuple(f.values)) for f in loop.domain.features)
+    plan_nodes = tuple(
+        PlanNode(id=ids[k], cubes=_cubes(loop, blocks[k][2]), ghost=blocks[k][1], rule=blocks[k][0],
+                 dmax=dwells[k], dmax_source=sources[k], initial=k in initial)
+        for k in order
+    )
+    plan_arcs = tuple(sorted(
+        (PlanArc(ids[s], ids[d], name, kind, why) for s, name, kind, d, why in arcs_in if d is not None),
+        key=lambda a: (a.source, a.target, a.transition, a.kind, a.why)))
+    bounds = tuple(sorted(
+        (Bound(name, ids[k], value, dwells[k], time_lt(dwells[k], value))
+         for name, table in lmins.items() for k, value in table.items()),
+        key=lambda b: (b.node, b.transition)))
+    graph = PlanGraph(features=features, response=loop.response, nodes=plan_nodes, arcs=plan_arcs,
+                      bounds=bounds, finest=False, stats=dict(stats),
+                      rule_actions=tuple(rule.action for rule in loop.rules))
+    return True, graph, stats
+
+
+def _cubes(loop: _Loop, nodes: Set) -> tuple[tuple[tuple[str, tuple[str, ...]], ...], ...]:
+    """The world part of a node set as sorted, disjoint feature cubes."""
+    sp = loop.space
+    world = sp.image(nodes, {GHOST: "none"})
+    order = {f.name: f.values for f in loop.domain.features}
+    result = []
+    for cube in sp.cubes(world):
+        result.append(tuple(
+            (name, tuple(v for v in order[name] if v in cube[name]))
+            for name in order if name in cube and set(cube[name]) != set(order[name])))
+    return tuple(sorted(result))
+
+
+# -- the finest graph as evidence -----------------------------------------------
+
+def _evidence(loop: _Loop, fix: _Fixpoint) -> PlanGraph:
+    """The finest plan graph with nodes grouped by everything its local
+    conditions read: rule, ghost, enabled timed and reliable transitions,
+    ``D_max`` and ``L_min`` of every enabled timed transition."""
+    sp = loop.space
+    blocks: list[tuple[tuple, Set]] = []
+    for r in list(range(len(loop.rules))) + [None]:
+        region = loop.norule if r is None else loop.region[r]
+        for g in [None] + list(range(len(loop.rules))):
+            part = sp.intersect(sp.intersect(fix.reached, region), loop.none if g is None else loop.ghost_is[g])
+            if not sp.is_empty(part):
+                blocks.append(((("rule", r), ("ghost", g)), part))
+
+    def split(pieces: list[tuple[Fraction | str, Set]]) -> None:
+        nonlocal blocks
+        out = []
+        for key, part in blocks:
+            for label, piece in pieces:
+                inter = sp.intersect(part, piece)
+                if not sp.is_empty(inter):
+                    out.append((key + ((label,),), inter))
+        blocks = out
+
+    split([(d, part) for d, part in loop.dwell_classes] + [("inf", loop.infinite)])
+    for rel in loop.domain.by_kind(Kind.RELIABLE):
+        split([("on", loop.pre[rel.name]), ("off", sp.complement(loop.pre[rel.name]))])
+    lmin_classes: dict[str, list[tuple[Fraction, Set]]] = {}
+    for t in loop.timed:
+        levels, ge, posts, enabled = _weight_sets(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+        table: list[tuple[Fraction, Set]] = []
+        covered = sp.empty
+        for s in reversed(levels):
+            if s not in posts:
+                posts[s] = sp.intersect(loop.post(ge[s], fix.unpreempted, fix.tagged_unpreempted, exclude=t.name), enabled)
+            piece = sp.difference(posts[s], covered)
+            if not sp.is_empty(piece):
+                table.append((max(Fraction(0), t.dmin - s), piece))
+            covered = sp.union(covered, posts[s])
+        rest = sp.difference(enabled, covered)
+        if not sp.is_empty(rest):
+            table.append((t.dmin, rest))
+        lmin_classes[t.name] = table
+        split([(value, piece) for value, piece in table] + [("off", sp.complement(enabled))])
+    blocks.sort(key=lambda item: repr(item[0]))
+    # node facts
+    nodes = []
+    for k, (key, part) in enumerate(blocks):
+        sample = sp.pick(part)
+        assert sample is not None
+        ghost = None if sample[GHOST] == "none" else int(sample[GHOST])
+        state = loop.world.encode({f.name: sample[f.name] for f in loop.domain.features})
+        d, source = dwell(loop.world, loop.response, state, ghost)
+        initial = not sp.is_empty(sp.intersect(part, loop.init))
+        nodes.append(PlanNode(id=k, cubes=_cubes(loop, part), ghost=ghost, rule=loop.world.rule_of(state),
+                              dmax=d, dmax_source=source, initial=initial))
+    arcs: set[tuple[int, int, str, str, str]] = set()
+
+    def targets(image: Set) -> list[int]:
+        return [j for j, (_, part) in enumerate(blocks) if not sp.is_empty(sp.intersect(part, image))]
+
+    bounds = []
+    for k, (key, part) in enumerate(blocks):
+        for t in loop.nonvolitional:
+            src = loop.allowed(t, part, fix.unpreempted)
+            if sp.is_empty(src):
+                continue
+            tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
+            for o in t.outcomes:
+                if o.failure:
+                    continue
+                arcs.update((k, j, t.name, t.kind.value, "") for j in targets(sp.image(src, o.as_dict())))
+                created = sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag)
+                arcs.update((k, j, t.name, t.kind.value, "ghost-created") for j in targets(created))
+        for name in loop.actions:
+            src = sp.intersect(sp.intersect(part, loop.acting[name]), loop.pre[name])
+            if sp.is_empty(src):
+                continue
+            kind = "action" if nodes[k].ghost is None else "ghost"
+            for o in loop.domain.transition(name).outcomes:
+                if not o.failure:
+                    arcs.update((k, j, name, kind, "") for j in targets(sp.image(src, {**o.as_dict(), GHOST: "none"})))
+        for t in loop.timed:
+            for value, piece in lmin_classes[t.name]:
+                if not sp.is_empty(sp.intersect(part, piece)):
+                    bounds.append(Bound(t.name, k, value, nodes[k].dmax, time_lt(nodes[k].dmax, value)))
+                    break
+    plan_arcs = tuple(sorted((PlanArc(s, d, name, kind, why) for s, d, name, kind, why in arcs),
+                             key=lambda a: (a.source, a.target, a.transition, a.kind, a.why)))
+    return PlanGraph(
+        features=tuple((f.name, tuple(f.values)) for f in loop.domain.features),
+        response=loop.response, nodes=tuple(nodes), arcs=plan_arcs,
+        bounds=tuple(sorted(bounds, key=lambda b: (b.node, b.transition))), finest=True,
+        rule_actions=tuple(rule.action for rule in loop.rules),
+    )
+
+
+# -- the counterexample ---------------------------------------------------------
+
+def _false_literal(pre: Sequence[Literal], values: Mapping[str, str]) -> Literal | None:
+    for lit in pre:
+        if not lit.holds(values[lit.feature]):
+            return lit
+    return None
+
+
+def _witness(loop: _Loop, fix: _Fixpoint) -> Trace:
+    """A shortest counterexample, from the BFS layers backwards."""
+    sp = loop.space
+    bad = loop.bad(fix.reached, fix.unpreempted)
+    depth = next(k for k, layer in enumerate(fix.layers) if not sp.is_empty(sp.intersect(layer, bad)))
+    target = sp.pick(sp.intersect(fix.layers[depth], bad))
+    assert target is not None
+    chain: list[tuple[dict[str, str], tuple[str, str, str] | None]] = [(target, None)]
+    current = target
+    for j in range(depth - 1, -1, -1):
+        step = _predecessor(loop, fix, current, fix.layers[j])
+        if step is None:
+            raise RuntimeError("no predecessor in the previous layer (internal error)")
+        previous, label = step
+        chain[-1] = (chain[-1][0], label)
+        chain.append((previous, None))
+        current = previous
+    chain.reverse()
+    # chain[k] = (node, label of the arc from chain[k - 1] into it)
+    features = [f.name for f in loop.domain.features]
+
+    def world_of(node: Mapping[str, str]) -> tuple[tuple[str, str], ...]:
+        return tuple((f, node[f]) for f in features)
+
+    def ghost_of(node: Mapping[str, str]) -> int | None:
+        return None if node[GHOST] == "none" else int(node[GHOST])
+
+    steps: list[TraceStep] = []
+    for k in range(len(chain) - 1):
+        before = chain[k][0]
+        after, label = chain[k + 1]
+        if label is None:
+            raise RuntimeError("a trace step without a label (internal error)")
+        name, kind, why = label
+        steps.append(_step(loop, before, after, name, kind, why))
+    last = chain[-1][0]
+    reason, final = _reason(loop, fix, last)
+    if final is not None:
+        steps.append(final)
+    first = chain[0][0]
+    state0 = loop.world.encode(dict(world_of(first)))
+    return Trace(engine="latency", initial=world_of(first), steps=tuple(steps), reason=reason,
+                 initial_rule=loop.world.rule_of(state0))
+
+
+def _timing(loop: _Loop, name: str, kind: str, rule: int | None) -> tuple[Fraction | None, Fraction | None]:
+    if kind in ("action", "ghost"):
+        return Fraction(0), (loop.response[rule] if rule is not None else None)
+    t = loop.domain.transition(name)
+    return t.dmin, t.dmax
+
+
+def _step(loop: _Loop, before: Mapping[str, str], after: Mapping[str, str] | None, name: str, kind: str,
+          why: str) -> TraceStep:
+    features = [f.name for f in loop.domain.features]
+    g_before = None if before[GHOST] == "none" else int(before[GHOST])
+    s_before = loop.world.encode({f: before[f] for f in features})
+    acting = g_before if kind == "ghost" else loop.world.rule_of(s_before)
+    dmin, dmax = _timing(loop, name, kind, acting)
+    if after is None:
+        return TraceStep(transition=name, kind=kind, dmin=dmin, dmax=dmax, state=None, rule=None,
+                         ghost=None, note=why)
+    changed = tuple((f, before[f], after[f]) for f in features if before[f] != after[f])
+    g_after = None if after[GHOST] == "none" else int(after[GHOST])
+    s_after = loop.world.encode({f: after[f] for f in features})
+    note = why
+    if why == "ghost-created":
+        note = f"{loop.rules[g_after].action} of rule {g_after} may already be executing: it is left pending (ghost)"
+    return TraceStep(
+        transition=name, kind=kind, dmin=dmin, dmax=dmax, state=tuple((f, after[f]) for f in features),
+        changed=changed, ghost=None if g_after is None else loop.rules[g_after].action,
+        rule=loop.world.rule_of(s_after), note=note,
+    )
+
+
+def _predecessor(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str], layer: Set
+                 ) -> tuple[dict[str, str], tuple[str, str, str]] | None:
+    """A node of ``layer`` with an arc to ``node``, and that arc's label."""
+    sp = loop.space
+    here = sp.state(node)
+    ghost = node[GHOST]
+    for t in loop.nonvolitional:
+        src_ok = sp.intersect(layer, sp.intersect(loop.pre[t.name], fix.unpreempted[t.name]) if t.dmin > 0
+                              else loop.pre[t.name])
+        for o in t.outcomes:
+            if o.failure:
+                continue
+            kept = sp.intersect(sp.preimage(here, o.as_dict()), src_ok)
+            if ghost == "none":
+                kept = sp.intersect(kept, loop.none)
+            else:
+                kept = sp.intersect(kept, loop.ghost_is[int(ghost)])
+            found = sp.pick(kept)
+            if found is not None:
+                return found, (t.name, t.kind.value, "")
+            if ghost != "none" and sp.subset(here, loop.leave_tag):
+                i = int(ghost)
+                created = sp.preimage(here, {**o.as_dict(), GHOST: ghost})
+                created = sp.intersect(sp.intersect(created, sp.intersect(loop.none, loop.region[i])), src_ok)
+                found = sp.pick(created)
+                if found is not None:
+                    return found, (t.name, t.kind.value, "ghost-created")
+    if ghost == "none":
+        for name in loop.actions:
+            for o in loop.domain.transition(name).outcomes:
+                if o.failure:
+                    continue
+                src = sp.preimage(here, {**o.as_dict(), GHOST: "none"})
+                src = sp.intersect(sp.intersect(src, layer), sp.intersect(loop.acting[name], loop.pre[name]))
+                found = sp.pick(src)
+                if found is not None:
+                    return found, (name, "action" if found[GHOST] == "none" else "ghost", "")
+    return None
+
+
+def _lmin_at(loop: _Loop, fix: _Fixpoint, t: Transition, node: Mapping[str, str]) -> Fraction:
+    """``L_min(t, node)`` of the finest graph, from the weight sets."""
+    sp = loop.space
+    here = sp.state(node)
+    levels, ge, posts, enabled = _weight_sets(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+    for s in reversed(levels):
+        if s not in posts:
+            posts[s] = sp.intersect(loop.post(ge[s], fix.unpreempted, fix.tagged_unpreempted, exclude=t.name), enabled)
+        if sp.subset(here, posts[s]):
+            return max(Fraction(0), t.dmin - s)
+    return t.dmin
+
+
+def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reason, TraceStep | None]:
+    """Why the last node of the trace is a violation (and the step to FAILURE)."""
+    sp = loop.space
+    features = [f.name for f in loop.domain.features]
+    values = {f: node[f] for f in features}
+    state = loop.world.encode(values)
+    ghost = None if node[GHOST] == "none" else int(node[GHOST])
+    pair = loop.world.ambiguity(state)
+    if pair is not None:
+        a, b = pair
+        message = (f"rules {a} ({loop.rules[a].action}) and {b} ({loop.rules[b].action}) both hold: "
+                   f"the controller is ambiguous")
+        return Reason("ambiguous", message, rules=(a, b)), None
+    here = sp.state(node)
+    for t in loop.nonvolitional:
+        if not t.leads_to_failure or not sp.subset(here, loop.allowed(t, fix.reached, fix.unpreempted)):
+            continue
+        d, source = dwell(loop.world, loop.response, state, ghost)
+        lmin = _lmin_at(loop, fix, t, node) if t.dmin > 0 else Fraction(0)
+        if d is None:
+            left_text = "D_max = inf (no rule applies)"
+            label = "D_max"
+        else:
+            left_text = f"{source} = {format_time(d)}"
+            label = source
+        message = f"{left_text} is not < L_min({t.name}) = {format_time(lmin)}"
+        return (Reason("missed-preemption", message, transition=t.name, left=d, right=lmin,
+                       left_label=label, right_label=f"L_min({t.name})"),
+                _step(loop, node, None, t.name, t.kind.value, "failure-outcome"))
+    acting = ghost if ghost is not None else loop.world.rule_of(state)
+    if acting is not None:
+        action = loop.domain.transition(loop.rules[acting].action)
+        kind = "action" if ghost is None else "ghost"
+        literal = _false_literal(action.pre, values)
+        if literal is not None:
+            who = f"the pending ghost of {action.name} (rule {acting})" if ghost is not None else \
+                f"{action.name} (rule {acting})"
+            message = (f"{who} takes effect where its precondition {literal} is false "
+                       f"({literal.feature}={values[literal.feature]})")
+            return (Reason("inappropriate-action", message, transition=action.name, rules=(acting,),
+                           precondition=str(literal)),
+                    _step(loop, node, None, action.name, kind, "inappropriate"))
+        if action.leads_to_failure:
+            message = f"{action.name} (rule {acting}) has the outcome failure"
+            return (Reason("failure-outcome", message, transition=action.name, rules=(acting,)),
+                    _step(loop, node, None, action.name, kind, "failure-outcome"))
+    raise RuntimeError("the witness node is not a violation (internal error)")
+
+
+# -- the entry point ---------------------------------------------------------------
+
+def _arc_count(loop: _Loop, fix: _Fixpoint) -> int:
+    """Arcs of the finest graph: one per source node, label and outcome."""
+    sp = loop.space
+    total = 0
+    for t in loop.nonvolitional:
+        src = loop.allowed(t, fix.reached, fix.unpreempted)
+        if sp.is_empty(src):
+            continue
+        tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
+        for o in t.outcomes:
+            total += sp.count(src)
+            if not o.failure and not sp.is_empty(tsrc):
+                total += sp.count(sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag))
+    for name in loop.actions:
+        acting = sp.intersect(fix.reached, loop.acting[name])
+        ok = sp.intersect(acting, loop.pre[name])
+        total += sp.count(sp.difference(acting, loop.pre[name]))
+        total += sp.count(ok) * len(loop.domain.transition(name).outcomes)
+    return total
+
+
+def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False, coarse: bool = True) -> Verdict:
+    """Verify ``plan`` under the latency-bound semantics (SEMANTICS.md s. 4).
+
+    Returns a :class:`~circa_verify.results.Verdict` with ``engine="latency"``:
+    verified, or a counterexample :class:`~circa_verify.results.Trace`.
+    ``evidence=True`` attaches the plan graph a certificate is written from.
+    ``stats``: ``nodes``, ``arcs`` (of the final graph), ``coarse_nodes``,
+    ``coarse_arcs``, ``refinements``, ``reachable_states``, ``iterations``,
+    ``thresholds``, ``bdd_nodes``, ``seconds``, ``backend``.
+    """
+    started = time.perf_counter()
+    loop = _Loop(plan, backend)
+    stats: dict[str, Any] = {"backend": loop.space.backend}
+    if coarse:
+        ok, graph, coarse_stats = _coarse(loop)
+        stats.update(coarse_stats)
+        if ok:
+            assert graph is not None
+            stats.update(nodes=len(graph.nodes), arcs=len(graph.arcs), refinements=0,
+                         reachable_states=None, iterations=None, seconds=time.perf_counter() - started)
+            return Verdict("latency", True, None, stats, graph if evidence else None)
+    fix = _fixpoint(loop)
+    sp = loop.space
+    stats.update(
+        refinements=1 if coarse else 0,
+        nodes=sp.count(fix.reached),
+        reachable_states=sp.count(sp.image(fix.reached, {GHOST: "none"})),
+        iterations=fix.iterations,
+        thresholds=fix.thresholds,
+        layers=len(fix.layers),
+        bdd_nodes=sp.node_count([fix.reached] + list(fix.unpreempted.values())),
+    )
+    bad = loop.bad(fix.reached, fix.unpreempted)
+    if sp.is_empty(bad):
+        stats["arcs"] = _arc_count(loop, fix)
+        graph = _evidence(loop, fix) if evidence else None
+        stats["seconds"] = time.perf_counter() - started
+        return Verdict("latency", True, None, stats, graph)
+    trace = _witness(loop, fix)
+    stats["arcs"] = _arc_count(loop, fix)
+    stats["seconds"] = time.perf_counter() - started
+    return Verdict("latency", False, trace, stats, None)

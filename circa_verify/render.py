@@ -1,0 +1,197 @@
+"""Verdicts and counterexample traces as text and JSON (INTERFACE.md s. 3).
+
+Renderers never compute (STYLE.md, habit 1): everything printed here is in
+the :class:`~circa_verify.results.Verdict` an engine returned. The same
+functions serve both engines: a zone-engine step carries the exact delay
+before it, a latency-engine step its delay bounds only.
+
+Text: numbered steps from an initial state, each with the transition, its
+kind and timing, the features that changed, the rule (and pending ghost)
+after it, and at the end why this is a failure. JSON: the same content,
+times as exact strings (``"29999/1000"``), infinity as ``null``.
+"""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from typing import Any
+
+from .model import Plan
+from .results import Reason, Trace, TraceStep, Verdict
+from .timeq import format_time
+
+__all__ = ["render_verdict", "render_trace", "trace_to_data", "verdict_to_data", "FORMATS"]
+
+#: the formats this module renders (SARIF and JUnit live in ``ci_formats``)
+FORMATS = ("text", "json")
+
+_REASON_TITLES = {
+    "missed-preemption": "missed preemption",
+    "deadline": "deadline missed",
+    "inappropriate-action": "inappropriate action",
+    "ambiguous": "ambiguous controller",
+    "failure-outcome": "transition to failure",
+}
+
+
+def _exact(value: Fraction | None) -> str | None:
+    return None if value is None else str(value)
+
+
+def _rule_text(plan: Plan, rule: int | None) -> str:
+    if rule is None:
+        return "no rule applies"
+    rules = plan.rules or ()
+    action = rules[rule].action if rule < len(rules) else "?"
+    return f"rule {rule}: {action}"
+
+
+def _timing_text(step: TraceStep) -> str:
+    low = format_time(step.dmin) if step.dmin is not None else "0 s"
+    high = format_time(step.dmax)
+    return f"{step.kind}, delay in [{low}, {high}]"
+
+
+def _step_lines(plan: Plan, number: int, step: TraceStep) -> list[str]:
+    head = f"  {number}. "
+    if step.delay is not None:
+        head += f"after {format_time(step.delay)}: "
+    head += f"{step.transition} ({_timing_text(step)})"
+    if step.state is None:
+        head += " -> FAILURE"
+        lines = [head]
+    else:
+        if step.changed:
+            head += ": " + ", ".join(f"{f} {old} -> {new}" for f, old, new in step.changed)
+        else:
+            head += ": nothing changes"
+        context = _rule_text(plan, step.rule)
+        if step.ghost is not None:
+            context += f"; ghost pending: {step.ghost}"
+        lines = [head + f"  [{context}]"]
+    if step.note and step.note not in ("failure-outcome", "inappropriate"):
+        lines.append(f"     ({step.note})")
+    return lines
+
+
+def render_trace(plan: Plan, trace: Trace) -> str:
+    """The counterexample as numbered text lines (no trailing newline)."""
+    title = "latency bounds" if trace.engine == "latency" else "exact timed run"
+    lines = [f"Counterexample ({title}), from an initial state:"]
+    initial = ", ".join(f"{f}={v}" for f, v in trace.initial)
+    lines.append(f"  0. initial: {initial}  [{_rule_text(plan, trace.initial_rule)}]")
+    for number, step in enumerate(trace.steps, start=1):
+        lines.extend(_step_lines(plan, number, step))
+    lines.append(f"Why: {_REASON_TITLES.get(trace.reason.kind, trace.reason.kind)}: {trace.reason.message}")
+    return "\n".join(lines)
+
+
+def _stats_text(verdict: Verdict) -> str:
+    stats = verdict.stats
+    parts = []
+    if stats.get("nodes") is not None:
+        parts.append(f"{stats['nodes']} plan-graph nodes")
+    if stats.get("arcs") is not None:
+        parts.append(f"{stats['arcs']} arcs")
+    if stats.get("refinements") is not None:
+        count = stats["refinements"]
+        parts.append(f"{count} refinement" + ("" if count == 1 else "s"))
+    if stats.get("reachable_states") is not None:
+        parts.append(f"{stats['reachable_states']} reachable states")
+    if stats.get("zones") is not None:
+        parts.append(f"{stats['zones']} zones")
+    return ", ".join(parts)
+
+
+def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
+    engine = f"{verdict.engine} engine"
+    if verdict.verified:
+        line = f"{plan.path}: verified ({engine}): FAILURE is unreachable and no reachable state is ambiguous"
+        if quiet:
+            return f"{plan.path}: verified ({engine})"
+        details = _stats_text(verdict)
+        return line + (f"\n  ({details})" if details else "")
+    trace = verdict.trace
+    if trace is None:
+        return f"{plan.path}: VIOLATION ({engine})"
+    if quiet:
+        return f"{plan.path}: VIOLATION ({engine}): {trace.reason.message}"
+    return f"{plan.path}: VIOLATION ({engine})\n" + render_trace(plan, trace)
+
+
+# -- JSON ---------------------------------------------------------------------
+
+def _reason_data(reason: Reason) -> dict[str, Any]:
+    return {
+        "kind": reason.kind,
+        "message": reason.message,
+        "transition": reason.transition,
+        "rules": list(reason.rules),
+        "left": _exact(reason.left),
+        "right": _exact(reason.right),
+        "left_label": reason.left_label or None,
+        "right_label": reason.right_label or None,
+        "precondition": reason.precondition,
+    }
+
+
+def _step_data(number: int, step: TraceStep) -> dict[str, Any]:
+    return {
+        "step": number,
+        "transition": step.transition,
+        "kind": step.kind,
+        "dmin": _exact(step.dmin),
+        "dmax": _exact(step.dmax),
+        "delay": _exact(step.delay),
+        "state": None if step.state is None else dict(step.state),
+        "failure": step.state is None,
+        "changed": [{"feature": f, "from": old, "to": new} for f, old, new in step.changed],
+        "ghost": step.ghost,
+        "rule": step.rule,
+        "note": step.note or None,
+    }
+
+
+def trace_to_data(trace: Trace) -> dict[str, Any]:
+    """A trace as JSON-ready data (times exact strings, inf ``null``)."""
+    return {
+        "engine": trace.engine,
+        "initial": dict(trace.initial),
+        "initial_rule": trace.initial_rule,
+        "steps": [_step_data(k, s) for k, s in enumerate(trace.steps, start=1)],
+        "reason": _reason_data(trace.reason),
+    }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Fraction):
+        return str(value)
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
+    """A verdict as JSON-ready data."""
+    return {
+        "plan": plan.path,
+        "engine": verdict.engine,
+        "verdict": "verified" if verdict.verified else "violation",
+        "stats": _plain(dict(verdict.stats)),
+        "trace": None if verdict.trace is None else trace_to_data(verdict.trace),
+    }
+
+
+def render_verdict(plan: Plan, verdict: Verdict, fmt: str = "text", *, quiet: bool = False) -> str:
+    """The verdict as ``text`` or ``json`` (INTERFACE.md section 3).
+
+    ``quiet`` shortens text to one line; JSON is always complete.
+    """
+    if fmt == "text":
+        return _render_text(plan, verdict, quiet)
+    if fmt == "json":
+        return json.dumps(verdict_to_data(plan, verdict), indent=2, sort_keys=True)
+    raise ValueError(f"unknown format {fmt!r}; choose one of: {', '.join(FORMATS)}")

@@ -1,0 +1,622 @@
+"""The TAP scheduler: a cyclic loop in which every TAP meets its Max-per.
+
+Seed, "CIRCA" (Fig. 3 and 4) and "Actions"; SEMANTICS.md section 2. The loop
+is a cyclic sequence of TAP indices (a TAP may occur several times). TAP
+``i`` has a runtime ``r_i > 0`` and a Max-per ``m_i``; for two cyclically
+consecutive occurrences ``p -> p'`` of ``i`` its separation is the sum of
+the runtimes at positions ``p .. p'-1`` (:func:`circa_verify.bounds.max_separations`,
+the one function that computes it, checks every loop returned here). A loop
+is *valid* when every TAP's largest separation is at most its Max-per. This
+is pinwheel scheduling, with unequal runtimes.
+
+How a loop is found (:func:`find_loop`), in this order:
+
+1. **Necessary conditions**: ``r_i <= m_i`` for every TAP, and the density
+   ``sum r_i / m_i <= 1`` (in a loop of length ``T`` TAP ``i`` occurs at
+   least ``T / m_i`` times, so ``T >= T * density``). Failing either: none
+   exists, proved.
+2. **A short exact search** (below) with a small state budget: it finds the
+   short loops a user wants to read when they exist.
+3. **Harmonic constructions** (Holte et al. 1989, Chan & Chin 1993): cut time
+   into slots of length ``q = max r_i``; TAP ``i`` then needs a slot at least
+   every ``w_i = floor(m_i / q)`` slots. Round every window down to
+   ``x * 2^k`` (Sx: the base ``x`` ranges over the critical values in
+   ``(w_min / 2, w_min]``, which includes Sa's powers of two); windows of
+   the form ``x * 2^k`` are harmonic, and harmonic windows of density ``<= 1``
+   are always schedulable, by giving each TAP a residue class. With unit
+   runtimes this schedules every instance of density ``<= 1/2`` (Sa) and
+   more with the best base (Sx). The loop is then checked.
+4. **The exact search** with the full budget ``exact_limit``.
+
+The exact search walks the graph of states "time since the start of each
+TAP's last occurrence" ``a = (a_1..a_n)``, integers on a common grid.
+Appending TAP ``j`` leads to ``a_j := r_j``, ``a_i := a_i + r_j`` (``i != j``);
+a state is alive only while ``a_i <= m_i`` for every ``i``, since ``a_i`` only
+grows until ``i`` runs again and its separation is then ``a_i``. A valid loop
+is exactly a cycle of this graph (every TAP occurs in a cycle, since its
+``a_i`` would grow without bound otherwise, and going around the cycle
+repeats each separation), and every cycle is reachable from the all-zero
+start (one turn of a valid loop from there ends in that loop's own states).
+**Termination**: every ``a_i`` is a sum of runtimes in ``[0, m_i]``, so at
+most ``prod (m_i / g + 1)`` states exist on the grid ``g``; the depth-first
+search visits each at most once (states are coloured on the path / dead) and
+stops at the first back edge (a loop) or when every reachable state is dead
+(no loop: proved). States that fail a one-shot deadline test (the next
+occurrence of every TAP, by Jackson's earliest-due-date rule, which is exact
+for one job per TAP) are dead and pruned; TAPs with equal runtime and
+Max-per are interchangeable, and states are taken up to that symmetry.
+
+When no loop exists, :func:`find_loop` says which TAPs clash (a minimal
+unschedulable subset, by deletion), the density, and what would have to
+give: for each TAP of that subset, the smallest Max-per, and the smallest
+runtime, on the grid, that alone would make the whole set schedulable (by
+search, with the same exact engine; "at most" when a budget ran out).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+from .bounds import max_separations
+
+__all__ = [
+    "ScheduleResult",
+    "Relaxation",
+    "find_loop",
+    "find_unit_loop",
+    "loop_is_valid",
+    "exact_search",
+    "harmonic_unit_loop",
+    "DEFAULT_EXACT_LIMIT",
+]
+
+#: States the exact search may visit before it answers "unknown".
+DEFAULT_EXACT_LIMIT = 200_000
+
+
+@dataclass(frozen=True)
+class Relaxation:
+    """What would have to give for one TAP, all others unchanged.
+
+    ``kind`` is ``max-per`` (raise the Max-per to ``needed``) or ``runtime``
+    (lower the runtime to ``needed``). ``needed`` is ``None`` when changing
+    this TAP alone does not help (within the values tried).
+    ``proved_minimal`` is false when a budget ran out below ``needed`` (the
+    value is then sufficient, perhaps not the smallest change).
+    """
+
+    tap: int
+    kind: str
+    current: Fraction
+    needed: Fraction | None
+    proved_minimal: bool
+
+
+@dataclass(frozen=True)
+class ScheduleResult:
+    """The scheduler's answer.
+
+    ``exists`` is True (``loop`` is a valid loop, ``separations`` its largest
+    separation per TAP, by :func:`circa_verify.bounds.max_separations`),
+    False (none exists: proved) or None (the search budget ran out).
+    ``method`` names what found the loop or the proof; ``core`` is a minimal
+    set of TAPs without a loop and ``relaxations`` what would have to give.
+    """
+
+    loop: tuple[int, ...] | None
+    method: str
+    density: Fraction
+    separations: tuple[Fraction, ...] | None
+    explanation: str
+    exists: bool | None
+    runtimes: tuple[Fraction, ...] = ()
+    max_pers: tuple[Fraction, ...] = ()
+    states: int = 0
+    seconds: float = 0.0
+    core: tuple[int, ...] = ()
+    relaxations: tuple[Relaxation, ...] = field(default=())
+
+    @property
+    def schedulable(self) -> bool:
+        return self.exists is True
+
+
+# -- checking -----------------------------------------------------------------
+
+def loop_is_valid(loop: Sequence[int], runtimes: Sequence[Fraction], max_pers: Sequence[Fraction]) -> bool:
+    """Every TAP occurs and its longest separation is within its Max-per."""
+    if not loop or any(not 0 <= j < len(runtimes) for j in loop):
+        return False
+    if len(set(loop)) != len(runtimes):
+        return False
+    separations = max_separations(loop, runtimes)
+    return all(s <= m for s, m in zip(separations, max_pers))
+
+
+def _density(runtimes: Sequence[Fraction], max_pers: Sequence[Fraction]) -> Fraction:
+    return sum((Fraction(r) / Fraction(m) for r, m in zip(runtimes, max_pers)), Fraction(0))
+
+
+def _fractions(values: Iterable, what: str) -> tuple[Fraction, ...]:
+    result = []
+    for value in values:
+        if isinstance(value, float):
+            raise TypeError(f"{what} must be exact (Fraction or int), not the float {value!r}")
+        result.append(Fraction(value))
+    return tuple(result)
+
+
+def _scale(values: Sequence[Fraction]) -> int:
+    """The least common denominator: every value times it is an integer."""
+    scale = 1
+    for value in values:
+        scale = scale * value.denominator // math.gcd(scale, value.denominator)
+    return scale
+
+
+def _grid_of(values: Sequence[Fraction]) -> Fraction:
+    """The coarsest grid every value lies on (the gcd of the values)."""
+    scale = _scale(values)
+    g = 0
+    for value in values:
+        g = math.gcd(g, int(value * scale))
+    return Fraction(g or 1, scale)
+
+
+# -- the exact search -----------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Exact:
+    loop: tuple[int, ...] | None
+    complete: bool          # False: the budget ran out
+    states: int
+
+
+def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = DEFAULT_EXACT_LIMIT) -> _Exact:
+    """Depth-first search of the "time since last start" graph (module doc).
+
+    Integer runtimes and Max-pers. Returns a loop (a cycle of the graph) or,
+    with ``complete`` true, proof that none exists; ``complete`` false means
+    ``limit`` states were visited without an answer.
+    """
+    n = len(runtimes)
+    r = list(runtimes)
+    m = list(max_pers)
+    if any(x <= 0 for x in r):
+        raise ValueError(f"runtimes must be positive: {r}")
+    if any(r[i] > m[i] for i in range(n)):
+        return _Exact(None, True, 0)
+    # Interchangeable TAPs (equal runtime and Max-per): states are taken up
+    # to permutations inside each class. Canonical form: the a-values of a
+    # class in ascending order, classes in a fixed order.
+    classes: dict[tuple[int, int], list[int]] = {}
+    for i in range(n):
+        classes.setdefault((r[i], m[i]), []).append(i)
+    groups = list(classes.values())
+    order = [i for g in groups for i in g]          # canonical slot -> a representative TAP
+    cls_r = [r[g[0]] for g in groups]
+    cls_m = [m[g[0]] for g in groups]
+    sizes = [len(g) for g in groups]
+    bounds = []
+    start = 0
+    for size in sizes:
+        bounds.append((start, start + size))
+        start += size
+    slot_r = [r[i] for i in order]
+    slot_m = [m[i] for i in order]
+    slot_class = [c for c, size in enumerate(sizes) for _ in range(size)]
+
+    def successor(state: tuple[int, ...], slot: int) -> tuple[int, ...] | None:
+        rj = slot_r[slot]
+        new = [a + rj for a in state]
+        new[slot] = rj
+        for k in range(n):
+            if new[k] > slot_m[k]:
+                return None
+        c = slot_class[slot]
+        lo, hi = bounds[c]
+        if hi - lo > 1:
+            part = new[lo:hi]
+            part.sort()
+            new[lo:hi] = part
+        # Jackson's rule for the next occurrence of every TAP: it must start
+        # by m_k - a_k, i.e. finish by m_k - a_k + r_k.
+        due = sorted((slot_m[k] - new[k] + slot_r[k], slot_r[k]) for k in range(n))
+        clock = 0
+        for deadline, run in due:
+            clock += run
+            if clock > deadline:
+                return None
+        return tuple(new)
+
+    def moves(state: tuple[int, ...]) -> list[int]:
+        # one slot per (class, distinct value); the most urgent first
+        candidates = []
+        for c, (lo, hi) in enumerate(bounds):
+            previous = None
+            for k in range(lo, hi):
+                if state[k] != previous:
+                    candidates.append(k)
+                    previous = state[k]
+        candidates.sort(key=lambda k: (slot_m[k] - state[k], -state[k], k))
+        return candidates
+
+    start_state = tuple([0] * n)
+    on_path: dict[tuple[int, ...], int] = {start_state: 0}
+    path_states = [start_state]
+    path_moves: list[int] = []
+    dead: set[tuple[int, ...]] = set()
+    stack = [iter(moves(start_state))]
+    visited = 1
+    while stack:
+        state = path_states[-1]
+        advanced = False
+        for slot in stack[-1]:
+            nxt = successor(state, slot)
+            if nxt is None or nxt in dead:
+                continue
+            if nxt in on_path:
+                cycle_from = on_path[nxt]
+                slots = path_moves[cycle_from:] + [slot]
+                loop = _unfold(path_states[cycle_from], slots, path_states, cycle_from, groups, bounds, slot_r, slot_class, n)
+                return _Exact(loop, True, visited)
+            visited += 1
+            if visited > limit:
+                return _Exact(None, False, visited)
+            on_path[nxt] = len(path_states)
+            path_states.append(nxt)
+            path_moves.append(slot)
+            stack.append(iter(moves(nxt)))
+            advanced = True
+            break
+        if not advanced:
+            stack.pop()
+            done = path_states.pop()
+            del on_path[done]
+            dead.add(done)
+            if path_moves:
+                path_moves.pop()
+    return _Exact(None, True, visited)
+
+
+def _unfold(start: tuple[int, ...], slots: list[int], path_states, cycle_from, groups, bounds, slot_r, slot_class, n) -> tuple[int, ...]:
+    """Turn a cycle of canonical states into a loop of real TAP indices.
+
+    Replays the cycle on labelled states (TAP -> time since its start); after
+    one turn the labelled state is a permutation (inside classes) of the
+    first, so turns are repeated until a labelled state recurs; the moves in
+    between form a closed walk of the real graph: a valid loop.
+    """
+    # labelled state: TAP -> time since its start; slot k of class c is
+    # held by the class's (k - lo)-th TAP at first
+    labels = [groups[slot_class[k]][k - bounds[slot_class[k]][0]] for k in range(n)]
+    values = dict(zip(labels, start))
+    seen: dict[tuple[tuple[int, int], ...], int] = {}
+    loop: list[int] = []
+    for _turn in range(10_000):
+        key = tuple(sorted(values.items()))
+        if key in seen:
+            return tuple(loop[seen[key]:])
+        seen[key] = len(loop)
+        state = list(start)
+        for slot in slots:
+            c = slot_class[slot]
+            value = state[slot]
+            # the TAP of class c whose time since start equals that value;
+            # ties are interchangeable, take the smallest index
+            tap = min(t for t in groups[c] if values[t] == value)
+            loop.append(tap)
+            rj = slot_r[slot]
+            for t in values:
+                values[t] += rj
+            values[tap] = rj
+            # recompute the canonical state from the labelled one
+            state = []
+            for g in groups:
+                state.extend(sorted(values[t] for t in g))
+    raise RuntimeError("symmetric cycle did not close")  # pragma: no cover
+
+
+# -- harmonic constructions --------------------------------------------------------
+
+def harmonic_unit_loop(windows: Sequence[int]) -> tuple[int, ...] | None:
+    """A unit-time loop for harmonic windows (sorted, each divides the next
+    one up) of density ``<= 1``: each TAP gets a residue class modulo its
+    window, smallest windows first; free slots go to the smallest window.
+    None if the windows are not harmonic or the density exceeds 1."""
+    n = len(windows)
+    if n == 0:
+        return None
+    order = sorted(range(n), key=lambda i: (windows[i], i))
+    period = windows[order[0]]
+    if period < 1:
+        return None
+    free = list(range(period))
+    assigned: list[tuple[int, int, int]] = []  # (tap, offset, window)
+    for i in order:
+        w = windows[i]
+        if w % period:
+            return None
+        if w > period:
+            factor = w // period
+            free = sorted(o + k * period for o in free for k in range(factor))
+            period = w
+        if not free:
+            return None
+        assigned.append((i, free.pop(0), w))
+    length = period
+    slots: list[int | None] = [None] * length
+    for tap, offset, w in assigned:
+        for p in range(offset, length, w):
+            if slots[p] is not None:  # pragma: no cover - residue classes are disjoint
+                raise RuntimeError("harmonic construction overlapped")
+            slots[p] = tap
+    filler = order[0]
+    return tuple(filler if s is None else s for s in slots)
+
+
+def _sx_windows(windows: Sequence[int]) -> list[tuple[Fraction, list[int]]]:
+    """Sx (Chan & Chin): every window rounded down to ``x * 2^k`` for each
+    critical base ``x`` in ``(w_min/2, w_min]``, best density first."""
+    w_min = min(windows)
+    bases = set()
+    for w in windows:
+        v = w
+        while v > w_min:
+            v //= 2
+        # the base floor(w / 2^j) that lands in (w_min / 2, w_min]; a base
+        # at or below w_min / 2 gives the same family as its double
+        while 0 < v and 2 * v <= w_min:
+            v *= 2
+        if v >= 1:
+            bases.add(v)
+    bases.add(w_min)
+    options = []
+    for x in sorted(bases):
+        rounded = []
+        for w in windows:
+            k = w // x
+            rounded.append(x * (1 << (k.bit_length() - 1)))
+        options.append((sum((Fraction(1, v) for v in rounded), Fraction(0)), rounded))
+    options.sort(key=lambda item: (item[0], item[1]))
+    return options
+
+
+def _harmonic_slots(windows: Sequence[int]) -> tuple[tuple[int, ...], str] | None:
+    for density, rounded in _sx_windows(windows):
+        if density > 1:
+            break
+        loop = harmonic_unit_loop(rounded)
+        if loop is not None:
+            name = "Sa" if (rounded[0] & (rounded[0] - 1)) == 0 and all((v & (v - 1)) == 0 for v in rounded) else "Sx"
+            return loop, name
+    return None
+
+
+# -- the public entry points ------------------------------------------------------------
+
+def find_unit_loop(windows: Sequence[int], *, exact_limit: int = DEFAULT_EXACT_LIMIT, explain: bool = True) -> ScheduleResult:
+    """Unit-runtime pinwheel: TAP ``i`` must occur at least once in every
+    ``windows[i]`` consecutive slots (runtimes 1, Max-per ``windows[i]``)."""
+    return find_loop([Fraction(1)] * len(windows), [Fraction(w) for w in windows], exact_limit=exact_limit, explain=explain)
+
+
+def find_loop(runtimes: Sequence[Fraction], max_pers: Sequence[Fraction], *, exact_limit: int = DEFAULT_EXACT_LIMIT,
+              explain: bool = True, grid: Fraction | None = None, budget_seconds: float = 10.0) -> ScheduleResult:
+    """A loop in which every TAP's longest separation is within its Max-per.
+
+    ``runtimes`` and ``max_pers`` are exact (Fraction or int, seconds or any
+    unit). ``exact_limit`` bounds the states of the exact search. With
+    ``explain``, a failure names a minimal clashing set of TAPs and what
+    would have to give, searched on ``grid`` (default: the gcd of the
+    inputs) within ``budget_seconds``. See the module docstring.
+    """
+    started = time.perf_counter()
+    r = _fractions(runtimes, "runtimes")
+    m = _fractions(max_pers, "max_pers")
+    if len(r) != len(m):
+        raise ValueError(f"{len(r)} runtimes but {len(m)} Max-pers")
+    if not r:
+        raise ValueError("no TAPs to schedule")
+    bad = [i for i, x in enumerate(r) if x <= 0]
+    if bad:
+        raise ValueError(f"runtimes must be positive (a zero-time loop would let time stop): TAP {bad[0]} has {r[bad[0]]}")
+    density = _density(r, m)
+    outcome = _solve(r, m, exact_limit)
+    loop, method, exists, states = outcome
+    elapsed = time.perf_counter() - started
+    if loop is not None:
+        separations = max_separations(loop, r)
+        if not all(s <= b for s, b in zip(separations, m)) or len(set(loop)) != len(r):
+            raise RuntimeError(f"scheduler bug: {method} produced an invalid loop {loop}")
+        return ScheduleResult(loop, method, density, separations,
+                              f"loop of {len(loop)} positions found by {method}; density {_ratio(density)}",
+                              True, r, m, states, elapsed)
+    if grid is None:
+        grid = _grid_of(r + m)
+    core: tuple[int, ...] = ()
+    relaxations: tuple[Relaxation, ...] = ()
+    if explain and exists is False:
+        deadline = started + budget_seconds
+        core = _core(r, m, exact_limit, deadline)
+        relaxations = _relax(r, m, core, grid, exact_limit, deadline)
+    elapsed = time.perf_counter() - started
+    text = _explain(r, m, density, method, exists, core, relaxations, exact_limit)
+    return ScheduleResult(None, method, density, None, text, exists, r, m, states, elapsed, core, relaxations)
+
+
+def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
+    """(loop, method, exists, states) for the instance."""
+    n = len(r)
+    over = [i for i in range(n) if r[i] > m[i]]
+    if over:
+        return None, "runtime-exceeds-max-per", False, 0
+    if _density(r, m) > 1:
+        return None, "density", False, 0
+    if n == 1:
+        return (0,), "single", True, 0
+    scale = _scale(r + m)
+    ri = [int(x * scale) for x in r]
+    mi = [int(x * scale) for x in m]
+    states = 0
+    first = exact_search(ri, mi, min(exact_limit, 2_000))
+    states += first.states
+    if first.loop is not None:
+        return first.loop, "exact search", True, states
+    if first.complete:
+        return None, "exact search", False, states
+    # harmonic constructions on slots of length q = max runtime
+    q = max(ri)
+    windows = [x // q for x in mi]
+    if min(windows) >= 1:
+        built = _harmonic_slots(windows)
+        if built is not None:
+            loop, name = built
+            if loop_is_valid(loop, r, m):
+                return loop, f"harmonic rounding ({name})", True, states
+        if any(x != q for x in ri):
+            # the unit pinwheel on the slot windows, searched exactly
+            slot = exact_search([1] * n, windows, exact_limit // 2)
+            states += slot.states
+            if slot.loop is not None and loop_is_valid(slot.loop, r, m):
+                return slot.loop, "slots of the longest runtime, exact search", True, states
+    full = exact_search(ri, mi, exact_limit)
+    states += full.states
+    if full.loop is not None:
+        return full.loop, "exact search", True, states
+    if full.complete:
+        return None, "exact search", False, states
+    return None, "exact search (state limit reached)", None, states
+
+
+def _feasible(r: Sequence[Fraction], m: Sequence[Fraction], exact_limit: int) -> bool | None:
+    loop, _method, exists, _states = _solve(tuple(r), tuple(m), exact_limit)
+    return exists
+
+
+def _core(r, m, exact_limit, deadline) -> tuple[int, ...]:
+    """A minimal unschedulable subset of TAPs, by deletion."""
+    over = [i for i in range(len(r)) if r[i] > m[i]]
+    if over:
+        return (over[0],)
+    core = list(range(len(r)))
+    for i in list(core):
+        if time.perf_counter() > deadline or len(core) == 1:
+            break
+        trial = [j for j in core if j != i]
+        if _feasible([r[j] for j in trial], [m[j] for j in trial], exact_limit) is False:
+            core = trial
+    return tuple(core)
+
+
+def _relax(r, m, core, grid, exact_limit, deadline) -> tuple[Relaxation, ...]:
+    found = []
+    for i in core:
+        if time.perf_counter() > deadline:
+            break
+        found.append(_relax_max_per(r, m, i, grid, exact_limit, deadline))
+        if time.perf_counter() > deadline:
+            break
+        found.append(_relax_runtime(r, m, i, grid, exact_limit, deadline))
+    return tuple(found)
+
+
+def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
+    """The smallest Max-per of TAP ``i`` (on the grid) that makes it schedulable
+    (separations only grow with a larger Max-per allowed: monotone)."""
+    def ok(value: Fraction) -> bool | None:
+        trial = list(m)
+        trial[i] = value
+        return _feasible(r, trial, exact_limit)
+
+    low = m[i]                       # known not schedulable
+    cap = sum(r) * 4 + max(m)        # beyond this, raising m_i alone is taken not to help
+    step = grid
+    high = None
+    unknown_below = False
+    while True:
+        candidate = m[i] + step
+        if candidate > cap or time.perf_counter() > deadline:
+            break
+        answer = ok(candidate)
+        if answer is True:
+            high = candidate
+            break
+        if answer is None:
+            unknown_below = True
+        low = candidate
+        step *= 2
+    if high is None:
+        return Relaxation(i, "max-per", m[i], None, False)
+    while high - low > grid and time.perf_counter() <= deadline:
+        mid = low + ((high - low) / grid // 2) * grid
+        answer = ok(mid)
+        if answer is True:
+            high = mid
+        else:
+            unknown_below = unknown_below or answer is None
+            low = mid
+    proved = not unknown_below and high - low <= grid
+    return Relaxation(i, "max-per", m[i], high, proved)
+
+
+def _relax_runtime(r, m, i, grid, exact_limit, deadline) -> Relaxation:
+    """The largest runtime of TAP ``i`` below the current one (on the grid)
+    that makes the set schedulable: the smallest decrease."""
+    def ok(value: Fraction) -> bool | None:
+        trial = list(r)
+        trial[i] = value
+        return _feasible(trial, m, exact_limit)
+
+    smallest = grid
+    if smallest >= r[i] or ok(smallest) is not True:
+        return Relaxation(i, "runtime", r[i], None, False)
+    good, bad = smallest, r[i]       # ok(good), not ok(bad)
+    unknown = False
+    while bad - good > grid and time.perf_counter() <= deadline:
+        mid = good + ((bad - good) / grid // 2) * grid
+        answer = ok(mid)
+        if answer is True:
+            good = mid
+        else:
+            unknown = unknown or answer is None
+            bad = mid
+    return Relaxation(i, "runtime", r[i], good, not unknown and bad - good <= grid)
+
+
+def _ratio(value: Fraction) -> str:
+    return f"{value.numerator}/{value.denominator} = {float(value):.4f}" if value.denominator != 1 else str(value.numerator)
+
+
+def _explain(r, m, density, method, exists, core, relaxations, exact_limit) -> str:
+    lines = []
+    n = len(r)
+    if exists is None:
+        lines.append(f"no loop found within {exact_limit} states of the exact search (unknown, not proved impossible); "
+                     f"density {_ratio(density)}")
+        return "\n".join(lines)
+    over = [i for i in range(n) if r[i] > m[i]]
+    if over:
+        lines.append("no loop exists: " + "; ".join(f"TAP {i}'s runtime {r[i]} exceeds its Max-per {m[i]}" for i in over))
+    elif method == "density":
+        lines.append(f"no loop exists: the density sum(runtime/Max-per) = {_ratio(density)} exceeds 1")
+    else:
+        lines.append(f"no loop exists (exhaustive search); density {_ratio(density)}")
+    if core:
+        core_density = _density([r[i] for i in core], [m[i] for i in core])
+        lines.append(f"TAPs that cannot share a loop: {', '.join(str(i) for i in core)} (their density {_ratio(core_density)})")
+    for relax in relaxations:
+        if relax.needed is None:
+            lines.append(f"  TAP {relax.tap}: changing its {relax.kind} alone does not help")
+            continue
+        qualifier = "" if relax.proved_minimal else "at most "
+        if relax.kind == "max-per":
+            lines.append(f"  TAP {relax.tap}: raise Max-per from {relax.current} to {qualifier}{relax.needed}")
+        else:
+            lines.append(f"  TAP {relax.tap}: cut runtime from {relax.current} to {relax.needed}"
+                         + ("" if relax.proved_minimal else " (perhaps less of a cut suffices)"))
+    return "\n".join(lines)

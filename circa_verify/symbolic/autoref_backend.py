@@ -1,0 +1,87 @@
+"""The ``autoref`` backend: :mod:`dd.autoref` (dd's pure-Python BDDs).
+
+Only adapts the package; the meaning of every operation is in :mod:`.space`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+from dd import autoref as _autoref
+from dd import bdd as _ddbdd
+
+from .encoding import Encoding
+from .space import EncodedSpace
+
+__all__ = ["AutorefSpace"]
+
+
+class _Manager(_ddbdd.BDD):
+    """dd's pure-Python manager without its shutdown self-check.
+
+    ``dd.bdd.BDD.__del__`` raises when nodes are still referenced; when a
+    space is collected with a reference cycle, Python finalizes the manager
+    and the :class:`dd.autoref.Function` objects in no fixed order, so the
+    check would fire (as an unraisable exception) although nothing leaks.
+    """
+
+    def __del__(self) -> None:
+        pass
+
+
+class AutorefSpace(EncodedSpace):
+    """A state space whose sets are :class:`dd.autoref.Function` nodes."""
+
+    backend = "autoref"
+
+    def __init__(self, encoding: Encoding) -> None:
+        super().__init__(encoding)
+
+    def _init_bdd(self, nbits: int) -> None:
+        self._bdd = _autoref.BDD()
+        manager = _Manager()
+        self._bdd._bdd = manager
+        self._bdd.vars = manager.vars
+        self._bdd.configure(reordering=False)
+        self._varnames = tuple(f"x{i}" for i in range(nbits))
+        if nbits:
+            self._bdd.declare(*self._varnames)
+        self._vars = tuple(self._bdd.var(n) for n in self._varnames)
+        self._nbits = nbits
+        self._true = self._bdd.true
+        self._false = self._bdd.false
+
+    def _var(self, index: int) -> Any:
+        return self._vars[index]
+
+    def _and(self, a: Any, b: Any) -> Any:
+        return a & b
+
+    def _or(self, a: Any, b: Any) -> Any:
+        return a | b
+
+    def _not(self, a: Any) -> Any:
+        return ~a
+
+    def _eq(self, a: Any, b: Any) -> bool:
+        return a == b
+
+    def _prepare_vars(self, bits: Sequence[int]) -> Any:
+        return [self._varnames[i] for i in bits]
+
+    def _exist(self, prepared: Any, u: Any) -> Any:
+        return self._bdd.exist(prepared, u)
+
+    def _prepare_point(self, point: Mapping[int, bool]) -> Any:
+        return {self._varnames[i]: value for i, value in point.items()}
+
+    def _let(self, prepared: Any, u: Any) -> Any:
+        return self._bdd.let(prepared, u)
+
+    def _count(self, u: Any) -> int:
+        return int(self._bdd.count(u, nvars=self._nbits))
+
+    def _nodes(self, us: Sequence[Any]) -> int:
+        if not us:
+            return 0
+        return len(us[0].manager.descendants([u.node for u in us]))

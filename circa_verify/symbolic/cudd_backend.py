@@ -1,0 +1,132 @@
+"""The ``cudd`` backend: :mod:`dd.cudd` (CUDD in C) under :class:`EncodedSpace`.
+
+Only adapts the package; the meaning of every operation is in :mod:`.space`.
+Dynamic reordering stays off: the order of :mod:`.encoding` is chosen from
+the domain, and a fixed order keeps run times reproducible.
+"""
+
+from __future__ import annotations
+
+import atexit
+import ctypes
+import weakref
+from typing import Any, Mapping, Sequence
+
+from dd import cudd as _cudd
+
+from .encoding import Encoding
+from .space import EncodedSpace
+
+__all__ = ["CuddSpace"]
+
+#: CUDD counts minterms in a double: exact below 2**53.
+_EXACT_DOUBLE = 2**53
+
+
+# Managers outlive their spaces until no node of theirs is referenced.
+# ``dd.cudd.BDD.__dealloc__`` raises (an unraisable AssertionError, an error
+# under ``filterwarnings = error``) if it runs while Functions are alive,
+# which the cycle collector can arrange when a space sits in a reference
+# cycle; holding the manager here keeps it out of any garbage cycle.
+_MANAGERS: list[tuple[weakref.ref, Any]] = []
+
+
+def _sweep() -> None:
+    """Release the managers whose space is gone and whose nodes all are."""
+    _MANAGERS[:] = [(space, bdd) for space, bdd in _MANAGERS if space() is not None or len(bdd) > 0]
+
+
+@atexit.register
+def _leak_at_exit() -> None:
+    # at interpreter exit, managers still referenced are leaked on purpose
+    # rather than finalized before their Functions
+    _sweep()
+    for _, bdd in _MANAGERS:
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(bdd))
+
+
+class CuddSpace(EncodedSpace):
+    """A state space whose sets are :class:`dd.cudd.Function` nodes."""
+
+    backend = "cudd"
+
+    def __init__(self, encoding: Encoding) -> None:
+        super().__init__(encoding)
+
+    def _init_bdd(self, nbits: int) -> None:
+        _sweep()
+        self._bdd = _cudd.BDD()
+        self._bdd.configure(reordering=False)
+        _MANAGERS.append((weakref.ref(self), self._bdd))
+        self._varnames = tuple(f"x{i}" for i in range(nbits))
+        if nbits:
+            self._bdd.declare(*self._varnames)
+        self._vars = tuple(self._bdd.var(n) for n in self._varnames)
+        self._nbits = nbits
+        self._true = self._bdd.true
+        self._false = self._bdd.false
+
+    def _var(self, index: int) -> Any:
+        return self._vars[index]
+
+    def _and(self, a: Any, b: Any) -> Any:
+        return a & b
+
+    def _or(self, a: Any, b: Any) -> Any:
+        return a | b
+
+    def _not(self, a: Any) -> Any:
+        return ~a
+
+    def _eq(self, a: Any, b: Any) -> bool:
+        return a == b
+
+    def _is_false(self, a: Any) -> bool:
+        return a == self._false
+
+    def _prepare_vars(self, bits: Sequence[int]) -> Any:
+        return [self._varnames[i] for i in bits]
+
+    def _exist(self, prepared: Any, u: Any) -> Any:
+        return self._bdd.exist(prepared, u)
+
+    def _prepare_point(self, point: Mapping[int, bool]) -> Any:
+        return {self._varnames[i]: value for i, value in point.items()}
+
+    def _let(self, prepared: Any, u: Any) -> Any:
+        return self._bdd.let(prepared, u)
+
+    def _count(self, u: Any) -> int:
+        approximate = self._bdd.count(u, nvars=self._nbits)
+        if approximate < _EXACT_DOUBLE:
+            return int(approximate)
+        return self._exact_count(u)
+
+    def _exact_count(self, u: Any) -> int:
+        """Models over all variables, in Python integers (complement edges:
+        the cofactors of a negated node are the negated children)."""
+        return self._models(u, {}) * 2 ** self._depth(u)
+
+    def _depth(self, f: Any) -> int:
+        return self._nbits if f == self._true or f == self._false else f.level
+
+    def _models(self, f: Any, memo: dict[int, int]) -> int:
+        """Models over the variables at levels >= the node's."""
+        if f == self._true:
+            return 1
+        if f == self._false:
+            return 0
+        key = int(f)
+        found = memo.get(key)
+        if found is None:
+            low, high = f.low, f.high
+            if f.negated:
+                low, high = ~low, ~high
+            here = f.level
+            found = self._models(low, memo) * 2 ** (self._depth(low) - here - 1)
+            found += self._models(high, memo) * 2 ** (self._depth(high) - here - 1)
+            memo[key] = found
+        return found
+
+    def _nodes(self, us: Sequence[Any]) -> int:
+        return _cudd.count_nodes(list(us))

@@ -1,0 +1,173 @@
+"""Check a zone-engine certificate without search (SEMANTICS.md section 5).
+
+The evidence (:mod:`.evidence`) states symbolic states ``(world state,
+pending ghost, zone)`` over the logical clocks of section 3. It is an
+inductive invariant, hence a proof of safety, iff
+
+1. every initial state, with all clocks 0 and time let pass within the
+   invariant, lies in one stated zone of its location;
+2. for every stated zone and every section 3 edge out of its location, the
+   exact successor (guard, ``z := y``, resets, target invariant, delay; no
+   extrapolation) is empty or lies in one stated zone of the target;
+3. no stated state, and no non-empty successor, is at FAILURE or at an
+   ambiguous state.
+
+This module shares no code with the engine's search or with
+:mod:`circa_verify.closedloop`: edges come from :mod:`.reference`, zones are
+the exact-rational :class:`.qdbm.QZone`, and ``R`` is recomputed with
+:func:`circa_verify.bounds.response_bounds`.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any
+
+from ..bounds import response_bounds
+from ..model import Plan
+from ..world import World
+from .qdbm import QZone
+from .reference import invariant_bounds, logical_clocks, successors
+
+__all__ = ["check_zone_certificate", "FORMAT"]
+
+FORMAT = "circa-verify zone invariant 1"
+
+
+class _Invalid(Exception):
+    pass
+
+
+def _evidence(cert: Any) -> dict:
+    if not isinstance(cert, dict):
+        raise _Invalid("the certificate is not a JSON object")
+    if "engine" in cert and cert["engine"] != "zone":
+        raise _Invalid(f"the certificate is for the {cert['engine']!r} engine, not 'zone'")
+    evidence = cert.get("evidence", cert)
+    if not isinstance(evidence, dict) or evidence.get("format") != FORMAT:
+        raise _Invalid(f"the evidence is not a zone invariant (format {FORMAT!r})")
+    return evidence
+
+
+def _time(text: Any, where: str) -> Fraction:
+    if not isinstance(text, str):
+        raise _Invalid(f"{where}: a time must be a string such as \"29999/1000\", not {text!r}")
+    try:
+        return Fraction(text)
+    except (ValueError, ZeroDivisionError):
+        raise _Invalid(f"{where}: {text!r} is not an exact number") from None
+
+
+def _apply_invariant(zone: QZone, index: dict[str, int], bounds) -> bool:
+    for name, limit in bounds:
+        if not zone.constrain(index[name], 0, limit):
+            return False
+    return True
+
+
+def check_zone_certificate(cert: dict, plan: Plan) -> str | None:
+    """None if ``cert`` proves ``plan`` safe under section 3, else the first
+    failing condition, in words."""
+    try:
+        _check(cert, plan)
+    except _Invalid as failure:
+        return str(failure)
+    return None
+
+
+def _check(cert: dict, plan: Plan) -> None:
+    evidence = _evidence(cert)
+    if plan.rules is None:
+        raise _Invalid("the plan has no controller")
+    world = World(plan.domain, plan.rules)
+    response = response_bounds(plan)
+    clocks = logical_clocks(plan.domain, bool(plan.rules))
+    if evidence.get("clocks") != clocks:
+        raise _Invalid(f"the certificate's clocks {evidence.get('clocks')} are not the plan's {clocks}")
+    stated_response = evidence.get("response")
+    if stated_response is not None and [Fraction(str(r)) for r in stated_response] != list(response):
+        raise _Invalid(f"stale: the certificate assumes R = {stated_response}, the plan gives "
+                       f"{[str(r) for r in response]}")
+    index = {"0": 0} | {name: k + 1 for k, name in enumerate(clocks)}
+    n = len(clocks)
+    rules = len(plan.rules)
+    states = evidence.get("symbolic_states")
+    if not isinstance(states, list):
+        raise _Invalid("the evidence has no list of symbolic states")
+    stated: dict[tuple, list[QZone]] = {}
+    for number, entry in enumerate(states):
+        where = f"symbolic state {number}"
+        if not isinstance(entry, dict):
+            raise _Invalid(f"{where} is not an object")
+        assignment = entry.get("state")
+        if not isinstance(assignment, dict) or set(assignment) != set(world.names):
+            raise _Invalid(f"{where}: the state must assign every feature ({', '.join(world.names)})")
+        try:
+            state = world.encode(assignment)
+        except KeyError as error:
+            raise _Invalid(f"{where}: unknown value {error}") from None
+        ghost = entry.get("ghost")
+        if ghost is not None and (not isinstance(ghost, int) or isinstance(ghost, bool) or not 0 <= ghost < rules):
+            raise _Invalid(f"{where}: ghost {ghost!r} is not a rule index")
+        if world.ambiguity(state) is not None:
+            a, b = world.ambiguity(state)
+            raise _Invalid(f"{where} is at {world.describe(state)}, where rules {a} and {b} are ambiguous")
+        constraints = []
+        rows = entry.get("zone")
+        if not isinstance(rows, list):
+            raise _Invalid(f"{where}: no zone")
+        for row in rows:
+            if not (isinstance(row, list) and len(row) == 4 and row[0] in index and row[1] in index
+                    and row[2] in ("<=", "<")):
+                raise _Invalid(f"{where}: malformed bound {row!r}")
+            constraints.append((index[row[0]], index[row[1]], _time(row[3], where), row[2] == "<"))
+        zone = QZone.from_constraints(n, constraints)
+        if zone.is_empty():
+            raise _Invalid(f"{where}: the zone is empty")
+        stated.setdefault((state, ghost), []).append(zone)
+
+    def covered(key, zone: QZone) -> bool:
+        return any(candidate.includes(zone) for candidate in stated.get(key, ()))
+
+    # 1. initial states
+    for state in world.initial_states():
+        if world.ambiguity(state) is not None:
+            a, b = world.ambiguity(state)
+            raise _Invalid(f"the initial state {world.describe(state)} is ambiguous (rules {a} and {b})")
+        zone = QZone.zero(n)
+        bounds = invariant_bounds(world, response, state, None)
+        if not _apply_invariant(zone, index, bounds):
+            raise _Invalid(f"the initial state {world.describe(state)} violates its invariant at time 0")
+        zone.up()
+        _apply_invariant(zone, index, bounds)
+        if not covered((state, None), zone):
+            raise _Invalid(f"the initial state {world.describe(state)} (all clocks 0) is not covered by a stated zone")
+    # 2-3. every successor of every stated zone
+    for (state, ghost), zones in stated.items():
+        source_bounds = invariant_bounds(world, response, state, ghost)
+        for number, source in enumerate(zones):
+            for step in successors(world, state, ghost):
+                zone = source.copy()
+                if not _apply_invariant(zone, index, source_bounds):
+                    break
+                if step.guard is not None and not zone.constrain(0, index[step.guard[0]], -step.guard[1]):
+                    continue
+                where = (f"{step.kind} {step.transition} from {world.describe(state)}"
+                         + (f" (ghost of rule {ghost} pending)" if ghost is not None else ""))
+                if step.target is None:
+                    raise _Invalid(f"{where} reaches FAILURE from a stated zone")
+                if step.copy_z:
+                    zone.copy_clock(index["z"], index["y"])
+                for name in sorted(step.resets):
+                    zone.reset(index[name])
+                target_bounds = invariant_bounds(world, response, step.target, step.ghost)
+                if not _apply_invariant(zone, index, target_bounds):
+                    continue
+                if world.ambiguity(step.target) is not None:
+                    raise _Invalid(f"{where} reaches the ambiguous state {world.describe(step.target)}")
+                zone.up()
+                _apply_invariant(zone, index, target_bounds)
+                if not covered((step.target, step.ghost), zone):
+                    raise _Invalid(f"{where} to {world.describe(step.target)}"
+                                   + (f" (ghost of rule {step.ghost})" if step.ghost is not None else "")
+                                   + " leaves the stated zones")

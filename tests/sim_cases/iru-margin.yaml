@@ -1,0 +1,4 @@
+domain: iru-margin.circa
+controller:
+  - when: {iru: off}
+    do: power-iru

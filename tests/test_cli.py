@@ -1,0 +1,140 @@
+"""The command line as a user meets it: exit codes, located errors, outputs.
+
+Every test calls ``main(argv)`` in-process (STYLE.md: mypy's main) and
+checks what a user would check: the exit status, what is printed, and the
+files written (or, for inputs, not overwritten).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from circa_verify import cli
+from circa_verify.cli import main
+
+DATA = Path(__file__).parent / "cli_data"
+
+
+@pytest.fixture()
+def work(tmp_path: Path) -> Path:
+    for source in DATA.iterdir():
+        shutil.copy(source, tmp_path / source.name)
+    return tmp_path
+
+
+def test_help_of_every_command_exits_zero(capsys):
+    assert main(["--help"]) == 0
+    for command in cli.COMMANDS:
+        assert main([command, "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "usage: circa-verify simulate" in out and "--replay" in out
+    assert "--engine" in out and "--backend" in out
+
+
+def test_no_arguments_is_bad_input(capsys):
+    assert main([]) == 2
+    assert "usage" in capsys.readouterr().err
+
+
+def test_unknown_command_suggests_the_closest(capsys):
+    assert main(["lnt", "x.circa"]) == 2
+    assert "did you mean lint?" in capsys.readouterr().err
+
+
+def test_unknown_option_is_bad_input_without_traceback(capsys):
+    assert main(["verify", "plan.yaml", "--engine", "quantum"]) == 2
+    err = capsys.readouterr().err
+    assert "invalid choice" in err and "latency" in err and "Traceback" not in err
+
+
+def test_missing_plan_file_is_bad_input(work, capsys):
+    assert main([str(work / "nowhere.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "nowhere.yaml" in err and "Traceback" not in err
+
+
+def test_misspelt_feature_in_plan_is_located(work, capsys):
+    assert main([str(work / "emergency-typo.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert f"{work / 'emergency-typo.yaml'}:3:" in err
+    assert "did you mean emergency?" in err
+    assert "^" in err
+
+
+def test_verified_plan_exits_zero_and_violation_exits_one(work, capsys):
+    assert main([str(work / "emergency.yaml")]) == 0
+    assert "verified" in capsys.readouterr().out.lower()
+    assert main([str(work / "emergency-tie.yaml")]) == 1
+    out = capsys.readouterr().out
+    assert "30 s is not < L_min(emergency-failure) = 30 s" in out
+
+
+def test_engine_option_overrides_the_default(work):
+    assert main([str(work / "handover-one-rule.yaml")]) == 1
+    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone"]) == 0
+
+
+def test_json_output_is_json_with_the_trace(work, capsys):
+    assert main([str(work / "emergency-tie.yaml"), "--format", "json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["verified"] is False
+    assert data["trace"]["steps"]
+
+
+def test_certificate_written_then_checked_then_stale(work, capsys):
+    cert = work / "emergency.cert.json"
+    assert main([str(work / "emergency.yaml"), "--cert", str(cert)]) == 0
+    first = cert.read_bytes()
+    assert main([str(work / "emergency.yaml"), "--cert", str(cert)]) == 0
+    assert cert.read_bytes() == first, "certificates must be byte-identical across runs"
+    assert main(["check", str(cert)]) == 0
+    domain = work / "emergency.circa"
+    domain.write_text(domain.read_text().replace("30 [seconds]", "20 [seconds]"))
+    capsys.readouterr()
+    assert main(["check", str(cert)]) == 1
+    assert "INVALID" in capsys.readouterr().out
+
+
+def test_internal_error_exits_three_with_an_apology(work, capsys, monkeypatch):
+    def broken(path):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(cli, "_load_plan", broken)
+    assert main([str(work / "emergency.yaml")]) == 3
+    err = capsys.readouterr().err
+    assert "internal error" in err and "--debug" in err and "Traceback" not in err
+    assert main([str(work / "emergency.yaml"), "--debug"]) == 3
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_unavailable_engine_exits_three_saying_so(work, capsys, monkeypatch):
+    def unavailable(plan, engine, backend, evidence):
+        return cli._engine_module("no_such_engine", "the teleporter").verify(plan)
+
+    monkeypatch.setattr(cli, "_run_engine", unavailable)
+    assert main([str(work / "emergency.yaml")]) == 3
+    assert "the teleporter is not available" in capsys.readouterr().err
+
+
+def test_outputs_never_overwrite_an_input(work, capsys):
+    plan = work / "emergency.yaml"
+    before = plan.read_bytes()
+    assert main(["verify", str(plan), "-o", str(plan)]) == 2
+    assert plan.read_bytes() == before
+    assert "refusing to overwrite" in capsys.readouterr().err
+
+
+def test_lint_prints_a_summary(work, capsys):
+    assert main(["lint", str(work / "emergency.circa"), str(work / "emergency.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "emergency-failure" in out and "push-emergency-button" in out
+
+
+def test_python_dash_m_entry_point_exists():
+    import importlib.util
+
+    assert importlib.util.find_spec("circa_verify.__main__") is not None

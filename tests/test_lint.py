@@ -1,0 +1,121 @@
+"""The lint summary (INTERFACE.md section 3): what a user checks first."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from circa_verify.errors import InputError
+from circa_verify.grammar import parse_domain
+from circa_verify.lint import count_initial_states, lint_file, render_lint
+
+DATA = Path(__file__).parent / "data" / "lang"
+
+
+def test_figure2_domain_summary():
+    path = str(DATA / "fig2.circa")
+    report = lint_file(path)
+    assert report.plan is None and report.states == 4 and report.initial_states == 4
+    text = render_lint(report)
+    assert f"({path})" in text.splitlines()[0]
+    assert "features: 3 (inferred from use)" in text
+    assert "part-in-gripper : T nil  boolean  (inferred)" in text
+    assert "robot-position  : over-button  (inferred)" in text
+    assert "states: 4; initial: 4 (no INITIAL: every state is initial)" in text
+    assert "transitions: 3 (1 event, 1 temporal, 0 reliable temporals, 1 action)" in text
+    assert "emergency-failure  delay [30 s, inf)" in text
+    assert "pre (emergency T) -> failure" in text
+    assert "push-emergency-button  worst-case exec time 2 s" in text
+    assert "goals: none" in text
+
+
+def test_declared_domain_summary_counts_initial_states():
+    report = lint_file(str(DATA / "puma.circa"))
+    # 2 * 4 * 3 * 4 * 2 states; INITIAL fixes emergency and part-in-gripper
+    assert report.states == 192 and report.initial_states == 32
+    text = render_lint(report)
+    assert text.splitlines()[0].startswith("domain puma (")
+    assert "features: 5 (declared)" in text and "(inferred)" not in text
+    assert "robot-position  : over-button over-conveyor over-box over-table" in text
+    assert "states: 192; initial: 32 satisfy INITIAL (AND (emergency nil) (part-in-gripper nil))" in text
+    assert "goals: (part-in-box T)" in text
+    assert "grab                   worst-case exec time 500 ms" in text
+    assert "(ONE-OF ((part-in-gripper square)) ((part-in-gripper triangle)))" in text
+
+
+def test_reliable_temporal_bounds_shown():
+    text = render_lint(lint_file(str(DATA / "iru.circa")))
+    assert "iru-warms  delay [5 s, 8 s]" in text
+    assert "transitions: 4 (0 events, 2 temporals, 1 reliable temporal, 1 action)" in text
+    assert "initial: 1 satisfy INITIAL" in text
+
+
+def test_plan_summary_rules_and_bounds():
+    path = str(DATA / "puma.yaml")
+    report = lint_file(path)
+    assert [t.response for t in report.timings] == [Fraction(7), Fraction(9), Fraction(25, 2)]
+    assert report.loop == (0, 1, 0, 2)
+    text = render_lint(report)
+    assert text.splitlines()[0] == f"plan {path}"
+    assert "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button" in text
+    assert "runtime 2.5 s, max separation 4.5 s, R 7 s (max separation + runtime)" in text
+    assert "runtime 1 s, max separation 8 s, R 9 s (max separation + runtime)" in text
+    assert "runtime 2 s, max separation 8 s, R 12.5 s (stated in the plan)" in text
+    assert "loop: [0, 1, 0, 2]\n" in text
+    assert "test time: 500 ms" in text
+    assert "engine: zone" in text and "certificate: ../proofs/puma.cert.json" in text
+
+
+def test_figure2_plan_summary_defaults():
+    text = render_lint(lint_file(str(DATA / "fig2.yaml")))
+    assert "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button" in text
+    assert "R 4 s" in text
+    assert "loop: [0] (default: each rule once)" in text
+    assert "engine: latency (default)" in text and "certificate: none named" in text
+
+
+def test_tight_response_is_exact():
+    text = render_lint(lint_file(str(DATA / "emergency-tight.yaml")))
+    assert "R 29.999 s (stated in the plan)" in text
+
+
+def test_plan_without_controller(tmp_path):
+    (tmp_path / "d.circa").write_text((DATA / "fig2.circa").read_text(encoding="utf-8"), encoding="utf-8")
+    (tmp_path / "p.yml").write_text("domain: d.circa\n", encoding="utf-8")
+    text = render_lint(lint_file(str(tmp_path / "p.yml")))
+    assert "controller: none (verification synthesizes one first)" in text
+
+
+def test_lint_rejects_other_suffixes_and_reports_bad_files(tmp_path):
+    other = tmp_path / "notes.txt"
+    other.write_text("hello", encoding="utf-8")
+    with pytest.raises(InputError) as caught:
+        lint_file(str(other))
+    assert "not a domain (.circa) or plan (.yaml, .yml) file" in str(caught.value)
+    with pytest.raises(InputError) as caught:
+        lint_file(str(DATA / "bad-temporal.circa"))
+    assert str(caught.value).startswith(f"{DATA / 'bad-temporal.circa'}:6:1: error:")
+
+
+def test_initial_count_intersects_literals_per_feature():
+    domain = parse_domain(
+        "FEATURES\n a: x y z\n b: T nil\nINITIAL ((NOT (a x)) (a (ONE-OF x y z)))\nEVENT e POSTCONDS: ((b T))",
+        "m.circa")
+    assert count_initial_states(domain) == 2 * 2
+
+
+def test_unused_features_and_idle_actions_are_pointed_out():
+    report = lint_file(str(DATA / "puma.yaml"))
+    assert report.unused_features == () and report.idle_actions == ()
+    domain_report = lint_file(str(DATA / "handover.circa"))
+    assert domain_report.unused_features == ()
+    plan_text = render_lint(lint_file(str(DATA / "handover-split.yaml")))
+    assert "actions no rule does: ack" in plan_text
+    domain = parse_domain("FEATURES\n a: T nil\n spare: x y z\nEVENT e POSTCONDS: ((a T))", "m.circa")
+    from circa_verify.lint import lint_domain
+
+    report = lint_domain(domain)
+    assert report.unused_features == ("spare",) and report.states == 6
+    assert "spare : x y z  (unused: no transition mentions it)" in render_lint(report)

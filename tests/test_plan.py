@@ -1,0 +1,394 @@
+"""Plan files (INTERFACE.md section 2): safe YAML with symbols kept, every
+field validated with its YAML line and column, and R from the schedule
+(SEMANTICS.md section 2, via circa_verify.bounds)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from circa_verify.bounds import response_bounds, rule_timings
+from circa_verify.errors import InputError
+from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
+from circa_verify.plan import PlanLoader, load_plan, plan_from_data
+
+DATA = Path(__file__).parent / "data" / "lang"
+
+LAMP = """\
+FEATURES
+  light: T nil
+  switch: on off yes no true false
+EVENT light-on
+  PRECONDS: ((light nil))
+  POSTCONDS: ((light T))
+TEMPORAL burn-out
+  PRECONDS: ((light T))
+  POSTCONDS: ((failure T))
+  MIN-DELAY: 30 [seconds]
+ACTION switch-off
+  PRECONDS: ((light T))
+  POSTCONDS: ((light nil) (switch off))
+  WORST-CASE-EXEC-TIME: 1 [seconds]
+ACTION flip
+  POSTCONDS: ((switch on))
+  WORST-CASE-EXEC-TIME: 500 [ms]
+"""
+
+
+def write_plan(tmp_path: Path, plan: str, domain: str = LAMP) -> str:
+    (tmp_path / "lamp.circa").write_text(domain, encoding="utf-8")
+    path = tmp_path / "plan.yaml"
+    path.write_text(plan, encoding="utf-8")
+    return str(path)
+
+
+def plan_error(tmp_path: Path, plan: str, line: int, column: int, *fragments: str, domain: str = LAMP) -> str:
+    path = write_plan(tmp_path, plan, domain)
+    with pytest.raises(InputError) as caught:
+        load_plan(path)
+    text = str(caught.value)
+    assert text.startswith(f"{path}:{line}:{column}: error: "), text
+    for fragment in fragments:
+        assert fragment in text, text
+    return text
+
+
+# -- loading ---------------------------------------------------------------------------
+
+
+def test_figure2_plan():
+    plan = load_plan(str(DATA / "fig2.yaml"))
+    assert plan.domain.path.endswith("fig2.circa")
+    (rule,) = plan.rules
+    assert rule.action == "push-emergency-button"
+    assert rule.describe_test() == "(AND (emergency T) (part-in-gripper nil))"
+    assert response_bounds(plan) == (Fraction(4),)
+    assert plan.engine is None and plan.certificate is None and plan.response == ()
+
+
+def test_emergency_response_bounds_exact():
+    assert response_bounds(load_plan(str(DATA / "emergency.yaml"))) == (Fraction(4),)
+    tight = load_plan(str(DATA / "emergency-tight.yaml"))
+    assert tight.response == (("push-emergency-button", Fraction(29999, 1000)),)
+    assert response_bounds(tight) == (Fraction(29999, 1000),)
+    assert response_bounds(load_plan(str(DATA / "emergency-tie.yaml"))) == (Fraction(30),)
+
+
+def test_puma_plan_everything():
+    plan = load_plan(str(DATA / "puma.yaml"))
+    assert [r.action for r in plan.rules] == ["push-emergency-button", "grab", "put-in-box"]
+    grab = plan.rules[1]
+    (cube,) = grab.test
+    by_feature = {lit.feature: lit for lit in cube}
+    assert by_feature["part-type"].allowed == {"square", "triangle"}
+    assert by_feature["robot-position"].negated
+    assert by_feature["robot-position"].allowed == {"over-button", "over-conveyor", "over-table"}
+    assert len(plan.rules[2].test) == 2  # a disjunction of two cubes
+    assert plan.rules[2].describe_test() == "(OR (part-in-gripper square) (AND (part-in-gripper triangle) (emergency nil)))"
+    assert plan.schedule.test_time == Fraction(1, 2) and plan.schedule.loop == (0, 1, 0, 2)
+    assert plan.engine == "zone" and plan.certificate == "../proofs/puma.cert.json"
+    # r = 2.5, 1, 2; rule 0 at positions 0 and 2: separations 3.5 and 4.5
+    timings = rule_timings(plan.domain, plan.rules, plan.schedule, dict(plan.response))
+    assert [t.runtime for t in timings] == [Fraction(5, 2), Fraction(1), Fraction(2)]
+    assert [t.max_separation for t in timings] == [Fraction(9, 2), Fraction(8), Fraction(8)]
+    assert [t.response for t in timings] == [Fraction(7), Fraction(9), Fraction(25, 2)]
+    assert [t.stated for t in timings] == [False, False, True]
+
+
+def test_spans_name_plan_lines():
+    plan = load_plan(str(DATA / "puma.yaml"))
+    spans = dict(plan.spans)
+    assert (spans["domain"].line, spans["domain"].column) == (1, 9)
+    assert spans["controller"].line == 2
+    assert (spans["rule:0"].line, spans["rule:0"].column) == (3, 5)
+    assert spans["rule:1:do"].line == 6 and spans["rule:2:when"].line == 7
+    assert spans["schedule.loop"].line == 11 and spans["schedule.test-time"].line == 10
+    assert spans["response:put-in-box"].line == 13
+    assert spans["engine"].line == 14 and spans["certificate"].line == 15
+    assert plan.rules[1].span.line == 5
+    assert plan.span_of("rule:0").path == str(DATA / "puma.yaml")
+
+
+def test_loop_0_1_0_response_bounds(tmp_path):
+    path = write_plan(tmp_path, """\
+domain: lamp.circa
+controller:
+  - when: {light: T}
+    do: switch-off
+  - when: {light: nil, switch: {not: on}}
+    do: flip
+schedule:
+  test-time: 250us
+  loop: [0, 1, 0]
+""")
+    plan = load_plan(path)
+    r0 = Fraction(1) + Fraction(1, 4000)
+    r1 = Fraction(1, 2) + Fraction(1, 4000)
+    # rule 0 at positions 0, 2: separations r0 + r1 and r0; rule 1 once: the whole loop
+    assert response_bounds(plan) == (r0 + r1 + r0, (2 * r0 + r1) + r1)
+
+
+@pytest.mark.parametrize("symbol", ["on", "off", "yes", "no", "true", "false"])
+def test_yaml_symbols_stay_symbols(tmp_path, symbol):
+    plan = load_plan(write_plan(tmp_path, f"domain: lamp.circa\ncontroller:\n  - when: {{switch: {symbol}}}\n    do: flip\n"))
+    (lit,) = plan.rules[0].test[0]
+    assert lit.allowed == {symbol} and lit.written == (symbol,)
+
+
+def test_t_and_nil_are_symbols(tmp_path):
+    plan = load_plan(write_plan(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: [T, NIL]}\n    do: flip\n"))
+    assert plan.rules[0].test[0][0].allowed == {"T", "nil"}
+
+
+def test_loader_keeps_booleans_as_strings():
+    import yaml
+
+    assert yaml.load("a: off\nb: [yes, no, on, true, False]\nc: 3", Loader=PlanLoader) == {
+        "a": "off", "b": ["yes", "no", "on", "true", "False"], "c": 3}
+
+
+@pytest.mark.parametrize(
+    "written, seconds",
+    [
+        ("29999ms", Fraction(29999, 1000)),
+        ("30s", Fraction(30)),
+        ("0.1", Fraction(1, 10)),
+        ("2.0", Fraction(2)),
+        ("12.5s", Fraction(25, 2)),
+        ("250us", Fraction(1, 4000)),
+        ("'500 ms'", Fraction(1, 2)),
+        ("30", Fraction(30)),
+        ("1.000001", Fraction(1000001, 1000000)),
+    ],
+)
+def test_times_read_from_text(tmp_path, written, seconds):
+    plan = load_plan(write_plan(tmp_path, f"domain: lamp.circa\nschedule:\n  test-time: {written}\n"
+                                          f"response:\n  flip: {written}\n"))
+    assert plan.schedule.test_time == seconds and isinstance(plan.schedule.test_time, Fraction)
+    assert plan.response == (("flip", seconds),)
+
+
+def test_empty_when_holds_everywhere_and_no_controller(tmp_path):
+    plan = load_plan(write_plan(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {}\n    do: flip\n"))
+    assert plan.rules[0].test == ((),) and plan.rules[0].describe_test() == "T"
+    bare = load_plan(write_plan(tmp_path, "domain: lamp.circa\nschedule: {test-time: 1ms}\n"))
+    assert bare.rules is None and bare.schedule.test_time == Fraction(1, 1000)
+
+
+def test_keys_are_case_and_underscore_insensitive(tmp_path):
+    plan = load_plan(write_plan(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {LIGHT: t}\n    do: Switch_Off\n"
+                                          "schedule:\n  test_time: 1ms\n"))
+    assert plan.rules[0].action == "switch-off" and plan.schedule.test_time == Fraction(1, 1000)
+
+
+def test_plan_from_data_with_fractions(tmp_path):
+    write_plan(tmp_path, "domain: lamp.circa\n")
+    plan = plan_from_data(
+        {"domain": "lamp.circa", "controller": [{"when": {"light": "T"}, "do": "switch-off"}],
+         "schedule": {"test-time": Fraction(1, 3), "loop": [0]}, "response": {"switch-off": Fraction(7, 3)}},
+        str(tmp_path / "synth.yaml"))
+    assert plan.schedule.test_time == Fraction(1, 3)
+    assert response_bounds(plan) == (Fraction(7, 3),)
+    with pytest.raises(InputError) as caught:
+        plan_from_data({"domain": "lamp.circa", "controller": [{"when": {"lihgt": "T"}, "do": "flip"}]},
+                       str(tmp_path / "synth.yaml"))
+    assert "no feature lihgt (did you mean light?)" in str(caught.value)
+
+
+def test_plan_from_data_with_given_domain(tmp_path):
+    write_plan(tmp_path, "domain: lamp.circa\n")
+    from circa_verify.grammar import load_domain
+
+    domain = load_domain(str(tmp_path / "lamp.circa"))
+    plan = plan_from_data({"controller": [{"when": [{"light": "T"}], "do": "switch-off"}]}, "x.yaml", domain=domain)
+    assert plan.domain is domain and plan.rules[0].action == "switch-off"
+
+
+def test_zero_runtime_rule_is_rejected():
+    domain = Domain(
+        name=None, path="hand.circa",
+        features=(Feature("x", ("T", "nil")),), initial=(), goals=(),
+        transitions=(Transition("a", Kind.ACTION, (), (Outcome((("x", "T"),)),), wcet=Fraction(0)),),
+    )
+    with pytest.raises(InputError) as caught:
+        plan_from_data({"controller": [{"when": {"x": "nil"}, "do": "a"}]}, "p.yaml", domain=domain)
+    assert "rule 0 takes no time" in str(caught.value)
+    lit = Literal("x", frozenset({"nil"}))
+    assert lit.holds("nil")
+
+
+# -- errors, each at its YAML line and column --------------------------------------------------
+
+
+def test_conformance_bad_name_line_3():
+    path = str(DATA / "bad-name.yaml")
+    with pytest.raises(InputError) as caught:
+        load_plan(path)
+    text = str(caught.value)
+    assert text.startswith(f"{path}:3:12: error: no feature emergncy (did you mean emergency?)"), text
+    assert "  - when: {emergncy: T}" in text and "\n             ^^^^^^^^" in text
+
+
+def test_unknown_top_level_key(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroler: []\n", 2, 1,
+               "unknown key 'controler' in the plan (did you mean controller?)")
+    plan_error(tmp_path, "domain: lamp.circa\nwhatever: 1\n", 2, 1, "unknown key 'whatever'",
+               "hint: the keys of the plan that exist: certificate, controller, domain")
+
+
+def test_unknown_keys_in_rule_and_schedule(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    does: flip\n", 4, 5,
+               "unknown key 'does' in rule 0 (did you mean do?)")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller: []\nschedule:\n  test-tme: 1ms\n", 4, 3,
+               "unknown key 'test-tme' in schedule (did you mean test-time?)")
+
+
+def test_unknown_value_in_when(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {switch: [on, offf]}\n    do: flip\n", 3, 25,
+               "switch has no value offf (did you mean off?)")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: maybe}}\n    do: flip\n", 3, 25,
+               "light has no value maybe", "hint: the values of light that exist: T, nil")
+
+
+def test_unknown_feature_without_close_match(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {zebra: T}\n    do: flip\n", 3, 12,
+               "no feature zebra", "hint: the features that exist: light, switch")
+
+
+def test_do_must_be_an_action(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-of\n", 4, 9,
+               "no action switch-of in the domain (did you mean switch-off?)")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: burn-out\n", 4, 9,
+               "burn-out is a TEMPORAL, not an ACTION")
+
+
+def test_rule_needs_when_and_do(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - do: flip\n", 3, 5, "rule 0 has no 'when'")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n", 3, 5, "rule 0 has no 'do'")
+
+
+def test_loop_checks(tmp_path):
+    rules = "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-off\n  - when: {light: nil}\n    do: flip\n"
+    plan_error(tmp_path, rules + "schedule:\n  loop: [0, 2]\n", 8, 13, "rule index 2 is out of range",
+               "0..1")
+    plan_error(tmp_path, rules + "schedule:\n  loop: [0, 0]\n", 8, 9, "rule 1 (do flip) never runs in the loop")
+    plan_error(tmp_path, rules + "schedule:\n  loop: []\n", 8, 9, "schedule.loop is empty")
+    plan_error(tmp_path, rules + "schedule:\n  loop: [0, one]\n", 8, 13, "a loop entry is a rule index")
+    plan_error(tmp_path, rules + "schedule:\n  loop: [0, 1.0]\n", 8, 13, "a loop entry is a rule index")
+    plan_error(tmp_path, rules + "schedule:\n  loop: 0\n", 8, 9, "schedule.loop must be a list")
+    plan_error(tmp_path, "domain: lamp.circa\nschedule:\n  loop: [0]\n", 3, 9,
+               "schedule.loop names rules, but the plan has no controller")
+
+
+def test_stated_response_below_runtime(tmp_path):
+    text = plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-off\n"
+                                "schedule:\n  test-time: 1ms\nresponse:\n  switch-off: 1s\n", 8, 15,
+                      "the response bound 1 s of switch-off is below the runtime of rule 0",
+                      "r_0 = test time 1 ms + WORST-CASE-EXEC-TIME 1 s = 1.001 s")
+    assert "SEMANTICS.md section 2" in text
+
+
+def test_stated_response_equal_to_runtime_is_fine(tmp_path):
+    plan = load_plan(write_plan(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-off\n"
+                                          "response:\n  switch-off: 1000ms\n"))
+    assert response_bounds(plan) == (Fraction(1),)
+
+
+def test_response_names_an_action(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  light-on: 1s\n", 3, 3, "light-on is an EVENT, not an ACTION")
+    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  flip: 0ms\n", 3, 9,
+               "the response bound of flip must be greater than 0")
+
+
+@pytest.mark.parametrize(
+    "written, fragment",
+    [
+        ("soon", "malformed time 'soon'"),
+        ("1:30", "malformed time '1:30'"),
+        ("5 parsecs", "unknown time unit 'parsecs'"),
+        ("5msec", "unknown time unit 'msec' in '5msec' (did you mean"),
+        ("-2s", "cannot be negative"),
+        ("[1, 2]", "must be a single value, not a list"),
+    ],
+)
+def test_malformed_times(tmp_path, written, fragment):
+    plan_error(tmp_path, f"domain: lamp.circa\nschedule:\n  test-time: {written}\n", 3, 14, fragment)
+
+
+def test_unknown_engine(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\nengine: zones\n", 2, 9, "unknown engine zones (did you mean zone?)")
+    plan_error(tmp_path, "domain: lamp.circa\nengine: smt\n", 2, 9, "unknown engine smt", "latency, zone")
+
+
+def test_wrong_yaml_types(tmp_path):
+    plan_error(tmp_path, "- domain: lamp.circa\n", 1, 1, "the plan must be a mapping")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller: {when: 1}\n", 2, 13, "controller must be a list")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - flip\n", 3, 5, "rule 0 must be a mapping")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: light\n    do: flip\n", 3, 11,
+               "the 'when' of rule 0 must be a mapping")
+    plan_error(tmp_path, "domain: [lamp.circa]\n", 1, 9, "domain must be a single value")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: [flip]\n", 4, 9,
+               "do must be a single value")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: }\n    do: flip\n", 3, 18,
+               "the value of light is missing")
+
+
+def test_not_form_and_empty_lists(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {nott: T}}\n    do: flip\n", 3, 20,
+               "unknown key 'nott' in the test of light (did you mean not?)")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: []}\n    do: flip\n", 3, 19,
+               "an empty list of values for light")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: []\n    do: flip\n", 3, 11,
+               "is an empty list: it would never hold")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: [T, nil]}}\n    do: flip\n", 3, 12,
+               "excludes every value of light")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: [T, t]}\n    do: flip\n", 3, 23,
+               "value T is listed twice for light")
+
+
+def test_duplicate_keys(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\nengine: zone\nengine: latency\n", 3, 1, "engine is given twice in the plan",
+               "the first is at line 2")
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T, LIGHT: nil}\n    do: flip\n", 3, 22,
+               "light is given twice")
+
+
+def test_empty_file_and_missing_domain(tmp_path):
+    plan_error(tmp_path, "", 1, 1, "the plan file is empty")
+    plan_error(tmp_path, "# only a comment\n", 1, 1, "the plan file is empty")
+    plan_error(tmp_path, "engine: zone\n", 1, 1, "the plan names no domain")
+    plan_error(tmp_path, "domain: nowhere.circa\n", 1, 9, "no such domain file: nowhere.circa")
+
+
+def test_yaml_syntax_errors_are_located(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T\n    do: flip\n", 4, 7, "YAML syntax")
+    plan_error(tmp_path, "domain: lamp.circa\n\tengine: zone\n", 2, 1, "YAML syntax")
+    plan_error(tmp_path, "domain: lamp.circa\n---\ndomain: lamp.circa\n", 2, 1, "YAML syntax")
+
+
+def test_yaml_tags_are_refused(tmp_path):
+    plan_error(tmp_path, "domain: !!python/object:os.system lamp.circa\n", 1, 9, "unsupported YAML tag")
+
+
+def test_domain_errors_point_into_the_domain(tmp_path):
+    path = write_plan(tmp_path, "domain: lamp.circa\n", domain="EVENT a\n  POSTCONDS: ((x T)\n")
+    with pytest.raises(InputError) as caught:
+        load_plan(path)
+    assert str(caught.value).startswith(f"{tmp_path / 'lamp.circa'}:2:")
+
+
+def test_missing_plan_and_bad_bytes(tmp_path):
+    with pytest.raises(InputError) as caught:
+        load_plan(str(tmp_path / "missing.yaml"))
+    assert "no such plan file" in str(caught.value)
+    path = tmp_path / "bin.yaml"
+    path.write_bytes(b"domain: lamp.circa\nengine: \xff\n")
+    with pytest.raises(InputError) as caught:
+        load_plan(str(path))
+    assert str(caught.value).startswith(f"{path}:2:9: error: the file is not valid UTF-8")
+    path.write_bytes(b"domain: lamp.circa\nengine: \x07\n")
+    with pytest.raises(InputError) as caught:
+        load_plan(str(path))
+    assert str(caught.value).startswith(f"{path}:2:9: error:")

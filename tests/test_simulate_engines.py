@@ -1,0 +1,140 @@
+"""The simulator against the engines: an independent witness.
+
+The simulator runs the TAP loop of SEMANTICS.md section 2 with its own
+clocks; it never reuses section 3's automaton. So: a plan either engine
+verifies must never fail in simulation (on the shipped cases and on random
+small domains), every zone-engine counterexample must replay to FAILURE in
+the simulated world, and ``circa-verify simulate --replay`` shows it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from circa_verify.latency import verify_latency
+from circa_verify.plan import load_plan
+from circa_verify.render import render_verdict
+from circa_verify.simulate import render_simulation, replay, simulate
+
+zone_engine = pytest.importorskip("circa_verify.zones.engine")
+verify_zone = zone_engine.verify_zone
+
+CASES = Path(__file__).parent / "sim_cases"
+ALL = sorted(p.stem for p in CASES.glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_simulation_agrees_with_the_exact_engine(name):
+    plan = load_plan(str(CASES / f"{name}.yaml"))
+    verdict = verify_zone(plan)
+    report = simulate(plan, runs=150, seed=17)
+    if verdict.verified:
+        assert report.failures == 0, render_simulation(report)
+    if report.failures:
+        assert not verdict.verified
+        assert not verify_latency(plan).verified  # latency verified => exact verified => no failure
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_zone_counterexample_replays_to_failure(name):
+    plan = load_plan(str(CASES / f"{name}.yaml"))
+    verdict = verify_zone(plan)
+    if verdict.verified:
+        pytest.skip("verified: no counterexample")
+    data = json.loads(render_verdict(plan, verdict, "json"))
+    report = replay(plan, data)
+    assert report.failed, render_simulation(report)
+    assert all(check.ok for check in report.replay)
+    assert report.traces[0].reason.kind == verdict.trace.reason.kind
+
+
+def test_cli_replay_of_a_zone_counterexample(tmp_path, capsys):
+    from circa_verify.cli import main
+
+    plan = str(CASES / "ghost.yaml")
+    assert main([plan, "--engine", "zone", "--format", "json"]) == 1
+    trace_file = tmp_path / "trace.json"
+    trace_file.write_text(capsys.readouterr().out)
+    assert main(["simulate", plan, "--replay", str(trace_file)]) == 1
+    out = capsys.readouterr().out
+    assert "replay of a zone counterexample" in out and "failure reached" in out
+    assert "switch-off (ghost" in out
+
+
+def test_replay_of_a_trace_that_does_not_fail(tmp_path):
+    plan = load_plan(str(CASES / "emergency.yaml"))
+    data = {"engine": "zone", "initial": {"emergency": "nil", "part-in-gripper": "nil", "robot-position": "over-button"},
+            "steps": [{"transition": "emergency-alert", "kind": "event", "delay": "1",
+                       "state": {"emergency": "T", "part-in-gripper": "nil", "robot-position": "over-button"}},
+                      {"transition": "emergency-failure", "kind": "temporal", "delay": "29", "state": None}],
+            "reason": {"kind": "deadline", "message": "made up"}}
+    report = replay(plan, {"plan": plan.path, "trace": data})
+    # at 30 s the button has been due since 5 s (R = 4 s): the world cannot
+    # get there, and the replay says why
+    assert not report.failed
+    assert any(not c.ok and "response bound" in c.message for c in report.replay)
+
+
+# -- random small domains ----------------------------------------------------------
+
+@st.composite
+def small_plans(draw):
+    """A random small domain and controller, as text (two boolean features)."""
+    features = ["p", "q"]
+    lines = ["FEATURES", "  p: T nil", "  q: T nil"]
+    if draw(st.booleans()):
+        lines.append("INITIAL ((p nil))")
+    literal = st.tuples(st.sampled_from(features), st.sampled_from(["T", "nil"]))
+    kinds = ["EVENT", "TEMPORAL", "RELIABLE-TEMPORAL"]
+    for k in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(kinds))
+        f, v = draw(literal)
+        lines.append(f"{kind} n{k}")
+        lines.append(f"  PRECONDS: (({f} {v}))")
+        if draw(st.integers(0, 3)) == 0:
+            lines.append("  POSTCONDS: ((failure T))")
+        else:
+            g, w = draw(literal)
+            lines.append(f"  POSTCONDS: (({g} {w}))")
+        if kind != "EVENT":
+            low = draw(st.integers(1, 12))
+            lines.append(f"  MIN-DELAY: {low}")
+            if kind == "RELIABLE-TEMPORAL":
+                lines.append(f"  MAX-DELAY: {low + draw(st.integers(0, 6))}")
+    for k in range(draw(st.integers(1, 2))):
+        lines.append(f"ACTION a{k}")
+        if draw(st.booleans()):
+            f, v = draw(literal)
+            lines.append(f"  PRECONDS: (({f} {v}))")
+        g, w = draw(literal)
+        lines.append(f"  POSTCONDS: (({g} {w}))")
+        lines.append(f"  WORST-CASE-EXEC-TIME: {draw(st.sampled_from(['0.5', '1', '2']))}")
+    rules = []
+    action_count = sum(1 for line in lines if line.startswith("ACTION"))
+    for k in range(draw(st.integers(1, 2))):
+        f, v = draw(literal)
+        rules.append(f"  - when: {{{f}: {v}}}\n    do: a{draw(st.integers(0, action_count - 1))}")
+    plan_text = "domain: d.circa\ncontroller:\n" + "\n".join(rules) + "\n"
+    return "\n".join(lines) + "\n", plan_text
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(small_plans())
+def test_random_plans_simulation_never_refutes_a_verified_plan(tmp_path, texts):
+    domain_text, plan_text = texts
+    (tmp_path / "d.circa").write_text(domain_text)
+    (tmp_path / "p.yaml").write_text(plan_text)
+    plan = load_plan(str(tmp_path / "p.yaml"))
+    report = simulate(plan, runs=40, seed=1, keep_traces=1)
+    exact = verify_zone(plan)
+    if report.failures:
+        assert not exact.verified, domain_text + plan_text + render_simulation(report)
+        assert not verify_latency(plan).verified
+    if not exact.verified:
+        replayed = replay(plan, json.loads(render_verdict(plan, exact, "json")))
+        assert replayed.failed, domain_text + plan_text + render_simulation(replayed)
