@@ -101,6 +101,11 @@ class ClosedLoop:
         self.scale = self._scale()
         self.actions = tuple(self.world.action_of(i) for i in range(len(self.rules)))
         self._edges: dict[Location, tuple[Edge, ...]] = {}
+        self._invariants: dict[Location, tuple[tuple[int, int], ...]] = {}
+        self._ambiguity: dict[State, tuple[int, int] | None] = {}
+        self._response_ticks = tuple(self.ticks(r) for r in self.response)
+        self._dmin_ticks = {t.name: self.ticks(t.dmin) for t in self.clocked}
+        self._dmax_ticks = {t.name: self.ticks(t.dmax) for t in self.clocked if t.dmax is not None}
         self._rule: dict[State, int | None] = {}
         self._enabled: dict[State, frozenset[str]] = {}
 
@@ -165,7 +170,11 @@ class ClosedLoop:
 
     def ambiguity(self, location: Location) -> tuple[int, int] | None:
         state = location[0]
-        return None if state is None else self.world.ambiguity(state)
+        if state is None:
+            return None
+        if state not in self._ambiguity:
+            self._ambiguity[state] = self.world.ambiguity(state)
+        return self._ambiguity[state]
 
     def is_violation(self, location: Location) -> bool:
         """FAILURE, or a world state where two rules with different actions hold."""
@@ -182,20 +191,24 @@ class ClosedLoop:
 
     def invariant(self, location: Location) -> tuple[tuple[int, int], ...]:
         """``((clock, ticks), ...)`` meaning ``clock <= ticks`` (section 3)."""
+        cached = self._invariants.get(location)
+        if cached is not None:
+            return cached
         state, ghost, _ = location
-        if state is None:
-            return ()
         bounds: list[tuple[int, int]] = []
-        enabled = self.enabled(state)
-        for t in self.clocked:
-            if t.dmax is not None and t.name in enabled:
-                bounds.append((self.clock_of[t.name], self.ticks(t.dmax)))
-        rule = self.rule_of(state)
-        if rule is not None:
-            bounds.append((self.y_clock(location), self.ticks(self.response[rule])))
-        if ghost is not None:
-            bounds.append((self.z_clock(location), self.ticks(self.response[ghost])))
-        return tuple(bounds)
+        if state is not None:
+            enabled = self.enabled(state)
+            for t in self.clocked:
+                if t.dmax is not None and t.name in enabled:
+                    bounds.append((self.clock_of[t.name], self._dmax_ticks[t.name]))
+            rule = self.rule_of(state)
+            if rule is not None:
+                bounds.append((self.y_clock(location), self._response_ticks[rule]))
+            if ghost is not None:
+                bounds.append((self.z_clock(location), self._response_ticks[ghost]))
+        cached = tuple(bounds)
+        self._invariants[location] = cached
+        return cached
 
     def active_clocks(self, location: Location) -> frozenset[int]:
         """Clocks whose value can matter before they are next reset: ``x_t``
@@ -245,7 +258,7 @@ class ClosedLoop:
                 continue
             guard: tuple[tuple[int, int], ...] = ()
             if t.has_clock and t.dmin > 0:
-                guard = ((self.clock_of[t.name], self.ticks(t.dmin)),)
+                guard = ((self.clock_of[t.name], self._dmin_ticks[t.name]),)
             for k, successor in enumerate(world.outcomes(t, state)):
                 if successor is None:
                     yield Edge(location, FAILURE_LOCATION, str(t.kind), t.name, k, guard, ())

@@ -121,6 +121,11 @@ class SynthesisStats:
     rounds: int = 0
     seconds: float = 0.0
     verified_by: str | None = None
+    #: DAP gave up (budget or a dead end its refinements could not pass) and
+    #: the classic planner over concrete states decided (SynthesisResult.why
+    #: and the plan are then the classic planner's)
+    fallback: bool = False
+    dap_exhausted: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -652,7 +657,7 @@ class _Search:
     """Depth-first refinement search over a :class:`_Graph`."""
 
     def __init__(self, c: _Compiled, response: Sequence[Fraction | None], *, concrete: bool,
-                 budget: int, deadline: float | None) -> None:
+                 budget: int, deadline: float | None, eager: bool = False) -> None:
         self.c = c
         self.g = _Graph(c, response, concrete)
         self.concrete = concrete
@@ -663,18 +668,51 @@ class _Search:
         self.dead_ends: list[_DeadEnd] = []
         self.exhausted = False
         self.start_conflict: _Conflict | None = None
+        #: refine no-threat nodes that walk into threats before trying no-op
+        self.eager = eager
 
     # -- heuristics ---------------------------------------------------------------
     def threats(self, cube) -> list[int]:
         c = self.c
         return [t for t in c.nonvol if t in c.failing and c.meets(cube, c.pre[t])]
 
+    def lookahead(self, cube) -> set[int]:
+        """Timed transitions to failure not enabled on ``cube`` but enabled
+        one nonvolitional step away: the threats a no-op walks into."""
+        c = self.c
+        found: set[int] = set()
+        for u in c.nonvol:
+            if u in c.failing or not c.meets(cube, c.pre[u]):
+                continue
+            for e in c.effects[u]:
+                img = c.image(cube, u, e)
+                for t in c.timed:
+                    if t in c.failing and t not in found and c.meets(img, c.pre[t]) and not c.meets(cube, c.pre[t]):
+                        found.add(t)
+        return found
+
+    def relevant_features(self, threats: Iterable[int]) -> set[int]:
+        """Features of the threats' preconditions and of the preconditions
+        of actions that can disable them."""
+        c = self.c
+        out: set[int] = set()
+        for t in threats:
+            out |= c.pre_features[t]
+            for a in c.actions:
+                if any(e and any(not (bit & c.pre[t][k]) for k, bit in e) for e in c.effects[a]):
+                    out |= c.pre_features[a]
+        return out
+
     def alternatives(self, leaf: int, named: Iterable[int] = ()) -> list[tuple[str, int]]:
+        """The alternatives at ``leaf``, best first (see the module text)."""
         c = self.c
         cube = self.g.cubes[leaf]
         threats = self.threats(cube)
-        certain_event = any(c.trans[t].dmin == 0 and c.within(cube, c.pre[t]) for t in threats)
+        if any(c.trans[t].dmin == 0 and c.within(cube, c.pre[t]) for t in threats):
+            return []             # an event to failure in every state: a dead end
         timed_threats = [t for t in threats if c.trans[t].dmin > 0]
+        ahead = self.lookahead(cube) if not threats else set()
+        relevant = self.relevant_features(ahead)
         actions: list[tuple[tuple, int]] = []
         here = c.goal_count(cube)
         for a in c.actions:
@@ -683,29 +721,30 @@ class _Search:
             images = [c.image(cube, a, e) for e in c.effects[a]]
             disables = sum(1 for t in timed_threats if not any(c.meets(img, c.pre[t]) for img in images))
             gain = min(c.goal_count(img) for img in images) - here
+            useful = 1 if c.post_features[a] & relevant else 0
             stays = sum(1 for img in images if c.meets(img, cube))
-            actions.append(((-disables, -gain, stays, c.trans[a].wcet, c.trans[a].name), a))
+            actions.append(((-disables, -gain, -useful, stays, c.trans[a].wcet, c.trans[a].name), a))
         actions.sort()
-        ordered: list[tuple[str, int]] = []
         if timed_threats:
             ordered = [("act", a) for _, a in actions] + [("act", NOOP)]
+            first = [("act", a) for key, a in actions if key[0] < 0][:1]
         else:
-            positive = [("act", a) for key, a in actions if key[1] < 0]
-            rest = [("act", a) for key, a in actions if key[1] >= 0]
-            ordered = positive + [("act", NOOP)] + rest
-        if certain_event:
-            return []
+            gaining = [("act", a) for key, a in actions if key[1] < 0]
+            useful = [("act", a) for key, a in actions if key[1] >= 0 and key[2] < 0] if ahead and (self.eager or self.concrete) else []
+            rest = [("act", a) for key, a in actions if ("act", a) not in gaining and ("act", a) not in useful]
+            ordered = gaining + useful + [("act", NOOP)] + rest
+            first = gaining + useful
         if self.concrete:
             return ordered
-        splits = [("split", k) for k in self.split_features(cube, threats, named)]
-        if not threats:
-            return ordered + splits
-        if len(timed_threats) < len(threats) or not actions:
+        splits = [("split", k) for k in self.split_features(cube, threats, named, relevant)]
+        if len(timed_threats) < len(threats):
+            return splits + ordered   # an event to failure in some states: separate them
+        if self.eager and ahead and not first:
             return splits + ordered
-        # DAP: the best assignment first, then refinement, then the others
-        return ordered[:1] + splits + ordered[1:]
+        # DAP: refine only where no assignment works (seed, "DAP Technique")
+        return ordered + splits
 
-    def split_features(self, cube, threats, named: Iterable[int]) -> list[int]:
+    def split_features(self, cube, threats, named: Iterable[int], relevant: Iterable[int] = ()) -> list[int]:
         c = self.c
         free = [k for k in range(len(cube)) if cube[k] & (cube[k] - 1)]
         if not free:
@@ -731,6 +770,9 @@ class _Search:
         for k in named:
             if k in score:
                 score[k] += 3
+        for k in relevant:
+            if k in score:
+                score[k] += 2
         for g in c.goals:
             for k in range(len(cube)):
                 if k in score and g[k] != c.full[k]:
@@ -786,11 +828,11 @@ class _Search:
             leaf = g.frontier()
             if leaf is None:
                 return True
-            stack.append([leaf, self.alternatives(leaf), 0, g.mark(), [], set(), set()])
+            stack.append([leaf, self.alternatives(leaf), 0, g.mark(), [], set(), set(), []])
             while True:
                 depth = len(stack) - 1
                 entry = stack[depth]
-                leaf, alts, _, mark, conflicts, named, cset = entry
+                leaf, alts, _, mark, conflicts, named, cset, requests = entry
                 success = False
                 while entry[2] < len(alts):
                     if self.decisions >= self.budget or (self.deadline is not None and time.perf_counter() > self.deadline):
@@ -819,13 +861,25 @@ class _Search:
                         cset |= g.culprits(conflict) - {depth}
                         cube = g.cubes[conflict.node[0]]
                         conflicts.append((value if kind == "act" else None, conflict, cube))
+                        at = conflict.node[0]
+                        if at != leaf and not self.concrete and at in g.assign:
+                            # the counterexample lies in an earlier node: refine
+                            # that node (when it names features free there),
+                            # not this one
+                            feats = self.named_features(conflict, at)
+                            dv = g.decided_by.get(at, -1)
+                            if feats and 0 <= dv < depth and stack[dv][0] == at:
+                                requests.append((dv, feats))
+                                alts[entry[2]:] = [alt for alt in alts[entry[2]:] if alt[0] != "split"]
+                            continue
                         new = self.named_features(conflict, leaf) - named
                         if new and not self.concrete:
+                            # the counterexample names the features to split on: try those next
                             named |= new
-                            done = set(alts)
-                            extra = [("split", k) for k in self.split_features(g.cubes[leaf], self.threats(g.cubes[leaf]), named)
-                                     if ("split", k) not in done]
-                            alts[entry[2]:entry[2]] = extra
+                            tried = set(alts[:entry[2]])
+                            first = [("split", k) for k in sorted(new)]
+                            first = [alt for alt in first if alt not in tried]
+                            alts[entry[2]:] = first + [alt for alt in alts[entry[2]:] if alt not in first]
                 if success:
                     break
                 g.undo(mark)
@@ -834,6 +888,17 @@ class _Search:
                 self.backtracks += 1
                 if not cset:
                     return False          # the conflicts rest on no decision: no plan
+                if requests:
+                    # jump to the most recent node a counterexample said to refine
+                    target = max(dv for dv, _ in requests)
+                    feats = set().union(*(f for dv, f in requests if dv == target))
+                    del stack[target + 1:]
+                    back = stack[target]
+                    back[6] |= cset - {target}
+                    tried = set(back[1][:back[2]])
+                    first = [("split", k) for k in sorted(feats) if ("split", k) not in tried]
+                    back[1][back[2]:] = first + [alt for alt in back[1][back[2]:] if alt not in first]
+                    continue
                 target = max(cset)
                 del stack[target + 1:]
                 stack[target][6] |= cset - {target}
@@ -1049,6 +1114,7 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
         if not ok:
             stats.seconds = time.perf_counter() - started
             proved = not search.exhausted
+            stats.dap_exhausted = search.exhausted
             why = _reason(search, response, proved)
             if assumed and stats.rounds > 1 and proved:
                 why = NoPlanReason(
@@ -1115,8 +1181,28 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     >>> [rule.action for rule in r.plan.rules]
     ['push-emergency-button']
     """
-    return plan_search(domain, concrete=not abstraction, backend=backend, budget=budget, test_time=test_time,
-                       seconds=seconds, verify=verify, planner="dap" if abstraction else "classic")
+    if not abstraction:
+        return plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
+                           seconds=seconds, verify=verify, planner="classic")
+    started = time.perf_counter()
+    result = plan_search(domain, concrete=False, backend=backend, budget=budget, test_time=test_time,
+                         seconds=seconds, verify=verify, planner="dap")
+    if result.found:
+        return result
+    # DAP's refinements are heuristic (it splits on the features the
+    # counterexamples name), so its failure proves nothing: the classic
+    # planner, complete over concrete states, decides and explains.
+    left = None if seconds is None else max(0.0, seconds - (time.perf_counter() - started))
+    classic = plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
+                          seconds=left, verify=verify, planner="dap")
+    dap_stats = result.stats
+    stats = classic.stats
+    stats.fallback = True
+    stats.dap_exhausted = dap_stats.dap_exhausted
+    for name in ("nodes_created", "splits", "backtracks", "decisions", "rounds"):
+        setattr(stats, name, getattr(stats, name) + getattr(dap_stats, name))
+    stats.seconds = time.perf_counter() - started
+    return classic
 
 
 # -- writing the plan file -------------------------------------------------------------------

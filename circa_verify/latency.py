@@ -32,7 +32,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from .bounds import response_bounds
 from .model import Kind, Literal, Plan, Transition
@@ -102,6 +102,8 @@ class _Loop:
             current = sp.intersect(self.none, self._union(self.region[i] for i in indices))
             ghosts = self._union(self.ghost_is[i] for i in indices)
             self.acting[name] = sp.union(current, ghosts)
+        #: nodes whose action can take effect (its precondition holds)
+        self.acting_ok = {name: sp.intersect(self.acting[name], self.pre[name]) for name in self.actions}
         self._dwell_classes()
 
     def _union(self, sets: Iterable[Set]) -> Set:
@@ -153,11 +155,11 @@ class _Loop:
         )
 
     def allowed(self, t: Transition, sources: Set, unpreempted: Mapping[str, Set]) -> Set:
-        """The nodes of ``sources`` with an arc of nonvolitional ``t``."""
-        src = self.space.intersect(sources, self.pre[t.name])
+        """The nodes of ``sources`` with an arc of nonvolitional ``t``
+        (``unpreempted[t]`` holds only nodes where ``t`` is enabled)."""
         if t.dmin > 0:
-            src = self.space.intersect(src, unpreempted[t.name])
-        return src
+            return self.space.intersect(sources, unpreempted[t.name])
+        return self.space.intersect(sources, self.pre[t.name])
 
     def post(self, sources: Set, unpreempted: Mapping[str, Set], tagged_unpreempted: Mapping[str, Set],
              exclude: str | None = None) -> Set:
@@ -174,7 +176,7 @@ class _Loop:
                 continue
             if tagged is None:
                 tagged = self.tag(sources)
-            tsrc = sp.intersect(sp.intersect(tagged, self.pre[t.name]), tagged_unpreempted[t.name])
+            tsrc = sp.intersect(tagged, tagged_unpreempted[t.name])
             for o in t.outcomes:
                 if o.failure:
                     continue
@@ -182,7 +184,7 @@ class _Loop:
                 if not sp.is_empty(tsrc):
                     out.append(sp.intersect(sp.image(tsrc, o.as_dict()), self.leave_tag))
         for name in self.actions:
-            src = sp.intersect(sp.intersect(sources, self.acting[name]), self.pre[name])
+            src = sp.intersect(sources, self.acting_ok[name])
             if sp.is_empty(src):
                 continue
             for o in self.domain.transition(name).outcomes:
@@ -191,9 +193,11 @@ class _Loop:
         return self._union(out)
 
     def tagged(self, unpreempted: Mapping[str, Set]) -> dict[str, Set]:
-        """``tag`` of every preemption set (events: of every node)."""
+        """``tag`` of every preemption set (events: of every node where they
+        are enabled)."""
         everything = self.tag(self.space.full)
-        return {t.name: (self.tag(unpreempted[t.name]) if t.dmin > 0 else everything) for t in self.nonvolitional}
+        return {t.name: (self.tag(unpreempted[t.name]) if t.dmin > 0
+                         else self.space.intersect(everything, self.pre[t.name])) for t in self.nonvolitional}
 
     def bad(self, reached: Set, unpreempted: Mapping[str, Set]) -> Set:
         """Reached nodes with an arc to FAILURE, or an ambiguous state."""
@@ -274,7 +278,7 @@ def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[
     for s in thresholds:
         result = infinite
         for d, part in classes:
-            if d > s:
+            if d >= s:
                 result = sp.union(result, part)
                 continue
             level = ceil(s - d)
@@ -313,130 +317,245 @@ def _fixpoint(loop: _Loop) -> _Fixpoint:
         unpreempted = fresh
 
 
-# -- the coarse pass -----------------------------------------------------------
+# -- the coarse pass and its counterexample-guided refinement -----------------
 
-def _coarse(loop: _Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
-    """The plan graph with one node per rule region and pending ghost."""
+#: refinement budget of the coarse pass: splits, and nodes, before the
+#: finest symbolic partition takes over
+MAX_SPLITS = 12
+MAX_BLOCKS = 48
+
+Block = tuple[int | None, int | None, Set]  # (rule, ghost, states)
+Succ = tuple[str, str, str, Set | None]  # (transition, kind, why, image or None for FAILURE)
+
+
+def _block_dwell(loop: _Loop, block: Block) -> tuple[Fraction | None, str]:
+    """``D_max`` of a block with the seed's *necessarily enabled* reliables."""
     sp = loop.space
-    n = len(loop.rules)
-    # Blocks cover the untimed reachable set (every arc present): it holds
-    # every node of the finest graph and is closed under every arc, so the
-    # coarse graph's nodes cover every image.
-    everything = {t.name: sp.full for t in loop.timed}
-    tagged_all = loop.tagged(everything)
-    untimed = frontier = loop.init
-    while not sp.is_empty(frontier):
-        frontier = sp.difference(loop.post(frontier, everything, tagged_all), untimed)
-        untimed = sp.union(untimed, frontier)
-    regions: list[tuple[int | None, Set]] = [(i, sp.intersect(loop.region[i], untimed)) for i in range(n)]
-    regions.append((None, sp.intersect(loop.norule, untimed)))
-    blocks: list[tuple[int | None, int | None, Set]] = []
-    for r, region in regions:
-        for g in [None] + list(range(n)):
-            part = sp.intersect(region, loop.none if g is None else loop.ghost_is[g])
-            if not sp.is_empty(part):
-                blocks.append((r, g, part))
-    reliables = loop.domain.by_kind(Kind.RELIABLE)
-    dwells: dict[int, Fraction | None] = {}
-    sources: dict[int, str] = {}
-    for k, (r, g, part) in enumerate(blocks):
-        cands: list[tuple[Fraction, str]] = []
-        if r is not None:
-            cands.append((loop.response[r], f"R({loop.rules[r].action})"))
-        for rel in reliables:
-            if rel.max_delay is not None and sp.subset(part, loop.pre[rel.name]):
-                cands.append((rel.max_delay, f"dmax({rel.name})"))
-        if g is not None:
-            cands.append((loop.response[g], f"R({loop.rules[g].action}) of the pending ghost"))
-        if cands:
-            best = min(v for v, _ in cands)
-            dwells[k], sources[k] = best, next(s for v, s in cands if v == best)
-        else:
-            dwells[k], sources[k] = None, "D_max (no rule applies)"
+    r, g, part = block
+    cands: list[tuple[Fraction, str]] = []
+    if r is not None:
+        cands.append((loop.response[r], f"R({loop.rules[r].action})"))
+    for rel in loop.domain.by_kind(Kind.RELIABLE):
+        if rel.max_delay is not None and sp.subset(part, loop.pre[rel.name]):
+            cands.append((rel.max_delay, f"dmax({rel.name})"))
+    if g is not None:
+        cands.append((loop.response[g], f"R({loop.rules[g].action}) of the pending ghost"))
+    if not cands:
+        return None, "D_max (no rule applies)"
+    best = min(v for v, _ in cands)
+    return best, next(src for v, src in cands if v == best)
+
+
+def _block_successors(loop: _Loop, block: Block) -> list[Succ]:
+    """Every arc out of a block if nothing were preempted, with its image."""
+    sp = loop.space
+    r, g, part = block
+    out: list[Succ] = []
+    for t in loop.nonvolitional:
+        src = sp.intersect(part, loop.pre[t.name])
+        if sp.is_empty(src):
+            continue
+        for o in t.outcomes:
+            if o.failure:
+                out.append((t.name, t.kind.value, "failure-outcome", None))
+                continue
+            out.append((t.name, t.kind.value, "", sp.image(src, o.as_dict())))
+            if g is None and r is not None:
+                created = sp.intersect(sp.image(sp.image(src, {GHOST: str(r)}), o.as_dict()), loop.leave_tag)
+                if not sp.is_empty(created):
+                    out.append((t.name, t.kind.value, "ghost-created", created))
+    acting = g if g is not None else r
+    if acting is not None:
+        name = loop.rules[acting].action
+        kind = "action" if g is None else "ghost"
+        if not sp.subset(part, loop.pre[name]):
+            out.append((name, kind, "inappropriate", None))
+        src = sp.intersect(part, loop.pre[name])
+        if not sp.is_empty(src):
+            for o in loop.domain.transition(name).outcomes:
+                if o.failure:
+                    out.append((name, kind, "failure-outcome", None))
+                else:
+                    out.append((name, kind, "", sp.image(src, {**o.as_dict(), GHOST: "none"})))
+    return out
+
+
+@dataclass
+class _BlockGraph:
+    nodes: set[int]
+    arcs: set[tuple[int, str, str, int | None, str]]
+    lmins: dict[str, dict[int, Fraction]]
+    initial: set[int]
+    ambiguous: set[int]
+
+    @property
+    def failing(self) -> bool:
+        return bool(self.ambiguous) or any(a[3] is None for a in self.arcs)
+
+
+def _block_lfp(loop: _Loop, blocks: list[Block], succs: list[list[Succ]],
+               dwells: list[Fraction | None]) -> _BlockGraph:
+    """The least plan graph over the blocks (SEMANTICS.md section 4)."""
+    sp = loop.space
+    groups: dict[tuple[int | None, int | None], list[int]] = {}
+    for k, (r, g, _) in enumerate(blocks):
+        groups.setdefault((r, g), []).append(k)
+    regions = {r: (loop.norule if r is None else loop.region[r]) for r, _ in groups}
+    ghosts = sorted({g for _, g in groups}, key=lambda g: -1 if g is None else g)
 
     def meets(target: Set) -> list[int]:
-        return [k for k, (_, _, part) in enumerate(blocks) if not sp.is_empty(sp.intersect(part, target))]
-
-    # candidate arcs of every block (label, kind, target or None, why) if nothing were preempted
-    candidates: dict[int, list[tuple[str, str, int | None, str]]] = {}
-    for k, (r, g, part) in enumerate(blocks):
-        arcs: list[tuple[str, str, int | None, str]] = []
-        for t in loop.nonvolitional:
-            src = sp.intersect(part, loop.pre[t.name])
-            if sp.is_empty(src):
+        """The blocks ``target`` meets, looked up by ghost, then rule."""
+        found = []
+        for g in ghosts:
+            piece = sp.intersect(target, loop.none if g is None else loop.ghost_is[g])
+            if sp.is_empty(piece):
                 continue
-            for o in t.outcomes:
-                if o.failure:
-                    arcs.append((t.name, t.kind.value, None, "failure-outcome"))
+            for (r, g2), members in groups.items():
+                if g2 != g or sp.is_empty(sp.intersect(piece, regions[r])):
                     continue
-                succ = sp.image(src, o.as_dict())
-                arcs.extend((t.name, t.kind.value, j, "") for j in meets(succ))
-                if g is None and r is not None:
-                    created = sp.intersect(sp.image(sp.image(src, {GHOST: str(r)}), o.as_dict()), loop.leave_tag)
-                    arcs.extend((t.name, t.kind.value, j, "ghost-created") for j in meets(created))
-        acting = g if g is not None else r
-        if acting is not None:
-            name = loop.rules[acting].action
-            kind = "action" if g is None else "ghost"
-            src = sp.intersect(part, loop.pre[name])
-            if not sp.subset(part, loop.pre[name]):
-                arcs.append((name, kind, None, "inappropriate"))
-            if not sp.is_empty(src):
-                for o in loop.domain.transition(name).outcomes:
-                    if o.failure:
-                        arcs.append((name, kind, None, "failure-outcome"))
-                    else:
-                        arcs.extend((name, kind, j, "") for j in meets(sp.image(src, {**o.as_dict(), GHOST: "none"})))
-        candidates[k] = sorted(set(arcs), key=lambda a: (a[0], a[1], -1 if a[2] is None else a[2], a[3]))
-    possibly = {(t.name, k): not sp.is_empty(sp.intersect(part, loop.pre[t.name]))
-                for t in loop.timed for k, (_, _, part) in enumerate(blocks)}
-    kinds = {t.name: t.kind.value for t in loop.nonvolitional}
+                if len(members) == 1:
+                    found.append(members[0])
+                else:
+                    found.extend(k for k in members if not sp.is_empty(sp.intersect(blocks[k][2], piece)))
+        return sorted(found)
+
+    candidates: list[list[tuple[str, str, int | None, str]]] = []
+    for k in range(len(blocks)):
+        arcs: set[tuple[str, str, int | None, str]] = set()
+        for name, kind, why, image in succs[k]:
+            if image is None:
+                arcs.add((name, kind, None, why))
+            else:
+                arcs.update((name, kind, j, why) for j in meets(image))
+        candidates.append(sorted(arcs, key=lambda a: (a[0], a[1], -1 if a[2] is None else a[2], a[3])))
+    timed = {t.name: t for t in loop.timed}
+    possibly = {(t.name, k): not sp.is_empty(sp.intersect(blocks[k][2], loop.pre[t.name]))
+                for t in loop.timed for k in range(len(blocks))}
     initial = set(meets(loop.init))
     nodes = set(initial)
     arcs_in: set[tuple[int, str, str, int | None, str]] = set()
-    lmins: dict[str, dict[int, Fraction]] = {}
     while True:
-        lmins = {}
+        lmins: dict[str, dict[int, Fraction]] = {}
         for t in loop.timed:
             enabled = {k for k in nodes if possibly[(t.name, k)]}
-            edges = [(s, d) for s, name, kind, d, _ in arcs_in
+            edges = [(a, d) for a, name, kind, d, _ in arcs_in
                      if d is not None and not (name == t.name and kind == t.kind.value)]
-            lmins[t.name] = latency_lower_bounds(enabled, edges, dwells, t.dmin)
+            lmins[t.name] = latency_lower_bounds(enabled, edges, {k: dwells[k] for k in enabled}, t.dmin)
         new = set()
         for k in nodes:
             for name, kind, d, why in candidates[k]:
-                if kind in kinds.values() and name in lmins and kind == kinds[name]:
-                    if time_lt(dwells[k], lmins[name][k]):
-                        continue
+                t = timed.get(name)
+                if t is not None and kind == t.kind.value and time_lt(dwells[k], lmins[name][k]):
+                    continue
                 new.add((k, name, kind, d, why))
         if new <= arcs_in:
             break
         arcs_in |= new
         nodes |= {a[3] for a in new if a[3] is not None}
     ambiguous = {k for k in nodes if not sp.is_empty(sp.intersect(blocks[k][2], loop.ambiguous))}
-    failing = any(a[3] is None for a in arcs_in) or bool(ambiguous)
-    stats = {"coarse_nodes": len(nodes), "coarse_arcs": len(arcs_in)}
-    if failing:
-        return False, None, stats
-    order = sorted(nodes)
+    return _BlockGraph(nodes, arcs_in, lmins, initial, ambiguous)
+
+
+def _split(loop: _Loop, blocks: list[Block], graph: _BlockGraph) -> tuple[int, list[Block]] | None:
+    """Where the coarse counterexample points: the last node on a shortest
+    path to FAILURE (or to an ambiguous node) that is not yet a single state,
+    split by one feature's values, preferring the features the failing
+    transition, the action or a reliable dwell read."""
+    sp = loop.space
+    bad = graph.ambiguous | {a[0] for a in graph.arcs if a[3] is None}
+    parent: dict[int, int | None] = {k: None for k in sorted(graph.initial)}
+    frontier = sorted(graph.initial)
+    found = next((k for k in frontier if k in bad), None)
+    while found is None and frontier:
+        following = []
+        for k in frontier:
+            for a in sorted(graph.arcs, key=repr):
+                if a[0] == k and a[3] is not None and a[3] not in parent:
+                    parent[a[3]] = k
+                    following.append(a[3])
+        frontier = following
+        found = next((k for k in frontier if k in bad), None)
+    if found is None:
+        return None
+    path = [found]
+    while parent[path[-1]] is not None:
+        path.append(parent[path[-1]])  # type: ignore[arg-type]
+    features = [f.name for f in loop.domain.features]
+    reading: list[str] = []
+    for a in graph.arcs:
+        if a[0] == found and a[3] is None:
+            reading += [lit.feature for lit in loop.domain.transition(a[1]).pre]
+    for rel in loop.domain.by_kind(Kind.RELIABLE):
+        reading += [lit.feature for lit in rel.pre]
+    order = list(dict.fromkeys(reading + features))
+    for k in path:
+        r, g, part = blocks[k]
+        for feature in order if k == found else features:
+            pieces = sp.split(part, feature)
+            if len(pieces) > 1:
+                return k, [(r, g, pieces[v]) for v in sorted(pieces)]
+    return None
+
+
+def _coarse(loop: _Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
+    """The plan graph with one node per rule region and pending ghost, split
+    where its counterexamples point, within the refinement budget."""
+    sp = loop.space
+    n = len(loop.rules)
+    # Blocks cover the untimed reachable set (every arc present): it holds
+    # every node of the finest graph and is closed under every arc, so the
+    # coarse graph's nodes cover every image.
+    everything = {t.name: loop.pre[t.name] for t in loop.timed}
+    tagged_all = loop.tagged(everything)
+    untimed = frontier = loop.init
+    while not sp.is_empty(frontier):
+        frontier = sp.difference(loop.post(frontier, everything, tagged_all), untimed)
+        untimed = sp.union(untimed, frontier)
+    blocks: list[Block] = []
+    regions = [(i, loop.region[i]) for i in range(n)] + [(None, loop.norule)]
+    for r, region in regions:
+        for g in [None] + list(range(n)):
+            part = sp.intersect(sp.intersect(region, untimed), loop.none if g is None else loop.ghost_is[g])
+            if not sp.is_empty(part):
+                blocks.append((r, g, part))
+    succs = [_block_successors(loop, b) for b in blocks]
+    dwell_info = [_block_dwell(loop, b) for b in blocks]
+    stats = {"coarse_nodes": len(blocks), "coarse_splits": 0}
+    splits = 0
+    while True:
+        graph = _block_lfp(loop, blocks, succs, [d for d, _ in dwell_info])
+        stats.update(coarse_nodes=len(graph.nodes), coarse_arcs=len(graph.arcs), coarse_splits=splits)
+        if not graph.failing:
+            break
+        if splits >= MAX_SPLITS or len(blocks) >= MAX_BLOCKS:
+            return False, None, stats
+        where = _split(loop, blocks, graph)
+        if where is None:
+            return False, None, stats
+        k, pieces = where
+        blocks[k:k + 1] = pieces
+        succs[k:k + 1] = [_block_successors(loop, b) for b in pieces]
+        dwell_info[k:k + 1] = [_block_dwell(loop, b) for b in pieces]
+        splits += 1
+    order = sorted(graph.nodes)
     ids = {k: j for j, k in enumerate(order)}
     features = tuple((f.name, tuple(f.values)) for f in loop.domain.features)
     plan_nodes = tuple(
         PlanNode(id=ids[k], cubes=_cubes(loop, blocks[k][2]), ghost=blocks[k][1], rule=blocks[k][0],
-                 dmax=dwells[k], dmax_source=sources[k], initial=k in initial)
+                 dmax=dwell_info[k][0], dmax_source=dwell_info[k][1], initial=k in graph.initial)
         for k in order
     )
     plan_arcs = tuple(sorted(
-        (PlanArc(ids[s], ids[d], name, kind, why) for s, name, kind, d, why in arcs_in if d is not None),
+        (PlanArc(ids[a], ids[d], name, kind, why) for a, name, kind, d, why in graph.arcs if d is not None),
         key=lambda a: (a.source, a.target, a.transition, a.kind, a.why)))
     bounds = tuple(sorted(
-        (Bound(name, ids[k], value, dwells[k], time_lt(dwells[k], value))
-         for name, table in lmins.items() for k, value in table.items()),
+        (Bound(name, ids[k], value, dwell_info[k][0], time_lt(dwell_info[k][0], value))
+         for name, table in graph.lmins.items() for k, value in table.items()),
         key=lambda b: (b.node, b.transition)))
-    graph = PlanGraph(features=features, response=loop.response, nodes=plan_nodes, arcs=plan_arcs,
-                      bounds=bounds, finest=False, stats=dict(stats),
-                      rule_actions=tuple(rule.action for rule in loop.rules))
-    return True, graph, stats
+    result = PlanGraph(features=features, response=loop.response, nodes=plan_nodes, arcs=plan_arcs,
+                       bounds=bounds, finest=False, stats=dict(stats),
+                       rule_actions=tuple(rule.action for rule in loop.rules))
+    return True, result, stats
 
 
 def _cubes(loop: _Loop, nodes: Set) -> tuple[tuple[tuple[str, tuple[str, ...]], ...], ...]:
@@ -634,57 +753,115 @@ def _step(loop: _Loop, before: Mapping[str, str], after: Mapping[str, str] | Non
     )
 
 
-def _predecessor(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str], layer: Set
-                 ) -> tuple[dict[str, str], tuple[str, str, str]] | None:
-    """A node of ``layer`` with an arc to ``node``, and that arc's label."""
+def _predecessor_sets(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str], sources: Set,
+                      exclude: str | None = None) -> Iterator[tuple[Set, tuple[str, str, str]]]:
+    """The nodes of ``sources`` with an arc to ``node``, per arc label
+    (transition, kind, why), over labels other than ``exclude``."""
     sp = loop.space
     here = sp.state(node)
     ghost = node[GHOST]
     for t in loop.nonvolitional:
-        src_ok = sp.intersect(layer, sp.intersect(loop.pre[t.name], fix.unpreempted[t.name]) if t.dmin > 0
-                              else loop.pre[t.name])
+        if t.name == exclude:
+            continue
+        src_ok = loop.allowed(t, sources, fix.unpreempted)
+        if sp.is_empty(src_ok):
+            continue
         for o in t.outcomes:
             if o.failure:
                 continue
             kept = sp.intersect(sp.preimage(here, o.as_dict()), src_ok)
-            if ghost == "none":
-                kept = sp.intersect(kept, loop.none)
-            else:
-                kept = sp.intersect(kept, loop.ghost_is[int(ghost)])
-            found = sp.pick(kept)
-            if found is not None:
-                return found, (t.name, t.kind.value, "")
+            kept = sp.intersect(kept, loop.none if ghost == "none" else loop.ghost_is[int(ghost)])
+            if not sp.is_empty(kept):
+                yield kept, (t.name, t.kind.value, "")
             if ghost != "none" and sp.subset(here, loop.leave_tag):
                 i = int(ghost)
                 created = sp.preimage(here, {**o.as_dict(), GHOST: ghost})
                 created = sp.intersect(sp.intersect(created, sp.intersect(loop.none, loop.region[i])), src_ok)
-                found = sp.pick(created)
-                if found is not None:
-                    return found, (t.name, t.kind.value, "ghost-created")
+                if not sp.is_empty(created):
+                    yield created, (t.name, t.kind.value, "ghost-created")
     if ghost == "none":
         for name in loop.actions:
             for o in loop.domain.transition(name).outcomes:
                 if o.failure:
                     continue
                 src = sp.preimage(here, {**o.as_dict(), GHOST: "none"})
-                src = sp.intersect(sp.intersect(src, layer), sp.intersect(loop.acting[name], loop.pre[name]))
-                found = sp.pick(src)
-                if found is not None:
-                    return found, (name, "action" if found[GHOST] == "none" else "ghost", "")
+                src = sp.intersect(sp.intersect(src, sources), loop.acting_ok[name])
+                current = sp.intersect(src, loop.none)
+                if not sp.is_empty(current):
+                    yield current, (name, "action", "")
+                ghosts = sp.difference(src, loop.none)
+                if not sp.is_empty(ghosts):
+                    yield ghosts, (name, "ghost", "")
+
+
+def _predecessor(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str], layer: Set
+                 ) -> tuple[dict[str, str], tuple[str, str, str]] | None:
+    """A node of ``layer`` with an arc to ``node``, and that arc's label."""
+    for found, label in _predecessor_sets(loop, fix, node, layer):
+        picked = loop.space.pick(found)
+        if picked is not None:
+            return picked, label
     return None
 
 
-def _lmin_at(loop: _Loop, fix: _Fixpoint, t: Transition, node: Mapping[str, str]) -> Fraction:
-    """``L_min(t, node)`` of the finest graph, from the weight sets."""
+def _lmin_at(loop: _Loop, fix: _Fixpoint, t: Transition, node: Mapping[str, str]) -> tuple[Fraction, str]:
+    """``L_min(t, node)`` of the finest graph, from the weight sets, and the
+    chain of enabling predecessors it comes from (the seed's DFS path)."""
     sp = loop.space
-    here = sp.state(node)
     levels, ge, posts, enabled = _weight_sets(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+
+    def weight(state: Mapping[str, str]) -> Fraction:
+        """``min(W(t, p), dmin(t))``: the largest threshold ``p`` reaches."""
+        single = sp.state(state)
+        return max((level for level in levels if sp.subset(single, ge[level])), default=Fraction(0))
+
+    chain: list[tuple[dict[str, str], Fraction | None, str]] = []
+    current = dict(node)
+    seen = {tuple(sorted(current.items()))}
+    cycle = False
+    total = Fraction(0)
+    while len(chain) < 6 and total < t.dmin and not cycle:
+        best: tuple[Fraction, dict[str, str], str] | None = None
+        for found, label in _predecessor_sets(loop, fix, current, enabled, exclude=t.name):
+            for candidate in sp.iter_states(found):
+                w = weight(candidate)
+                if best is None or w > best[0]:
+                    best = (w, dict(candidate), label[0])
+        if best is None:
+            break
+        previous = best[1]
+        key = tuple(sorted(previous.items()))
+        cycle = key in seen
+        seen.add(key)
+        state = loop.world.encode({f.name: previous[f.name] for f in loop.domain.features})
+        ghost = None if previous[GHOST] == "none" else int(previous[GHOST])
+        d, _source = dwell(loop.world, loop.response, state, ghost)
+        chain.append((previous, d, best[2]))
+        if d is None:
+            break
+        total += d
+        current = previous
+    lmin = t.dmin
     for s in reversed(levels):
         if s not in posts:
             posts[s] = sp.intersect(loop.post(ge[s], fix.unpreempted, fix.tagged_unpreempted, exclude=t.name), enabled)
-        if sp.subset(here, posts[s]):
-            return max(Fraction(0), t.dmin - s)
-    return t.dmin
+        if sp.subset(sp.state(node), posts[s]):
+            lmin = max(Fraction(0), t.dmin - s)
+            break
+    if not chain:
+        return lmin, f"no enabling predecessor: L_min({t.name}) = dmin = {format_time(t.dmin)}"
+    features = [f.name for f in loop.domain.features]
+    parts = []
+    for previous, d, label in chain:
+        where = ", ".join(f"{f}={previous[f]}" for f in features)
+        if previous[GHOST] != "none":
+            where += f", ghost {loop.rules[int(previous[GHOST])].action}"
+        parts.append(f"{where} (D_max {format_time(d)}, then {label})")
+    text = (f"L_min({t.name}) = {format_time(lmin)}: {format_time(t.dmin)} less the dwell of its enabling "
+            f"predecessors, latest first: " + "; ".join(parts))
+    if cycle:
+        text += " (a cycle of enabling predecessors: the path cost reaches dmin, L_min is 0)"
+    return lmin, text
 
 
 def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reason, TraceStep | None]:
@@ -705,7 +882,7 @@ def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reaso
         if not t.leads_to_failure or not sp.subset(here, loop.allowed(t, fix.reached, fix.unpreempted)):
             continue
         d, source = dwell(loop.world, loop.response, state, ghost)
-        lmin = _lmin_at(loop, fix, t, node) if t.dmin > 0 else Fraction(0)
+        lmin, story = _lmin_at(loop, fix, t, node) if t.dmin > 0 else (Fraction(0), "an event: L_min = 0")
         if d is None:
             left_text = "D_max = inf (no rule applies)"
             label = "D_max"
@@ -715,7 +892,7 @@ def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reaso
         message = f"{left_text} is not < L_min({t.name}) = {format_time(lmin)}"
         return (Reason("missed-preemption", message, transition=t.name, left=d, right=lmin,
                        left_label=label, right_label=f"L_min({t.name})"),
-                _step(loop, node, None, t.name, t.kind.value, "failure-outcome"))
+                _step(loop, node, None, t.name, t.kind.value, story))
     acting = ghost if ghost is not None else loop.world.rule_of(state)
     if acting is not None:
         action = loop.domain.transition(loop.rules[acting].action)
@@ -777,13 +954,13 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
         stats.update(coarse_stats)
         if ok:
             assert graph is not None
-            stats.update(nodes=len(graph.nodes), arcs=len(graph.arcs), refinements=0,
+            stats.update(nodes=len(graph.nodes), arcs=len(graph.arcs), refinements=stats["coarse_splits"],
                          reachable_states=None, iterations=None, seconds=time.perf_counter() - started)
             return Verdict("latency", True, None, stats, graph if evidence else None)
     fix = _fixpoint(loop)
     sp = loop.space
     stats.update(
-        refinements=1 if coarse else 0,
+        refinements=stats.get("coarse_splits", 0) + (1 if coarse else 0),
         nodes=sp.count(fix.reached),
         reachable_states=sp.count(sp.image(fix.reached, {GHOST: "none"})),
         iterations=fix.iterations,

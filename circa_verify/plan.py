@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 import re
 from fractions import Fraction
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
@@ -170,10 +170,12 @@ def _compose(text: str, path: str, lines: Sequence[str]) -> Node | None:
 
 
 def _position(text: str, offset: int) -> tuple[int, int]:
+    """1-based line and column of ``offset``, counting the line breaks PyYAML counts."""
     offset = max(0, min(offset, len(text)))
-    line = text.count("\n", 0, offset) + 1
-    column = offset - (text.rfind("\n", 0, offset) + 1) + 1
-    return line, column
+    line, start = 1, 0
+    for match in _YAML_LINES.finditer(text, 0, offset):
+        line, start = line + 1, match.end()
+    return line, offset - start + 1
 
 
 def _line(lines: Sequence[str], number: int) -> str | None:
@@ -292,15 +294,14 @@ class _PlanReader:
                              hint="a plan needs at least 'domain: FILE.circa'")
         entries = {key: (key_node, value) for key, key_node, value in self.mapping(node, "the plan", PLAN_KEYS)}
 
-        domain = given_domain
         if "domain" in entries:
-            key_node, value = entries["domain"]
-            self.record("domain", value)
-            if given_domain is None:
-                domain = self.domain(value)
-        elif given_domain is None:
+            self.record("domain", entries["domain"][1])
+        if given_domain is not None:
+            domain = given_domain
+        elif "domain" in entries:
+            domain = self.domain(entries["domain"][1])
+        else:
             raise self.error(node, "the plan names no domain", "add 'domain: FILE.circa' (relative to this plan)")
-        assert domain is not None
 
         rules: tuple[Rule, ...] | None = None
         if "controller" in entries:

@@ -233,8 +233,12 @@ def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hash
         if len(component) > 1 or any(graph.has_edge(n, n) for n in component):
             seeds |= component
     infinite = set(seeds)
-    for seed in seeds:
-        infinite |= nx.descendants(graph, seed)
+    stack = list(seeds)
+    while stack:
+        for successor in graph.successors(stack.pop()):
+            if successor not in infinite:
+                infinite.add(successor)
+                stack.append(successor)
     weight: dict[Hashable, Fraction | None] = {n: None for n in infinite}
     for n in nx.topological_sort(graph.subgraph(enabled - infinite)):
         preds = [weight[p] for p in graph.predecessors(n)]

@@ -198,8 +198,6 @@ def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = 
         classes.setdefault((r[i], m[i]), []).append(i)
     groups = list(classes.values())
     order = [i for g in groups for i in g]          # canonical slot -> a representative TAP
-    cls_r = [r[g[0]] for g in groups]
-    cls_m = [m[g[0]] for g in groups]
     sizes = [len(g) for g in groups]
     bounds = []
     start = 0
@@ -209,28 +207,35 @@ def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = 
     slot_r = [r[i] for i in order]
     slot_m = [m[i] for i in order]
     slot_class = [c for c, size in enumerate(sizes) for _ in range(size)]
+    unit = all(x == 1 for x in r)
+
+    index = range(n)
 
     def successor(state: tuple[int, ...], slot: int) -> tuple[int, ...] | None:
         rj = slot_r[slot]
         new = [a + rj for a in state]
         new[slot] = rj
-        for k in range(n):
+        for k in index:
             if new[k] > slot_m[k]:
                 return None
-        c = slot_class[slot]
-        lo, hi = bounds[c]
+        lo, hi = bounds[slot_class[slot]]
         if hi - lo > 1:
             part = new[lo:hi]
             part.sort()
             new[lo:hi] = part
         # Jackson's rule for the next occurrence of every TAP: it must start
         # by m_k - a_k, i.e. finish by m_k - a_k + r_k.
-        due = sorted((slot_m[k] - new[k] + slot_r[k], slot_r[k]) for k in range(n))
-        clock = 0
-        for deadline, run in due:
-            clock += run
-            if clock > deadline:
-                return None
+        if unit:
+            due = sorted([slot_m[k] - new[k] for k in index])
+            for position, deadline in enumerate(due):
+                if position > deadline:
+                    return None
+        else:
+            clock = 0
+            for deadline, run in sorted([(slot_m[k] - new[k] + slot_r[k], slot_r[k]) for k in index]):
+                clock += run
+                if clock > deadline:
+                    return None
         return tuple(new)
 
     def moves(state: tuple[int, ...]) -> list[int]:
@@ -397,6 +402,70 @@ def _harmonic_slots(windows: Sequence[int]) -> tuple[tuple[int, ...], str] | Non
     return None
 
 
+def _merge_stages(windows: Sequence[int]) -> list[list[tuple[int, tuple[int, ...]]]]:
+    """Coarser instances: TAPs merged into virtual TAPs that serve their
+    members in round robin. A virtual TAP of ``k`` members with window
+    ``v = min(member windows) // k`` serves each member at least every
+    ``k * v`` slots. Greedy: each stage merges the pair whose merge adds the
+    least density, while the density stays ``<= 1``."""
+    items = [(w, (i,)) for i, w in enumerate(windows)]
+    stages = []
+    while len(items) > 2:
+        best = None
+        for a in range(len(items)):
+            for b in range(a + 1, len(items)):
+                members = items[a][1] + items[b][1]
+                v = min(windows[i] for i in members) // len(members)
+                if v < 1:
+                    continue
+                added = Fraction(1, v) - Fraction(1, items[a][0]) - Fraction(1, items[b][0])
+                key = (added, v, members)
+                if best is None or key < best[0]:
+                    best = (key, a, b, v, members)
+        if best is None:
+            break
+        _key, a, b, v, members = best
+        items = [item for k, item in enumerate(items) if k not in (a, b)] + [(v, tuple(sorted(members)))]
+        if sum((Fraction(1, w) for w, _ in items), Fraction(0)) > 1:
+            break
+        stages.append(list(items))
+    return stages
+
+
+def _expand_merged(loop: Sequence[int], items: Sequence[tuple[int, tuple[int, ...]]]) -> tuple[int, ...]:
+    """Replace each virtual TAP's occurrences by its members in round robin,
+    repeating the loop until every round robin closes."""
+    repeats = 1
+    for index, (_w, members) in enumerate(items):
+        count = sum(1 for j in loop if j == index)
+        k = len(members)
+        need = k // math.gcd(count, k)
+        repeats = repeats * need // math.gcd(repeats, need)
+    turn = [0] * len(items)
+    expanded = []
+    for _ in range(repeats):
+        for j in loop:
+            members = items[j][1]
+            expanded.append(members[turn[j] % len(members)])
+            turn[j] += 1
+    return tuple(expanded)
+
+
+def _merged_unit_loop(windows: Sequence[int], budget: int) -> tuple[int, ...] | None:
+    """Merge stages (:func:`_merge_stages`), each searched exactly within
+    ``budget`` states; the first loop found, expanded."""
+    for items in _merge_stages(windows):
+        reduced = [w for w, _ in items]
+        found = exact_search([1] * len(reduced), reduced, budget)
+        if found.loop is not None:
+            loop = _expand_merged(found.loop, items)
+            if loop_is_valid(loop, [1] * len(windows), windows):
+                return loop
+        elif found.complete:
+            continue
+    return None
+
+
 # -- the public entry points ------------------------------------------------------------
 
 def find_unit_loop(windows: Sequence[int], *, exact_limit: int = DEFAULT_EXACT_LIMIT, explain: bool = True) -> ScheduleResult:
@@ -463,13 +532,15 @@ def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
     ri = [int(x * scale) for x in r]
     mi = [int(x * scale) for x in m]
     states = 0
-    first = exact_search(ri, mi, min(exact_limit, 2_000))
-    states += first.states
-    if first.loop is not None:
-        return first.loop, "exact search", True, states
-    if first.complete:
-        return None, "exact search", False, states
-    # harmonic constructions on slots of length q = max runtime
+    if n <= 16:
+        first = exact_search(ri, mi, min(exact_limit, 2_000))
+        states += first.states
+        if first.loop is not None:
+            return first.loop, "exact search", True, states
+        if first.complete:
+            return None, "exact search", False, states
+    # constructions on slots of length q = max runtime: TAP i needs a slot
+    # at least every floor(m_i / q) slots (each slot lasts at most q)
     q = max(ri)
     windows = [x // q for x in mi]
     if min(windows) >= 1:
@@ -478,12 +549,14 @@ def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
             loop, name = built
             if loop_is_valid(loop, r, m):
                 return loop, f"harmonic rounding ({name})", True, states
-        if any(x != q for x in ri):
-            # the unit pinwheel on the slot windows, searched exactly
-            slot = exact_search([1] * n, windows, exact_limit // 2)
+        if any(x != q for x in ri) and n <= 16:
+            slot = exact_search([1] * n, windows, min(exact_limit, 20_000))
             states += slot.states
             if slot.loop is not None and loop_is_valid(slot.loop, r, m):
                 return slot.loop, "slots of the longest runtime, exact search", True, states
+        merged = _merged_unit_loop(windows, min(exact_limit, 10_000)) if n <= 64 else None
+        if merged is not None and loop_is_valid(merged, r, m):
+            return merged, "merged TAPs (round robin), exact search", True, states
     full = exact_search(ri, mi, exact_limit)
     states += full.states
     if full.loop is not None:

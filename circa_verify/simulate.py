@@ -51,9 +51,9 @@ import math
 import random
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
-from .bounds import default_loop, response_bounds, rule_runtimes
+from .bounds import default_loop, response_bounds, rule_runtimes, rule_timings
 from .errors import InputError
 from .model import Kind, Plan, Transition
 from .results import REASON_KINDS, Reason, Trace, TraceStep
@@ -250,11 +250,43 @@ class _Context:
         self.temporal_mean = float(dist.temporal_mean / tick)
         self.dmin = {t.name: _ticks(t.dmin, tick) for t in self.nonvolitional}
         self.dmax = {t.name: (None if t.dmax is None else _ticks(t.dmax, tick)) for t in self.nonvolitional}
-        self.initial = list(self.world.initial_states())
-        if not self.initial:
+        # INITIAL is a conjunction of literals, so the initial states are a
+        # product of per-feature value sets: drawing each feature uniformly
+        # from its set draws an initial state uniformly, without enumerating.
+        allowed = [set(range(len(f.values))) for f in plan.domain.features]
+        for k, values in self.world.compile(plan.domain.initial):
+            allowed[k] &= values
+        self.initial_values = [tuple(sorted(values)) for values in allowed]
+        if any(not values for values in self.initial_values):
             raise InputError(f"{plan.domain.path}: no state satisfies INITIAL: nothing to simulate")
         # a full loop of failing tests: the period at which tests repeat
         self.cycle_ticks = self.test_ticks * len(self.loop)
+        self._info: dict[State, _StateInfo] = {}
+        self._outcomes: dict[tuple[str, State], tuple[State | None, ...]] = {}
+
+    def info(self, state: State) -> "_StateInfo":
+        """What the world and the controller make of ``state`` (memoized:
+        the same few states recur across thousands of runs)."""
+        found = self._info.get(state)
+        if found is None:
+            world = self.world
+            holds = tuple(world.rule_holds(i, state) for i in range(len(self.rules)))
+            region = next((i for i, held in enumerate(holds) if held), None)
+            enabled = tuple(t for t in self.nonvolitional if world.enabled(t, state))
+            found = _StateInfo(holds, region, world.ambiguity(state), enabled, frozenset(t.name for t in enabled),
+                               tuple(world.enabled(a, state) for a in self.actions))
+            self._info[state] = found
+        return found
+
+    def outcomes(self, t: Transition, state: State) -> tuple[State | None, ...]:
+        key = (t.name, state)
+        found = self._outcomes.get(key)
+        if found is None:
+            found = self._outcomes[key] = self.world.outcomes(t, state)
+        return found
+
+    def draw_initial(self, rng: random.Random) -> State:
+        return tuple(rng.choice(values) for values in self.initial_values)
 
     def seconds(self, ticks: int) -> Fraction:
         return ticks * self.tick
@@ -287,6 +319,14 @@ class _Context:
 
 # -- one run ------------------------------------------------------------------------
 
+class _StateInfo(NamedTuple):
+    holds: tuple[bool, ...]                 # each rule's own test
+    region: int | None                      # rule(s): the first rule that holds
+    ambiguous: tuple[int, int] | None
+    enabled: tuple[Transition, ...]         # enabled nonvolitional transitions
+    enabled_names: frozenset[str]
+    action_enabled: tuple[bool, ...]        # per rule: its action's precondition
+
 _RTS = "<rts>"
 
 
@@ -303,7 +343,7 @@ class _Run:
     """The record of one run: enough to rebuild its trace if it failed."""
 
     initial: State
-    steps: list[tuple[int, str, str, State | None, str, str | None]] = field(default_factory=list)
+    steps: list[tuple[int, str, str, State | None, tuple, str | None]] = field(default_factory=list)
     end: int = 0
     reason: Reason | None = None
     counts: dict[str, int] = field(default_factory=dict)
@@ -312,18 +352,17 @@ class _Run:
 
 
 def _run(ctx: _Context, rng: random.Random) -> _Run:
-    world = ctx.world
-    state: State = rng.choice(ctx.initial)
+    state: State = ctx.draw_initial(rng)
     run = _Run(initial=state)
     now = 0
     due: dict[str, int] = {}
     since: dict[str, int] = {}
-    for t in ctx.nonvolitional:
-        if world.enabled(t, state):
-            due[t.name] = ctx.draw(t, rng)
-            since[t.name] = 0
+    info = ctx.info(state)
+    for t in info.enabled:
+        due[t.name] = ctx.draw(t, rng)
+        since[t.name] = 0
     by_name = {t.name: t for t in ctx.nonvolitional}
-    region = world.rule_of(state)
+    region = info.region
     episode = 0
 
     def fail(reason: Reason) -> _Run:
@@ -331,16 +370,19 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
         run.end = now
         return run
 
-    ambiguous = world.ambiguity(state)
-    if ambiguous is not None:
-        return fail(_ambiguity_reason(ctx, ambiguous, state))
+    if info.ambiguous is not None:
+        return fail(_ambiguity_reason(ctx, info.ambiguous, state))
 
     n = len(ctx.loop)
-    position = rng.randrange(n)
-    previous_slot = ctx.runtimes[ctx.loop[position - 1]]
-    rts_time: int | None = previous_slot if rng.random() < ctx.dist.bound_probability else rng.randint(0, previous_slot)
+    position = 0
+    rts_time: int | None = None   # an empty controller never acts
+    if n:
+        position = rng.randrange(n)
+        previous_slot = ctx.runtimes[ctx.loop[position - 1]]
+        rts_time = previous_slot if rng.random() < ctx.dist.bound_probability else rng.randint(0, previous_slot)
     executing: _Executing | None = None
     failed_tests = 0   # consecutive failing tests with the world unchanged
+    counts = run.counts
 
     while True:
         nearest = min(due.values()) if due else None
@@ -359,7 +401,7 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
             # snapshot and test TAP loop[position] on it
             rule = ctx.loop[position]
             run.tests += 1
-            if world.rule_holds(rule, state):
+            if info.holds[rule]:
                 executing = _Executing(rule, now, region)
                 rts_time = now + ctx.test_ticks + ctx.draw_exec(rule, rng)
                 continue
@@ -384,84 +426,89 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
             action = ctx.actions[rule]
             ghost = executing.left
             kind = "ghost" if ghost else "action"
-            run.counts[kind] = run.counts.get(kind, 0) + 1
-            note = _action_note(ctx, executing, now)
-            old_state = state
+            counts[kind] = counts.get(kind, 0) + 1
+            note = ("action", rule, executing.snapshot, now)
             old_region = region
             executing = None
             position = (position + 1) % n
             rts_time = now
             failed_tests = 0
-            if not world.enabled(action, state):
-                run.steps.append((now, action.name, kind, None, note, action.name if ghost else None))
+            if not info.action_enabled[rule]:
+                run.steps.append((now, action.name, kind, None, note, None))
                 return fail(_inappropriate_reason(ctx, action, state, ghost, rule))
-            successor = rng.choice(world.outcomes(action, state))
-            run.steps.append((now, action.name, kind, successor, note, action.name if ghost else None))
+            successor = rng.choice(ctx.outcomes(action, state))
+            run.steps.append((now, action.name, kind, successor, note, None))
             if successor is None:
                 return fail(Reason("failure-outcome", f"{action.name} has the outcome failure", transition=action.name,
                                    rules=(rule,)))
             if not ghost and region is not None and ctx.rules[region].action == action.name:
                 worst, count = run.responses.get(region, (0, 0))
                 run.responses[region] = (max(worst, now - episode), count + 1)
-            _move_clocks(ctx, rng, by_name, due, since, old_state, successor, None, now)
             state = successor
-            region = world.rule_of(state)
+            info = ctx.info(state)
+            _move_clocks(ctx, rng, due, since, info, None, now)
+            region = info.region
             if not ghost or region != old_region:
                 episode = now  # the action ends the episode; a new one starts
-            ambiguous = world.ambiguity(state)
-            if ambiguous is not None:
-                return fail(_ambiguity_reason(ctx, ambiguous, state))
+            if info.ambiguous is not None:
+                return fail(_ambiguity_reason(ctx, info.ambiguous, state))
             continue
 
         # a nonvolitional transition fires
         t = by_name[pick]
-        run.counts[t.kind.value] = run.counts.get(t.kind.value, 0) + 1
+        counts[t.kind.value] = counts.get(t.kind.value, 0) + 1
         clock = now - since[pick]
-        successor = rng.choice(world.outcomes(t, state))
-        ghost_label = None
-        note = f"clock {format_time(ctx.seconds(clock))}"
+        successor = rng.choice(ctx.outcomes(t, state))
         if successor is None:
-            run.steps.append((now, t.name, t.kind.value, None, note, None))
+            run.steps.append((now, t.name, t.kind.value, None, ("clock", clock, None), None))
             return fail(_failure_reason(ctx, t, clock, region))
-        new_region = world.rule_of(successor)
+        new_info = ctx.info(successor)
+        new_region = new_info.region
+        ghost_label = None
+        became_ghost = None
         if executing is not None:
             if new_region != executing.region and not executing.left:
                 executing.left = True
-                note += f"; {ctx.actions[executing.rule].name} is in flight: now a ghost"
+                became_ghost = ctx.actions[executing.rule].name
             if executing.left:
                 ghost_label = ctx.actions[executing.rule].name
-        run.steps.append((now, t.name, t.kind.value, successor, note, ghost_label))
-        _move_clocks(ctx, rng, by_name, due, since, state, successor, t.name, now)
+        run.steps.append((now, t.name, t.kind.value, successor, ("clock", clock, became_ghost), ghost_label))
         state = successor
+        info = new_info
+        _move_clocks(ctx, rng, due, since, info, t.name, now)
         if new_region != region:
             episode = now
         region = new_region
         failed_tests = 0
-        if rts_time is None:
+        if rts_time is None and n:
             rts_time = now
-        ambiguous = world.ambiguity(state)
-        if ambiguous is not None:
-            return fail(_ambiguity_reason(ctx, ambiguous, state))
+        if info.ambiguous is not None:
+            return fail(_ambiguity_reason(ctx, info.ambiguous, state))
 
 
-def _move_clocks(ctx: _Context, rng: random.Random, by_name: Mapping[str, Transition], due: dict[str, int],
-                 since: dict[str, int], old: State, new: State, fired: str | None, now: int) -> None:
+def _move_clocks(ctx: _Context, rng: random.Random, due: dict[str, int], since: dict[str, int],
+                 info: _StateInfo, fired: str | None, now: int) -> None:
     """Section 1's clocks: keep running while enabled, restart on firing or
     on becoming enabled, stop when disabled."""
-    world = ctx.world
-    for t in ctx.nonvolitional:
-        name = t.name
-        if not world.enabled(t, new):
-            due.pop(name, None)
-            since.pop(name, None)
-        elif name == fired or name not in due:
-            due[name] = now + ctx.draw(t, rng)
-            since[name] = now
+    enabled = info.enabled_names
+    for name in [name for name in due if name not in enabled]:
+        del due[name]
+        del since[name]
+    for t in info.enabled:
+        if t.name == fired or t.name not in due:
+            due[t.name] = now + ctx.draw(t, rng)
+            since[t.name] = now
 
 
-def _action_note(ctx: _Context, executing: _Executing, now: int) -> str:
-    return (f"TAP {executing.rule} tested a snapshot taken at {format_time(ctx.seconds(executing.snapshot))}"
-            f" (landed at {format_time(ctx.seconds(now))})")
+def _note_text(ctx: _Context, note: tuple) -> str:
+    if note[0] == "action":
+        _, rule, snapshot, _now = note
+        return f"TAP {rule} tested a snapshot taken at {format_time(ctx.seconds(snapshot))}"
+    _, clock, became_ghost = note
+    text = f"clock {format_time(ctx.seconds(clock))}"
+    if became_ghost:
+        text += f"; {became_ghost} was executing: now a ghost"
+    return text
 
 
 # -- reasons ----------------------------------------------------------------------
@@ -515,7 +562,7 @@ def _build_trace(ctx: _Context, run: _Run, engine: str = "simulate") -> Trace:
             new = world.decode(state)
             changed = tuple((f, old[f], new[f]) for f in world.names if old[f] != new[f])
         steps.append(_step(ctx, name, kind, state, changed, ctx.seconds(when - previous_time), ghost,
-                           f"at {format_time(ctx.seconds(when))}; {note}"))
+                           f"at {format_time(ctx.seconds(when))}; {_note_text(ctx, note)}"))
         previous_time = when
         if state is not None:
             previous_state = state
@@ -569,8 +616,6 @@ def simulate(plan: Plan, *, runs: int, seed: int, horizon: Fraction | None = Non
     from ``random.Random`` seeded with ``(seed, k)``, so a failing run can be
     repeated alone. ``progress(done)`` is called now and then with the number
     of runs done. ``stop_at_first`` ends at the first failing run.
-
-    >>> from circa_verify.plan import plan_from_data  # doctest: +SKIP
     """
     if runs <= 0:
         raise InputError(f"runs must be positive, not {runs}")
@@ -773,6 +818,7 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
     region = world.rule_of(state)
     episode = now
     ghost: tuple[int, Fraction] | None = None  # (rule, its episode start)
+    longest: dict[int, Fraction] = {}          # the longest episode per rule
     reached = False
     reason = trace.reason
     steps_out: list[TraceStep] = []
@@ -793,6 +839,8 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
         now += step.delay
         assert state is not None
         problems = []
+        if region is not None:
+            longest[region] = max(longest.get(region, Fraction(0)), now - episode)
         for t in world.enabled_reliable(state):
             if t.dmax is not None and now - since[t.name] > t.dmax:
                 problems.append(f"{t.name} is overdue (clock {format_time(now - since[t.name])} > MAX-DELAY {format_time(t.dmax)})")
@@ -842,7 +890,6 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
         checks.append(ReplayCheck(number, t.name, now, True, clock_text or "possible"))
         kind = "ghost" if is_ghost else t.kind.value
         counts[kind] = counts.get(kind, 0) + 1
-        old = state
         old_region = region
         steps_out.append(step)
         if wanted is None:
@@ -872,10 +919,17 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
                 episode = now
         if world.ambiguity(state) is not None:
             reached = True
-        del old
     if ok and not reached and len(steps_out) == len(trace.steps):
         checks.append(ReplayCheck(len(trace.steps), "end", now, False,
                                   f"the trace ends in {world.describe(state)}: no failure reached"))
+    if ok:
+        loop_bounds = [t.response for t in rule_timings(plan.domain, rules, plan.schedule, None)]
+        for i, duration in sorted(longest.items()):
+            if duration > loop_bounds[i]:
+                checks.append(ReplayCheck(len(trace.steps), "note", now, True,
+                                          f"rule {i} ({rules[i].action}) waits {format_time(duration)} in this run: "
+                                          f"allowed by its stated R = {format_time(bounds[i])}, though its TAP loop "
+                                          f"alone responds within {format_time(loop_bounds[i])}"))
     failed = ok and reached
     out_trace = Trace("simulate-replay", trace.initial, tuple(steps_out), reason, trace.initial_rule) if failed else None
     rr = tuple(RuleResponse(i, r.action, bounds[i], responses[i][0] if i in responses else None,
@@ -948,6 +1002,9 @@ def render_simulation(report: SimulationReport, *, plan: Plan | None = None, tra
             shown = ", ".join(str(k) for k in report.failing_runs[:10])
             more = "" if report.failures <= 10 else f" and {report.failures - 10} more"
             lines.append(f"FAILURE SEEN in {report.failures} of {report.runs} runs (runs {shown}{more})")
+            if traces and report.traces and report.failures > len(report.traces):
+                lines.append(f"  the first {len(report.traces)} failing runs follow; run k alone repeats with "
+                             f"--seed {report.seed} (simulate(..., first_run=k, runs=1))")
         else:
             lines.append(f"no failure seen in {report.runs} runs (a simulation proves nothing; the engines do)")
     if traces and report.traces:

@@ -21,7 +21,6 @@ from circa_verify.zones import dbm
 from circa_verify.zones.qdbm import QZone
 
 SETTINGS = settings(max_examples=80, deadline=None)
-TOP = 4
 
 Constraint = tuple[int, int, int, bool]  # x_i - x_j < or <= c
 
@@ -51,11 +50,13 @@ _GRIDS: dict[int, list[tuple[Fraction, ...]]] = {}
 
 
 def grid(n: int) -> list[tuple[Fraction, ...]]:
-    """Every point with coordinates in [0, TOP] on a 1/(n+1) grid: a
-    non-empty zone with integer constants in [-3, 3] has one of them."""
+    """Every point with coordinates in [0, top] on a 1/(n+1) grid: a
+    non-empty zone (or difference of two zones) with at most 5 integer
+    constants in [-3, 3] has one of them."""
     if n not in _GRIDS:
         step = Fraction(1, n + 1)
-        values = [k * step for k in range(TOP * (n + 1) + 1)]
+        top = 8 if n <= 2 else 5
+        values = [k * step for k in range(top * (n + 1) + 1)]
         _GRIDS[n] = [(Fraction(0),) + p for p in itertools.product(values, repeat=n)]
     return _GRIDS[n]
 

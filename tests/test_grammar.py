@@ -432,3 +432,19 @@ def test_keywords_may_name_things_where_no_keyword_fits():
     # a block keyword cannot be a declared value: said so
     parse_error("FEATURES\n action: event goals\nEVENT e POSTCONDS: ((action event))", 2, 2,
                 "feature action has an empty domain: event is a keyword, not a value")
+
+
+def test_windows_line_endings(tmp_path):
+    path = tmp_path / "crlf.circa"
+    path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light on))\r\n")
+    with pytest.raises(InputError) as caught:
+        load_domain(str(path))
+    text = located(caught.value, str(path), 4, 22)
+    assert text.split("\n")[1] == "    POSTCONDS: ((light on))"
+    path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light T))\r\n")
+    assert load_domain(str(path)).feature("light").values == ("T", "nil")
+
+
+def test_control_characters_are_shown_safely():
+    text = parse_error("EVENT a\x1b[2J POSTCONDS: ((x T))", 1, 8, "U+001B")
+    assert "\x1b" not in text and "\ufffd" in text

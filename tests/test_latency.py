@@ -142,10 +142,14 @@ def test_reliable_dwell_is_named_as_the_source():
 def test_a_coarse_proof_needs_no_refinement_and_a_spurious_one_is_refined():
     emergency = verify_latency(load_plan(str(DATA / "emergency.yaml")))
     assert emergency.verified and emergency.stats["refinements"] == 0
-    iru = verify_latency(load_plan(str(DATA / "iru.yaml")))
+    iru = verify_latency(load_plan(str(DATA / "iru.yaml")), evidence=True)
     # The coarse node (no rule) holds warming and ready at once: the reliable
-    # warm-up is not necessarily enabled there, so only refinement proves it.
-    assert iru.verified and iru.stats["refinements"] == 1
+    # warm-up is not necessarily enabled there, so only splitting it (as the
+    # coarse counterexample points) proves it, still with coarse nodes.
+    assert iru.verified and iru.stats["refinements"] >= 1
+    assert iru.evidence.finest is False
+    unrefined = verify_latency(load_plan(str(DATA / "handover-one-rule.yaml")))
+    assert not unrefined.verified and unrefined.stats["refinements"] >= 1
 
 
 def test_unknown_backend_is_named():

@@ -76,7 +76,8 @@ def plans(draw):
     actions = [t.name for t in transitions if t.kind is Kind.ACTION]
     nrules = draw(st.integers(0, 3))
     rules = tuple(
-        Rule(i, (draw(literals(features)),), draw(st.sampled_from(actions))) for i in range(nrules)
+        Rule(i, tuple(draw(literals(features)) for _ in range(draw(st.integers(1, 2)))), draw(st.sampled_from(actions)))
+        for i in range(nrules)
     )
     response = ()
     if rules and draw(st.booleans()):

@@ -392,3 +392,16 @@ def test_missing_plan_and_bad_bytes(tmp_path):
     with pytest.raises(InputError) as caught:
         load_plan(str(path))
     assert str(caught.value).startswith(f"{path}:2:9: error:")
+
+
+def test_windows_line_endings_and_lone_cr(tmp_path):
+    path = write_plan(tmp_path, "domain: lamp.circa\r\ncontroller:\r\n  - when: {light: on}\r\n    do: flip\r\n")
+    with pytest.raises(InputError) as caught:
+        load_plan(path)
+    text = str(caught.value)
+    assert text.startswith(f"{path}:3:19: error: light has no value on"), text
+    assert text.split("\n")[1] == "    - when: {light: on}"
+    (tmp_path / "plan.yaml").write_bytes(b"# old mac\rdomain: lamp.circa\rengine: \x07\r")
+    with pytest.raises(InputError) as caught:
+        load_plan(path)
+    assert str(caught.value).startswith(f"{path}:3:9: error: YAML cannot contain the character U+0007")

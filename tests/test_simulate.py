@@ -243,3 +243,15 @@ def test_cli_simulate_exit_codes(capsys):
     assert main(["simulate", str(CASES / "ghost.yaml"), "--runs", "30", "--seed", "1"]) == 1
     out = capsys.readouterr().out
     assert "FAILURE SEEN" in out and "inappropriate action" in out
+
+
+def test_ghosts_arise_from_the_timing_alone():
+    """ghost-benign: the light flickers off while switch-off executes, the
+    late switch-off lands anyway, harmlessly (its precondition is empty)."""
+    report = simulate(plan_of("ghost-benign"), runs=200, seed=8)
+    assert report.failures == 0
+    assert report.transition_count("ghost") > 0
+    # in ghost.yaml the same timing is fatal, and only ghost landings kill
+    fatal = simulate(plan_of("ghost"), runs=200, seed=8, keep_traces=50)
+    assert fatal.failures > 0
+    assert all(t.steps[-1].kind == "ghost" for t in fatal.traces)

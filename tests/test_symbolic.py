@@ -174,7 +174,8 @@ class SpaceConformance:
         assert space.count(space.full) == 3**40
         one = space.assignment({"f0": "a"})
         assert space.count(one) == 3**39
-        assert space.count(space.complement(one)) == 2 * 3**39
+        assert space.count(space.cube({"f0": {"b", "c"}})) == 2 * 3**39
+        assert space.count(space.image(one, {"f1": "b"})) == 3**38
 
     def test_cubes_of_constants(self):
         space = self.make([("a", ("x", "y", "z")), ("b", ("T", "nil"))])

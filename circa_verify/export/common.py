@@ -11,6 +11,7 @@ them); the model's header comment says so.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from dataclasses import dataclass
 
 from ..closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
@@ -112,7 +113,7 @@ def layout(plan: Plan) -> Layout:
     }
     ambiguous = tuple(names[loc] for loc in locations if loc[0] is not None and loop.ambiguity(loc) is not None)
     violating = tuple(names[loc] for loc in locations if loop.is_violation(loc))
-    base = plan.domain.name or plan.path.rsplit("/", 1)[-1].rsplit(".", 1)[0]
+    base = plan.domain.name or Path(str(plan.path)).stem
     return Layout(
         loop=loop,
         name=identifier("circa_" + base),

@@ -8,8 +8,15 @@ Three things pyeda does not do the way a state space needs (STYLE.md):
   feature names never share, or reorder, each other's variables;
 - it has no computed table and smooths several variables by enumerating
   their cofactors: :meth:`_exist` quantifies one variable at a time;
-- its negation and its model count walk every path of the BDD (exponential
-  on a DAG): negation and counting here are memoized on nodes.
+- its ``ite`` (behind ``&`` and ``|``), its negation and its model count
+  recurse without remembering shared subproblems, so they walk every *path*
+  of the operands: exponential on a BDD with much sharing (the product of
+  40 independent three-valued features has ``3**40`` paths and 80 nodes).
+  Here conjunction, disjunction, negation and counting are the textbook
+  recursions memoized on nodes for the duration of one call (as pyeda's own
+  ``restrict`` already is), building nodes in pyeda's unique table with its
+  ``_bddnode``; :attr:`PyedaSpace.memoized` ``= False`` falls back to pyeda's
+  operators, which ``benchmarks/bench_symbolic.py`` measures too.
 """
 
 from __future__ import annotations
@@ -41,10 +48,48 @@ def _negate(node: Any, memo: dict[int, Any]) -> Any:
     return found
 
 
+def _conj(f: Any, g: Any, memo: dict[tuple[int, int], Any]) -> Any:
+    if f is _ZERO or g is _ZERO:
+        return _ZERO
+    if f is _ONE or f is g:
+        return g
+    if g is _ONE:
+        return f
+    key = (id(f), id(g)) if id(f) < id(g) else (id(g), id(f))
+    found = memo.get(key)
+    if found is None:
+        root = min(f.root, g.root)
+        f0, f1 = (f.lo, f.hi) if f.root == root else (f, f)
+        g0, g1 = (g.lo, g.hi) if g.root == root else (g, g)
+        found = _bdd._bddnode(root, _conj(f0, g0, memo), _conj(f1, g1, memo))
+        memo[key] = found
+    return found
+
+
+def _disj(f: Any, g: Any, memo: dict[tuple[int, int], Any]) -> Any:
+    if f is _ONE or g is _ONE:
+        return _ONE
+    if f is _ZERO or f is g:
+        return g
+    if g is _ZERO:
+        return f
+    key = (id(f), id(g)) if id(f) < id(g) else (id(g), id(f))
+    found = memo.get(key)
+    if found is None:
+        root = min(f.root, g.root)
+        f0, f1 = (f.lo, f.hi) if f.root == root else (f, f)
+        g0, g1 = (g.lo, g.hi) if g.root == root else (g, g)
+        found = _bdd._bddnode(root, _disj(f0, g0, memo), _disj(f1, g1, memo))
+        memo[key] = found
+    return found
+
+
 class PyedaSpace(EncodedSpace):
     """A state space whose sets are :class:`pyeda.boolalg.bdd.BinaryDecisionDiagram`."""
 
     backend = "pyeda"
+    #: memoize ``&``, ``|`` and ``~`` per call (False: pyeda's own operators)
+    memoized = True
 
     def __init__(self, encoding: Encoding) -> None:
         super().__init__(encoding)
@@ -65,12 +110,18 @@ class PyedaSpace(EncodedSpace):
         return self._vars[index]
 
     def _and(self, a: Any, b: Any) -> Any:
-        return a & b
+        if not self.memoized:
+            return a & b
+        return _bdd._bdd(_conj(a.node, b.node, {}))
 
     def _or(self, a: Any, b: Any) -> Any:
-        return a | b
+        if not self.memoized:
+            return a | b
+        return _bdd._bdd(_disj(a.node, b.node, {}))
 
     def _not(self, a: Any) -> Any:
+        if not self.memoized:
+            return ~a
         return _bdd._bdd(_negate(a.node, {}))
 
     def _eq(self, a: Any, b: Any) -> bool:

@@ -42,7 +42,9 @@ class EncodedSpace:
         self._raw_value: dict[tuple[str, str], Any] = {}
         self._feature_valid: dict[str, Any] = {}
         full = self._true
-        for name in self.order:
+        # bottom-up, so that each conjunction adds a feature above the rest
+        # (cheap even for a package without a computed table: pyeda)
+        for name in reversed(self.order):
             codes = [self._code_bdd(name, value) for value in self.features[name]]
             valid = codes[0]
             for code in codes[1:]:

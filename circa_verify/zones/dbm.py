@@ -92,17 +92,21 @@ def universe(n: int) -> np.ndarray:
     return d
 
 
+#: Sums at or above this are infinite: finite codes stay far below (|code| < 2**50),
+#: so INF plus any finite code stays above it and no masking is needed while closing.
+_HUGE = INF >> 1
+
+
 def close(d: np.ndarray) -> bool:
     """Floyd-Warshall in place (vectorized per pivot); False if empty."""
     size = d.shape[0]
     for k in range(size):
         col = d[:, k : k + 1]
         row = d[k : k + 1, :]
-        total = col + row - ((col | row) & 1)
-        total[(col >= INF) | (row >= INF)] = INF
-        np.minimum(d, total, out=d)
+        np.minimum(d, col + row - ((col | row) & 1), out=d)
         if d[k, k] < LE_ZERO:
             return False
+    d[d >= _HUGE] = INF
     return not bool((np.diagonal(d) < LE_ZERO).any())
 
 
@@ -130,10 +134,8 @@ def constrain(d: np.ndarray, i: int, j: int, code: int) -> bool:
     col = d[:, i : i + 1]
     row = d[j : j + 1, :]
     left = col + code - ((col | code) & 1)
-    left[col >= INF] = INF
-    total = left + row - ((left | row) & 1)
-    total[(left >= INF) | (row >= INF)] = INF
-    np.minimum(d, total, out=d)
+    np.minimum(d, left + row - ((left | row) & 1), out=d)
+    d[d >= _HUGE] = INF
     return True
 
 
@@ -189,6 +191,8 @@ def extrapolate_lu(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
         replacement = np.where(upper >= 0, 2 * (-upper), LE_ZERO)
         new[0, row_mask] = np.minimum(replacement[row_mask], LE_ZERO)
     np.fill_diagonal(new, LE_ZERO)
+    if (new == d).all():
+        return not is_empty(d)  # nothing loosened: still canonical
     d[:, :] = new
     return close(d)
 

@@ -32,6 +32,8 @@ from . import dbm
 __all__ = ["verify_zone", "ZoneSearch", "SearchResult"]
 
 _NEG = -(1 << 40)  # "no constant" (-inf) in the LU arrays
+_MISSING = object()
+_MEMO_LIMIT = 500_000
 _BIG = 1 << 40
 
 
@@ -59,6 +61,8 @@ class ZoneSearch:
         self.lower = np.array([_BIG] + [_NEG if v is None else v for v in lower[1:]], dtype=np.int64)
         self.upper = np.array([_BIG] + [_NEG if v is None else v for v in upper[1:]], dtype=np.int64)
         self._inactive: dict[Location, tuple[int, ...]] = {}
+        self._posts: dict[tuple, np.ndarray | None] = {}
+        self.memo_hits = 0
 
     def inactive(self, location: Location) -> tuple[int, ...]:
         cached = self._inactive.get(location)
@@ -91,7 +95,26 @@ class ZoneSearch:
 
     def post(self, zone: np.ndarray, edge: Edge) -> np.ndarray | None:
         """The abstracted successor zone along ``edge`` (None if empty); at
-        a violating target, the exact entry zone (no delay, no abstraction)."""
+        a violating target, the exact entry zone (no delay, no abstraction).
+
+        Memoized on the zone and the edge's clock signature: many locations
+        share a zone and edges with the same guard, resets and invariants."""
+        target = edge.target
+        key = (zone.tobytes(), self.loop.invariant(edge.source), edge.guard, edge.resets,
+               self.loop.invariant(target), self.inactive(target) if target[0] is not None else None,
+               target[0] is None or self.loop.is_violation(target))
+        cached = self._posts.get(key, _MISSING)
+        if cached is not _MISSING:
+            self.memo_hits += 1
+            return cached
+        result = self._post(zone, edge)
+        if result is not None:
+            result.setflags(write=False)  # shared by every location it reaches
+        if len(self._posts) < _MEMO_LIMIT:
+            self._posts[key] = result
+        return result
+
+    def _post(self, zone: np.ndarray, edge: Edge) -> np.ndarray | None:
         loop = self.loop
         result = zone.copy()
         if not self._apply_invariant(result, edge.source):

@@ -1,0 +1,75 @@
+"""Scaling of the latency engine on the alarms family (issue 4).
+
+For each N, bisection over whole seconds finds the smallest deadline that
+the engine verifies, and checks that one second less is a violation; then
+prints, for that member: reachable world states, finest plan-graph nodes
+(state, ghost), arcs, the coarse graph's nodes, refinements, threshold sets,
+outer iterations and seconds (verified run, and the violating run one second
+below).
+
+    python benchmarks/bench_latency.py [--backend cudd] [N ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from alarms import alarms_plan  # noqa: E402
+
+from circa_verify.latency import verify_latency  # noqa: E402
+
+
+def run(n: int, deadline: int, backend: str):
+    started = time.perf_counter()
+    verdict = verify_latency(alarms_plan(n, deadline), backend=backend)
+    return verdict, time.perf_counter() - started
+
+
+def smallest_deadline(n: int, backend: str) -> int:
+    """Bisection over whole seconds (verified is monotone in the deadline)."""
+    low, high = 0, 1  # low: known violation (0 s: no preemption), high: to find
+    while not run(n, high, backend)[0].verified:
+        low, high = high, high * 2
+    while high - low > 1:
+        middle = (low + high) // 2
+        if run(n, middle, backend)[0].verified:
+            high = middle
+        else:
+            low = middle
+    return high
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--backend", default="cudd")
+    parser.add_argument("sizes", nargs="*", type=int, default=[2, 4, 6, 8, 10, 12, 13, 14])
+    args = parser.parse_args(argv)
+    print(f"backend: {args.backend}")
+    print("| N | smallest deadline | reachable states | plan-graph nodes | arcs | coarse nodes | refinements "
+          "| thresholds | iterations | seconds (verified) | deadline - 1 s | seconds (violation) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n in args.sizes:
+        deadline = smallest_deadline(n, args.backend)
+        verdict, seconds = run(n, deadline, args.backend)
+        below, below_seconds = run(n, deadline - 1, args.backend)
+        if not verdict.verified or below.verified:
+            raise SystemExit(f"N={n}: bisection is inconsistent")
+        s = {key: ("-" if value is None else value) for key, value in verdict.stats.items()}
+
+        def num(key: str) -> str:
+            value = s.get(key, "-")
+            return f"{value:,}" if isinstance(value, int) else str(value)
+
+        print(f"| {n} | {deadline} s | {num('reachable_states')} | {num('nodes')} | {num('arcs')} | "
+              f"{num('coarse_nodes')} | {num('refinements')} | {num('thresholds')} | {num('iterations')} | "
+              f"{seconds:.2f} | violation ({below.trace.reason.kind}) | {below_seconds:.2f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
