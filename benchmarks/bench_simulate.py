@@ -1,10 +1,12 @@
 """Simulation benchmark: 10,000 runs per case, against the exact engine's verdict.
 
-Prints a table: case, exact verdict, runs, failures, first failing run,
-seconds, runs per second, and a check: a failure seen for a plan the exact
+Prints a table: case, exact verdict, whether the zone engine's
+counterexample replays to FAILURE in the simulated world, runs, failures,
+first failing run, seconds, runs per second, and a check: a failure seen for a plan the exact
 engine verifies is a MISMATCH (a bug somewhere: the simulator only shows
 runs SEMANTICS.md allows); ``ghost`` and ``fig2`` must show their failure
-(MISSED otherwise). Exits 1 on a mismatch or a miss.
+(MISSED otherwise); a counterexample that does not replay is NO REPLAY.
+Exits 1 on any of these.
 
     python benchmarks/bench_simulate.py [--runs 10000] [--seed 1] [--models] [CASE.yaml ...]
 
@@ -31,12 +33,23 @@ from circa_verify.timeq import format_time  # noqa: E402
 MUST_FAIL = {"ghost", "fig2"}
 
 
-def exact_verdict(plan) -> str:
+def exact_verdict(plan) -> tuple[str, str]:
+    """The zone engine's verdict, and whether its counterexample replays to
+    FAILURE in the simulated world (through the JSON the CLI writes)."""
     try:
         from circa_verify.zones.engine import verify_zone
     except ImportError:
-        return "?"
-    return "verified" if verify_zone(plan).verified else "violation"
+        return "?", "-"
+    verdict = verify_zone(plan)
+    if verdict.verified:
+        return "verified", "-"
+    import json
+
+    from circa_verify.render import render_verdict
+    from circa_verify.simulate import replay
+
+    replayed = replay(plan, json.loads(render_verdict(plan, verdict, "json")))
+    return "violation", "yes" if replayed.failed else "NO"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -49,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     paths = [Path(p) for p in args.cases] or sorted((ROOT / "tests" / "sim_cases").glob("*.yaml"))
     if args.models:
         paths += sorted((ROOT / "models").glob("*.yaml"))
-    header = ("case", "exact", "runs", "failures", "first", "sim. time", "seconds", "runs/s", "check")
+    header = ("case", "exact", "replay", "runs", "failures", "first", "sim. time", "seconds", "runs/s", "check")
     rows = [header]
     bad = 0
     total_runs = 0
@@ -58,11 +71,11 @@ def main(argv: list[str] | None = None) -> int:
         try:
             plan = load_plan(str(path))
         except InputError:
-            rows.append((path.stem, "bad input", "-", "-", "-", "-", "-", "-", "skipped"))
+            rows.append((path.stem, "bad input", "-", "-", "-", "-", "-", "-", "-", "skipped"))
             continue
         if plan.rules is None:
             continue
-        exact = exact_verdict(plan)
+        exact, replayed = exact_verdict(plan)
         started = time.perf_counter()
         report = simulate(plan, runs=args.runs, seed=args.seed, keep_traces=1)
         seconds = time.perf_counter() - started
@@ -73,13 +86,15 @@ def main(argv: list[str] | None = None) -> int:
             check = "MISMATCH"
         elif path.stem in MUST_FAIL and not report.failures:
             check = "MISSED"
+        elif replayed == "NO":
+            check = "NO REPLAY"
         bad += check != "ok"
-        rows.append((path.stem, exact, str(report.runs), str(report.failures),
+        rows.append((path.stem, exact, replayed, str(report.runs), str(report.failures),
                      str(report.failing_runs[0]) if report.failures else "-",
                      format_time(report.simulated_time), f"{seconds:.2f}", f"{report.runs / seconds:,.0f}", check))
     widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
     for k, row in enumerate(rows):
-        print("  ".join(cell.ljust(widths[c]) if c in (0, 1, 8) else cell.rjust(widths[c]) for c, cell in enumerate(row)))
+        print("  ".join(cell.ljust(widths[c]) if c in (0, 1, 2, 9) else cell.rjust(widths[c]) for c, cell in enumerate(row)))
         if k == 0:
             print("  ".join("-" * w for w in widths))
     if total_seconds:

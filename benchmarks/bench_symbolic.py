@@ -30,9 +30,19 @@ from fractions import Fraction
 
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.symbolic import available_backends, make_space
+from circa_verify.symbolic.encoding import build_encoding
+from circa_verify.symbolic.pyeda_backend import PyedaSpace
 from circa_verify.symbolic.reach import reachable, reachable_layers
 
-SIZES = (2, 4, 6, 8, 10, 12, 13, 16, 20, 24, 32, 40, 48, 64)
+#: pyeda with its own ``&``, ``|``, ``~`` (no memo): the package as it is
+RAW_PYEDA = "pyeda-raw"
+
+
+class _RawPyeda(PyedaSpace):
+    memoized = False
+
+
+SIZES = (2, 4, 6, 8, 10, 12, 13, 16, 20, 24, 32, 40, 48, 64, 96, 128)
 LIMIT = 60.0
 
 
@@ -64,11 +74,15 @@ def alarms(n: int) -> Domain:
 def run_one(backend: str, n: int, encoding: str = "binary", order: str = "greedy", strategy: str = "chaining") -> dict:
     """One measurement in this process: build the space, compute the closure."""
     domain = alarms(n)
-    make_space([("warm-up", ("a", "b"))], backend)  # the package's import is not timed
+    package = "pyeda" if backend == RAW_PYEDA else backend
+    make_space([("warm-up", ("a", "b"))], package)  # the package's import is not timed
     start, cpu_start = time.perf_counter(), time.process_time()
-    space = make_space(
-        domain, backend, encoding=encoding, order=domain.feature_names if order == "declared" else None
-    )
+    chosen = domain.feature_names if order == "declared" else None
+    if backend == RAW_PYEDA:
+        features = [(f.name, f.values) for f in domain.features]
+        space = _RawPyeda(build_encoding(features, domain.transitions, kind=encoding, order=chosen))
+    else:
+        space = make_space(domain, backend, encoding=encoding, order=chosen)
     initial = space.conjunction(domain.initial)
     if strategy == "bfs":
         layers = reachable_layers(space, initial, domain.transitions)
@@ -84,13 +98,22 @@ def run_one(backend: str, n: int, encoding: str = "binary", order: str = "greedy
     return {"states": states, "nodes": space.node_count(reached), "seconds": seconds, "cpu": cpu, "peak_mib": peak_kib / 1024}
 
 
+def _limit_cpu() -> None:
+    resource.setrlimit(resource.RLIMIT_CPU, (int(LIMIT), int(LIMIT) + 5))
+
+
 def measure(backend: str, n: int, *options: str) -> dict | None:
-    """``run_one`` in a fresh interpreter; None if over :data:`LIMIT`."""
+    """``run_one`` in a fresh interpreter; None if over :data:`LIMIT` CPU
+    seconds (the machine is shared: CPU time, not wall time, is the limit)."""
     command = [sys.executable, __file__, "--one", backend, str(n), *options]
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=LIMIT, check=True)
+        done = subprocess.run(command, capture_output=True, text=True, timeout=20 * LIMIT, preexec_fn=_limit_cpu)
     except subprocess.TimeoutExpired:
         return None
+    if done.returncode < 0:  # SIGXCPU / SIGKILL: over the CPU limit
+        return None
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr}")
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -112,41 +135,62 @@ def row(cells: list[str]) -> str:
 
 
 def backend_table() -> None:
-    print(f"machine: {machine()}; each run in a fresh process, limit {LIMIT:.0f} s")
-    print(row(["backend", "alarms N", "reachable states", "BDD nodes", "CPU s", "wall s", "peak RSS MiB"]))
+    print(f"machine: {machine()}; each run in a fresh process, limit {LIMIT:.0f} s CPU")
+    print(f"(a strategy whose last run took over {LIMIT / 4:.0f} s CPU is skipped on larger sizes)")
+    print("closure: chaining = reachable(), BFS = reachable_layers(); CPU s (wall s)")
+    print(row(["backend", "alarms N", "reachable states", "BDD nodes", "chaining", "BFS", "peak RSS MiB"]))
     print(row(["---"] * 7))
-    finished: dict[str, dict[int, float]] = {}
-    for backend in available_backends():
-        finished[backend] = {}
+    finished: dict[str, dict[str, dict[int, float]]] = {}
+    backends = available_backends() + ((RAW_PYEDA,) if "pyeda" in available_backends() else ())
+    for backend in backends:
+        finished[backend] = {"chaining": {}, "bfs": {}}
+        over: set[str] = set()
+        skipped: set[str] = set()
         for n in SIZES:
-            result = measure(backend, n)
-            if result is None:
-                print(row([backend, str(n), f"{3 ** n:,}", "-", "-", f"> {LIMIT:.0f}", "-"]))
+            results = {}
+            for strategy in ("chaining", "bfs"):
+                if strategy in over or strategy in skipped:
+                    continue
+                result = measure(backend, n, "binary", "greedy", strategy)
+                if result is None:
+                    over.add(strategy)
+                    continue
+                results[strategy] = result
+                finished[backend][strategy][n] = result["cpu"]
+                if result["cpu"] > LIMIT / 4:
+                    # every size step at least doubles this cost: the next
+                    # size would run out of time, and take minutes on a busy machine
+                    skipped.add(strategy)
+
+            def cell(strategy: str) -> str:
+                if strategy not in results:
+                    return f"> {LIMIT:.0f}" if strategy in over else "skipped"
+                r = results[strategy]
+                return f"{r['cpu']:.3f} ({r['seconds']:.3f})"
+
+            if not results:
+                if over:
+                    print(row([backend, str(n), f"{3 ** n:,}", "-", cell("chaining"), cell("bfs"), "-"]), flush=True)
                 break
-            finished[backend][n] = result["cpu"]
+            any_result = next(iter(results.values()))
+            peak = max(r["peak_mib"] for r in results.values())
             print(
-                row(
-                    [
-                        backend,
-                        str(n),
-                        f"{result['states']:,}",
-                        str(result["nodes"]),
-                        f"{result['cpu']:.3f}",
-                        f"{result['seconds']:.3f}",
-                        f"{result['peak_mib']:.0f}",
-                    ]
-                ),
+                row([backend, str(n), f"{any_result['states']:,}", str(any_result["nodes"]), cell("chaining"), cell("bfs"), f"{peak:.0f}"]),
                 flush=True,
             )
-    big = [n for n in finished.get("cudd", {}) if 3**n >= 2**20 and finished["cudd"][n] < 1.0]
-    if big:
-        print(f"cudd: alarms({big[0]}) has {3 ** big[0]:,} >= 2^20 reachable states, closure in {finished['cudd'][big[0]]:.3f} s CPU")
-    for slow in ("pyeda", "autoref"):
-        common = sorted(set(finished.get(slow, {})) & set(finished.get("cudd", {})))
-        if common:
-            n = common[-1]
-            ratio = finished[slow][n] / finished["cudd"][n]
-            print(f"{slow}/cudd time on the largest size both finish within {LIMIT:.0f} s (N = {n}): {ratio:.0f}x (CPU time)")
+    cudd = finished.get("cudd", {"chaining": {}, "bfs": {}})
+    for strategy in ("chaining", "bfs"):
+        big = [n for n, t in sorted(cudd[strategy].items()) if 3**n >= 2**20 and t < 1.0]
+        if big:
+            n = big[-1]
+            print(f"cudd {strategy}: alarms({n}) has {3 ** n:,} >= 2^20 reachable states, closure in {cudd[strategy][n]:.3f} s CPU")
+    for slow in ("pyeda", RAW_PYEDA, "autoref"):
+        for strategy in ("chaining", "bfs"):
+            common = sorted(set(finished.get(slow, {}).get(strategy, {})) & set(cudd[strategy]))
+            if common:
+                n = common[-1]
+                ratio = finished[slow][strategy][n] / cudd[strategy][n]
+                print(f"{slow}/cudd {strategy} CPU time on the largest size both finish within {LIMIT:.0f} s (N = {n}): {ratio:.0f}x")
 
 
 def encoding_table() -> None:
@@ -160,13 +204,20 @@ def encoding_table() -> None:
         ("binary", "greedy", "bfs"),
         ("onehot", "greedy", "bfs"),
     ]
-    for n in (8, 13, 20, 40):
+    stopped: set[tuple[str, ...]] = set()
+    for n in (8, 13, 20, 32):
         for variant in variants:
-            result = measure("cudd", n, *variant)
             label = " ".join(variant)
-            if result is None:
-                print(row([str(n), f"{3 ** n:,}", label, "-", "-", f"> {LIMIT:.0f}"]))
+            if variant in stopped:
+                print(row([str(n), f"{3 ** n:,}", label, "-", "skipped", "-"]))
                 continue
+            result = measure("cudd", n, *variant)
+            if result is None:
+                stopped.add(variant)
+                print(row([str(n), f"{3 ** n:,}", label, "-", f"> {LIMIT:.0f}", "-"]))
+                continue
+            if result["cpu"] > LIMIT / 4:
+                stopped.add(variant)
             print(row([str(n), f"{result['states']:,}", label, str(result["nodes"]), f"{result['cpu']:.3f}", f"{result['seconds']:.3f}"]), flush=True)
 
 

@@ -17,6 +17,7 @@ first N where either engine takes more than the time limit.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
 import sys
 import time
@@ -31,12 +32,15 @@ from circa_verify.zones.engine import verify_zone  # noqa: E402
 HAVE_LATENCY = importlib.util.find_spec("circa_verify.latency") is not None
 
 
+@functools.lru_cache(maxsize=None)
 def zone(n: int, deadline: int):
+    """The zone engine on one member (each member runs once)."""
     started = time.perf_counter()
     verdict = verify_zone(alarms_plan(n, deadline))
     return verdict, time.perf_counter() - started
 
 
+@functools.lru_cache(maxsize=None)
 def latency(n: int, deadline: int):
     from circa_verify.latency import verify_latency
 
@@ -71,8 +75,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     with_latency = HAVE_LATENCY and not args.no_latency
     print("| N | smallest D (zone) | zone: locations | zones explored | zones stored | successors | zone s "
-          "| zone at D - 1 s | latency at D | latency s | smallest D (latency) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| distinct zones | zone at D - 1 s | latency at D | latency s | smallest D (latency) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in args.sizes:
         guess = (2 * n - 1) * (n + 1) + 1 if n > 4 else None
         deadline = smallest(zone, n, guess)
@@ -88,7 +92,7 @@ def main(argv=None) -> int:
             if lat_seconds <= args.limit:
                 lat_deadline = f"{smallest(latency, n, None)} s"
         print(f"| {n} | {deadline} s | {s['locations']:,} | {s['zones explored']:,} | {s['zones stored']:,} | "
-              f"{s['successors']:,} | {seconds:.2f} | violation ({below.trace.reason.kind}) | {lat_text} | "
+              f"{s['successors']:,} | {seconds:.2f} | {s['distinct zones']:,} | violation ({below.trace.reason.kind}) | {lat_text} | "
               f"{lat_seconds:.2f} | {lat_deadline} |", flush=True)
         if seconds > args.limit or lat_seconds > args.limit:
             break

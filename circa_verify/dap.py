@@ -60,6 +60,10 @@ from .model import Domain, Kind, Literal, Plan, Rule, Schedule
 from .timeq import format_time
 
 __all__ = [
+    "render_synthesis",
+    "render_no_plan",
+    "synthesized_plan_text",
+    "with_plan_settings",
     "NoPlanReason",
     "SynthesisStats",
     "SynthesisResult",
@@ -110,7 +114,12 @@ class SynthesisStats:
     """Figures for the report (issue 7, deliverable 3)."""
 
     planner: str = "dap"
+    #: plan-graph nodes ``(node, pending ghost)`` the search created, counting
+    #: each re-creation after a backtrack (the planner's work)
     nodes_created: int = 0
+    #: distinct abstract nodes (state sets) made: split parts, or concrete
+    #: states for the classic planner
+    leaves_created: int = 0
     splits: int = 0
     backtracks: int = 0
     decisions: int = 0
@@ -126,6 +135,10 @@ class SynthesisStats:
     #: and the plan are then the classic planner's)
     fallback: bool = False
     dap_exhausted: bool = False
+    #: which phase of the portfolio answered: eager / lazy (DAP) or classic
+    phase: str = ""
+    #: seconds the latency engine took to re-verify the plan (not in ``seconds``)
+    verify_seconds: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -241,6 +254,7 @@ class _Conflict(Exception):
         self.transition = transition
         self.dmax = dmax
         self.lmin = lmin
+        self.detail = ""
 
 
 def _lt(a: Fraction | None, b: Fraction | None) -> bool:
@@ -288,6 +302,8 @@ class _Graph:
         self.heap: list[int] = []
         self.work: list[tuple] = []
         self.splits = 0
+        #: plan-graph nodes created, counting re-creations after backtracking
+        self.created = 0
 
     # -- trail ----------------------------------------------------------------
     def mark(self) -> int:
@@ -386,6 +402,7 @@ class _Graph:
         if node in self.reached:
             return
         self.reached.add(node)
+        self.created += 1
         self.parent[node] = via
         leaf = node[0]
         group = self.of_leaf.setdefault(leaf, set())
@@ -554,13 +571,20 @@ class _Graph:
             self.work.clear()
             raise
 
-    def split(self, leaf: int, k: int) -> list[int]:
-        """Split an unassigned leaf by the values of feature ``k``."""
+    def split(self, leaf: int, how: tuple[int, int | None]) -> list[int]:
+        """Split an unassigned leaf by feature ``k``: into the values in
+        ``mask`` and the rest, or (mask None) into one part per value."""
+        k, mask = how
         cube = self.cubes[leaf]
+        if mask is None:
+            parts = [1 << j for j in range(len(self.c.values[k])) if cube[k] >> j & 1]
+        else:
+            parts = [cube[k] & mask, cube[k] & ~mask]
+        if len(parts) < 2 or not all(parts):
+            raise ValueError(f"split of leaf {leaf} by {how} does not divide it")
         kids: dict[int, int] = {}
-        for j in range(len(self.c.values[k])):
-            bit = 1 << j
-            if cube[k] & bit:
+        for bit in parts:
+            if True:
                 child = list(cube)
                 child[k] = bit
                 kids[bit] = self.new_leaf(tuple(child))
@@ -736,13 +760,39 @@ class _Search:
             first = gaining + useful
         if self.concrete:
             return ordered
-        splits = [("split", k) for k in self.split_features(cube, threats, named, relevant)]
+        splits = self.split_options(cube, self.split_features(cube, threats, named, relevant))
         if len(timed_threats) < len(threats):
             return splits + ordered   # an event to failure in some states: separate them
         if self.eager and ahead and not first:
             return splits + ordered
         # DAP: refine only where no assignment works (seed, "DAP Technique")
         return ordered + splits
+
+    def split_options(self, cube, features: Iterable[int], prefer: Iterable[int] = ()) -> list[tuple[str, tuple[int, int | None]]]:
+        """For each feature (in order): the binary splits by the value sets
+        that preconditions name (``prefer``'s transitions first), then the
+        split into single values."""
+        c = self.c
+        out: list[tuple[str, tuple[int, int | None]]] = []
+        order = list(prefer) + [i for i in range(len(c.trans)) if i not in set(prefer)]
+        for k in features:
+            here = cube[k]
+            if not here & (here - 1):
+                continue
+            seen: set[int] = set()
+            for i in order:
+                m = c.pre[i][k]
+                part, rest = here & m, here & ~m
+                if not part or not rest:
+                    continue
+                key = min(part, rest)
+                if key in seen:
+                    continue
+                seen.add(key)
+                out.append(("split", (k, part)))
+            if len(seen) != 1 or bin(here).count("1") > 2:
+                out.append(("split", (k, None)))
+        return out
 
     def split_features(self, cube, threats, named: Iterable[int], relevant: Iterable[int] = ()) -> list[int]:
         c = self.c
@@ -791,9 +841,34 @@ class _Search:
             out |= c.post_features[conflict.transition]
         return {k for k in out if cube[k] & (cube[k] - 1)}
 
+    def detail(self, conflict: _Conflict) -> str:
+        """How the conflict came about, read off the graph before it is
+        undone: the transition that made a ghost, or the enabling
+        predecessor that lowered ``L_min``."""
+        g, c = self.g, self.c
+        node = conflict.node
+        if conflict.kind == "inappropriate" and node[1] != NOOP:
+            via = g.parent.get(node)
+            if via is not None:
+                src, _kind, t = via
+                return (f"while {c.trans[node[1]].name} executes in {c.text(g.cubes[src[0]])}, "
+                        f"the {c.trans[t].kind} {c.trans[t].name} may happen first")
+        if conflict.kind == "missed-preemption" and conflict.transition is not None:
+            t = conflict.transition
+            src = g.wsrc.get((t, node))
+            if src is not None:
+                where = "the same states" if src == node else c.text(g.cubes[src[0]])
+                return (f"{c.trans[t].name}'s clock may already have run in {where} "
+                        f"(D_max there {format_time(g.dmax(src))})")
+        return ""
+
     def _alt_text(self, kind: str, value: int) -> str:
         if kind == "split":
-            return f"split on {self.c.names[value]}"
+            k, mask = value
+            if mask is None:
+                return f"split on {self.c.names[k]}"
+            vs = [v for j, v in enumerate(self.c.values[k]) if mask >> j & 1]
+            return f"split on {self.c.names[k]} in {{{' '.join(vs)}}}"
         return "no-op" if value == NOOP else self.c.trans[value].name
 
     def reached_by(self, leaf: int) -> str:
@@ -828,7 +903,20 @@ class _Search:
             leaf = g.frontier()
             if leaf is None:
                 return True
-            stack.append([leaf, self.alternatives(leaf), 0, g.mark(), [], set(), set(), []])
+            alternatives = self.alternatives(leaf)
+            initial_conflicts: list = []
+            initial_cset: set[int] = set()
+            if not alternatives:
+                # an event to failure is enabled in every state of the leaf:
+                # the dead end rests on whatever made the leaf reachable
+                cube = g.cubes[leaf]
+                event = next(t for t in self.threats(cube) if self.c.trans[t].dmin == 0
+                             and self.c.within(cube, self.c.pre[t]))
+                node = min(g.of_leaf[leaf])
+                conflict = _Conflict("event", node, event)
+                initial_conflicts.append((None, conflict, cube))
+                initial_cset = g.culprits(conflict)
+            stack.append([leaf, alternatives, 0, g.mark(), initial_conflicts, set(), initial_cset, []])
             while True:
                 depth = len(stack) - 1
                 entry = stack[depth]
@@ -860,6 +948,7 @@ class _Search:
                                    f" culprits={sorted(g.culprits(conflict) - {depth})}")
                         cset |= g.culprits(conflict) - {depth}
                         cube = g.cubes[conflict.node[0]]
+                        conflict.detail = self.detail(conflict)
                         conflicts.append((value if kind == "act" else None, conflict, cube))
                         at = conflict.node[0]
                         if at != leaf and not self.concrete and at in g.assign:
@@ -869,7 +958,7 @@ class _Search:
                             feats = self.named_features(conflict, at)
                             dv = g.decided_by.get(at, -1)
                             if feats and 0 <= dv < depth and stack[dv][0] == at:
-                                requests.append((dv, feats))
+                                requests.append((dv, feats, conflict.transition))
                                 alts[entry[2]:] = [alt for alt in alts[entry[2]:] if alt[0] != "split"]
                             continue
                         new = self.named_features(conflict, leaf) - named
@@ -877,7 +966,7 @@ class _Search:
                             # the counterexample names the features to split on: try those next
                             named |= new
                             tried = set(alts[:entry[2]])
-                            first = [("split", k) for k in sorted(new)]
+                            first = self.split_options(g.cubes[leaf], sorted(new), [conflict.transition])
                             first = [alt for alt in first if alt not in tried]
                             alts[entry[2]:] = first + [alt for alt in alts[entry[2]:] if alt not in first]
                 if success:
@@ -890,13 +979,15 @@ class _Search:
                     return False          # the conflicts rest on no decision: no plan
                 if requests:
                     # jump to the most recent node a counterexample said to refine
-                    target = max(dv for dv, _ in requests)
-                    feats = set().union(*(f for dv, f in requests if dv == target))
+                    target = max(dv for dv, _, _ in requests)
+                    feats = set().union(*(f for dv, f, _ in requests if dv == target))
+                    prefer = [t for dv, _, t in requests if dv == target and t is not None]
                     del stack[target + 1:]
                     back = stack[target]
-                    back[6] |= cset - {target}
+                    back[6] |= {d for d in cset if d < target}
                     tried = set(back[1][:back[2]])
-                    first = [("split", k) for k in sorted(feats) if ("split", k) not in tried]
+                    first = [alt for alt in self.split_options(g.cubes[back[0]], sorted(feats), prefer)
+                             if alt not in tried]
                     back[1][back[2]:] = first + [alt for alt in back[1][back[2]:] if alt not in first]
                     continue
                 target = max(cset)
@@ -922,58 +1013,73 @@ def _best_bound(c: _Compiled, cube, t: int, response) -> tuple[Fraction | None, 
 
 
 def _reason(search: _Search, response, proved: bool) -> NoPlanReason:
+    """The located why of a failed search: the most specific dead end, and
+    there the conflict of its best alternative (actions before no-op)."""
     c = search.c
-    conflict_list: list[tuple[tuple[int, ...], _Conflict]] = []
     if search.start_conflict is not None:
         cf = search.start_conflict
-        conflict_list.append((search.g.cubes[cf.node[0]], cf))
-    # the most specific dead end's own conflicts first
-    for dead in sorted(search.dead_ends, key=lambda d: (c.size(d.leaf_cube), d.order)):
-        for _alt, cf, cube in dead.conflicts:
-            if cf is not None:
-                conflict_list.append((cube, cf))
-    rank = {"event": 0, "missed-preemption": 1, "inappropriate": 2, "failure-outcome": 3}
-    chosen = None
-    if conflict_list:
-        # prefer the most specific state, then the most telling kind
-        chosen = min(conflict_list, key=lambda item: (c.size(item[0]), rank.get(item[1].kind, 9)))
-    if chosen is None:
-        dead = sorted(search.dead_ends, key=lambda d: (c.size(d.leaf_cube), d.order))
-        cube = dead[0].leaf_cube if dead else c.full
-        t = next((x for x in search.threats(cube)), None)
-        msg = (f"no plan: in {c.text(cube)} every assignment and refinement failed"
-               + (f" against {c.trans[t].name}" if t is not None else ""))
-        return _finish(NoPlanReason("budget" if not proved else "no-action", msg, c.describe(cube),
-                                    c.trans[t].name if t is not None else None, proved=proved), proved)
-    cube, cf = chosen
-    where = c.text(cube)
+        return _explain(c, search.g.cubes[cf.node[0]], cf, response, proved, "")
+    dead = sorted(search.dead_ends, key=lambda d: (c.size(d.leaf_cube), d.order))
+    for end in dead:
+        tried = [(alt, cf, cube) for alt, cf, cube in end.conflicts if cf is not None]
+        if not tried:
+            continue
+        # the conflict of the first action tried (the heuristic's best), else no-op's
+        acts = [item for item in tried if item[0] is not None and item[0] != NOOP]
+        alt, cf, cube = (acts or tried)[0]
+        return _explain(c, end.leaf_cube, cf, response, proved, end.reached_by, cube)
+    cube = dead[0].leaf_cube if dead else c.full
+    threats = search.threats(cube)
+    name = c.trans[threats[0]].name if threats else None
+    msg = (f"in the reachable state(s) {c.text(cube)}, no assignment and no refinement passed"
+           + (f" ({name} leads to failure there)" if name else ""))
+    return _finish(NoPlanReason("no-action", msg, c.describe(cube), name, proved=proved), proved)
+
+
+def _explain(c: _Compiled, where_cube, cf: _Conflict, response, proved: bool, reached: str,
+             at_cube=None) -> NoPlanReason:
+    at_cube = at_cube if at_cube is not None else where_cube
+    where = c.text(where_cube)
     name = c.trans[cf.transition].name if cf.transition is not None else None
+    tail = f" ({reached})" if reached and reached != "an initial state" else (" (an initial state)" if reached else "")
+    detail = f"; {cf.detail}" if cf.detail else ""
     if cf.kind == "event":
-        msg = (f"in the reachable state(s) {where}, the event {name} leads to failure; "
-               f"an event may happen at once (delay 0), so no action can preempt it")
-        return _finish(NoPlanReason("unpreemptable-event", msg, c.describe(cube), name, Fraction(0), None, None, proved), proved)
+        msg = (f"in the reachable state(s) {c.text(at_cube)}{tail}, the event {name} leads to failure; "
+               f"an event may happen at once (delay 0), so nothing can preempt it")
+        return _finish(NoPlanReason("unpreemptable-event", msg, c.describe(at_cube), name, Fraction(0), None,
+                                    None, proved), proved)
     if cf.kind == "missed-preemption":
         t = cf.transition
-        needed = c.trans[t].dmin - search.g.W.get((t, cf.node), Fraction(0)) if cf.lmin is None else cf.lmin
-        best, best_action = _best_bound(c, cube, t, response)
+        needed = cf.lmin if cf.lmin is not None else c.trans[t].dmin
+        best, best_action = _best_bound(c, at_cube, t, response)
         kind_text = f"{c.trans[t].kind} {name}"
         if best is None:
-            msg = (f"in the reachable state(s) {where}, the {kind_text} leads to failure after "
-                   f"{format_time(c.trans[t].dmin)} and no action enabled in all of them disables it "
-                   f"(its precondition {c.text(c.pre[t])} stays true)")
-            return _finish(NoPlanReason("no-action", msg, c.describe(cube), name, needed, None, None, proved), proved)
-        msg = (f"in the reachable state(s) {where}, the {kind_text} leads to failure: it must be preempted "
-               f"within L_min = {format_time(needed)}, but the best response bound any enabled action could get is "
-               f"R({best_action}) = {format_time(best)}, which is not < {format_time(needed)}")
+            msg = (f"in the reachable state(s) {c.text(at_cube)}{tail}, the {kind_text} leads to failure after "
+                   f"MIN-DELAY {format_time(c.trans[t].dmin)} and no action enabled in all of them disables it "
+                   f"(its precondition {c.text(c.pre[t])} stays true after each){detail}")
+            return _finish(NoPlanReason("no-action", msg, c.describe(at_cube), name, needed, None, None, proved), proved)
+        msg = (f"in the reachable state(s) {c.text(at_cube)}{tail}, the {kind_text} leads to failure: "
+               f"it must be preempted within L_min = {format_time(needed)}")
         if needed < c.trans[t].dmin:
-            msg += f" (MIN-DELAY {format_time(c.trans[t].dmin)}, less the dwell of the states before it)"
-        return _finish(NoPlanReason("deadline", msg, c.describe(cube), name, needed, best, best_action, proved), proved)
+            msg += f" (its MIN-DELAY {format_time(c.trans[t].dmin)} less the time its clock may already have run)"
+        msg += (f", but the best response bound any action that disables it could get is "
+                f"R({best_action}) = {format_time(best)}")
+        if not best < needed:
+            msg += f", which is not < {format_time(needed)}"
+        else:
+            msg += (f" < {format_time(needed)}, and with it the plan fails elsewhere"
+                    + (f": {cf.detail}" if cf.detail else ""))
+        if cf.dmax is not None and best < needed and best_action is not None:
+            pass
+        return _finish(NoPlanReason("deadline", msg + ("" if best < needed else detail), c.describe(at_cube), name,
+                                    needed, best, best_action, proved), proved)
     if cf.kind == "inappropriate":
-        msg = (f"in the reachable state(s) {where}, the action {name} could land (as a ghost) where its "
-               f"precondition {c.text(c.pre[cf.transition])} is false")
-        return _finish(NoPlanReason("inappropriate", msg, c.describe(cube), name, proved=proved), proved)
-    msg = f"in the reachable state(s) {where}, the action {name} has an outcome to failure"
-    return _finish(NoPlanReason("failure-outcome", msg, c.describe(cube), name, proved=proved), proved)
+        msg = (f"in the reachable state(s) {where}{tail}, the action {name} can take effect late, where its "
+               f"precondition {c.text(c.pre[cf.transition])} is false ({c.text(at_cube)}){detail}: "
+               f"an inappropriate action")
+        return _finish(NoPlanReason("inappropriate", msg, c.describe(where_cube), name, proved=proved), proved)
+    msg = f"in the reachable state(s) {c.text(at_cube)}{tail}, the action {name} has an outcome to failure"
+    return _finish(NoPlanReason("failure-outcome", msg, c.describe(at_cube), name, proved=proved), proved)
 
 
 def _finish(reason: NoPlanReason, proved: bool) -> NoPlanReason:
@@ -1000,22 +1106,73 @@ def _expand(c: _Compiled, cube: tuple[int, ...], off: Sequence[tuple[int, ...]])
     return tuple(cur)
 
 
+def _merge(cubes: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """Merge cubes equal but in one feature (their union is then a cube),
+    until none merge: the union stays exactly the same set of states."""
+    cubes = sorted(set(cubes))
+    changed = True
+    while changed:
+        changed = False
+        for i in range(len(cubes)):
+            for j in range(i + 1, len(cubes)):
+                a, b = cubes[i], cubes[j]
+                diff = [k for k in range(len(a)) if a[k] != b[k]]
+                if len(diff) == 1:
+                    k = diff[0]
+                    merged = a[:k] + (a[k] | b[k],) + a[k + 1:]
+                    cubes = [x for n, x in enumerate(cubes) if n not in (i, j)] + [merged]
+                    changed = True
+                    break
+            if changed:
+                break
+    return sorted(cubes)
+
+
+#: Up to this many states in reachable nodes, tests are minimized by the TAP
+#: compiler's minimizer over explicit states; above, by cube expansion.
+EXPLICIT_MINIMIZE = 20_000
+
+
+def _states_of(cube: tuple[int, ...]) -> Iterable[tuple[int, ...]]:
+    import itertools
+
+    return itertools.product(*([j for j in range(m.bit_length()) if m >> j & 1] for m in cube))
+
+
 def _minimized_tests(c: _Compiled, regions: dict[int, list[tuple[int, ...]]]) -> dict[int, list[tuple[int, ...]]]:
-    """A test per action: cubes covering its leaves, clear of every other
-    reachable leaf (unreachable states are don't-cares)."""
+    """A test per action: cubes covering its nodes, clear of every other
+    reachable node (unreachable states are don't-cares). Small spaces use
+    :func:`circa_verify.taps.minimize` (multi-valued, espresso-style)."""
+    total = sum(c.size(cube) for cubes in regions.values() for cube in cubes)
+    if total <= EXPLICIT_MINIMIZE:
+        try:
+            from .taps import minimize
+        except ImportError:
+            minimize = None
+        if minimize is not None:
+            sizes = [len(vs) for vs in c.values]
+            states = {a: [s for cube in cubes for s in _states_of(cube)] for a, cubes in regions.items()}
+            out: dict[int, list[tuple[int, ...]]] = {}
+            for a in regions:
+                if a == NOOP:
+                    continue
+                off = [s for b, ss in states.items() if b != a for s in ss]
+                out[a] = [tuple(cube) for cube in minimize(sizes, states[a], off)]
+            return out
     tests: dict[int, list[tuple[int, ...]]] = {}
     for a, cubes in regions.items():
         if a == NOOP:
             continue
         off = [cube for b, cs in regions.items() if b != a for cube in cs]
         chosen: list[tuple[int, ...]] = []
-        for cube in cubes:
+        for cube in _merge(list(cubes)):
             if any(c.within(cube, done) for done in chosen):
                 continue
             wide = _expand(c, cube, off)
             chosen = [x for x in chosen if not c.within(x, wide)]
             chosen.append(wide)
-        tests[a] = chosen
+        tests[a] = [cube for cube in _merge(chosen)
+                    if not any(cube != other and c.within(cube, other) for other in chosen)]
     return tests
 
 
@@ -1087,7 +1244,7 @@ def _verify(plan: Plan, backend: str):
 
 def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget: int = DEFAULT_BUDGET,
                 test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True,
-                planner: str = "dap") -> SynthesisResult:
+                planner: str = "dap", eager: bool = False) -> SynthesisResult:
     """The shared planning loop of :func:`synthesize` and the classic planner."""
     started = time.perf_counter()
     deadline = None if seconds is None else started + seconds
@@ -1105,9 +1262,10 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
         response: list[Fraction | None] = [None] * len(c.trans)
         for a in c.actions:
             response[a] = hypothesis[a]
-        search = _Search(c, response, concrete=concrete, budget=budget, deadline=deadline)
+        search = _Search(c, response, concrete=concrete, budget=budget, deadline=deadline, eager=eager)
         ok = search.run()
-        stats.nodes_created += len(search.g.cubes)
+        stats.nodes_created += search.g.created
+        stats.leaves_created += len(search.g.cubes)
         stats.splits += search.g.splits
         stats.backtracks += search.backtracks
         stats.decisions += search.decisions
@@ -1154,15 +1312,17 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
                       for leaf in g.live_leaves())
         result = SynthesisResult(plan, stats, None, None, nodes,
                                  tuple((c.trans[a].name, hypothesis[a]) for a in used))
+        stats.seconds = time.perf_counter() - started
         if verify:
+            before = time.perf_counter()
             verdict, engine = _verify(plan, backend)
+            stats.verify_seconds = time.perf_counter() - before
             result.verdict = verdict
             stats.verified_by = engine if verdict.verified else None
-            if not verdict.verified:
-                stats.seconds = time.perf_counter() - started
+            if not verdict.verified and concrete:
+                reason = getattr(getattr(verdict, "trace", None), "reason", None)
                 raise RuntimeError(f"planner bug: the synthesized plan does not verify ({engine}): "
-                                   f"{getattr(getattr(verdict, 'trace', None), 'reason', None)}")
-        stats.seconds = time.perf_counter() - started
+                                   f"{getattr(reason, 'message', reason)}")
         return result
 
 
@@ -1176,92 +1336,170 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     returned (a plan it rejects is a planner bug and raises).
 
     >>> from circa_verify.grammar import parse_domain
-    >>> d = parse_domain(open('/work/shared/spec/conformance/emergency.circa').read(), 'e.circa')
+    >>> d = parse_domain('''
+    ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
+    ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30
+    ... ACTION push PRECONDS: ((emergency T)) POSTCONDS: ((emergency nil)) WORST-CASE-EXEC-TIME: 2
+    ... INITIAL ((emergency nil))''', 'e.circa')
     >>> r = synthesize(d, verify=False)
     >>> [rule.action for rule in r.plan.rules]
-    ['push-emergency-button']
+    ['push']
     """
     if not abstraction:
-        return plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
-                           seconds=seconds, verify=verify, planner="classic")
+        from .classic import synthesize_classic
+
+        return synthesize_classic(domain, backend=backend, budget=budget, test_time=test_time,
+                                  seconds=seconds, verify=verify)
     started = time.perf_counter()
-    result = plan_search(domain, concrete=False, backend=backend, budget=budget, test_time=test_time,
-                         seconds=seconds, verify=verify, planner="dap")
-    if result.found:
-        return result
-    # DAP's refinements are heuristic (it splits on the features the
-    # counterexamples name), so its failure proves nothing: the classic
-    # planner, complete over concrete states, decides and explains.
-    left = None if seconds is None else max(0.0, seconds - (time.perf_counter() - started))
-    classic = plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
-                          seconds=left, verify=verify, planner="dap")
-    dap_stats = result.stats
-    stats = classic.stats
-    stats.fallback = True
-    stats.dap_exhausted = dap_stats.dap_exhausted
-    for name in ("nodes_created", "splits", "backtracks", "decisions", "rounds"):
-        setattr(stats, name, getattr(stats, name) + getattr(dap_stats, name))
-    stats.seconds = time.perf_counter() - started
-    return classic
+    deadline = None if seconds is None else started + seconds
+    total = _Totals()
+    # DAP's refinements are heuristic (it splits where counterexamples
+    # point), so it runs as a portfolio with growing budgets: refining ahead
+    # of the threats a no-op walks into, refining only where an assignment
+    # failed, and the classic planner over concrete states (complete: it
+    # decides, and explains, when no plan exists). Each phase's budget is
+    # four times the last one's, so the total work stays within a small
+    # factor of the best phase's.
+    step = min(_FIRST_STEP, budget)
+    spent = 0
+    result: SynthesisResult | None = None
+    while True:
+        last = spent + 3 * step >= budget or step >= budget
+        share = budget - spent if last else step
+        for phase in ("eager", "lazy", "classic"):
+            left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+            part = share if phase == "classic" and last else min(share, step)
+            result = plan_search(domain, concrete=phase == "classic", backend=backend, budget=max(1, part),
+                                 test_time=test_time, seconds=left, verify=verify, planner="dap",
+                                 eager=phase == "eager")
+            total.add(result.stats)
+            spent += result.stats.decisions
+            unverified = result.found and result.verdict is not None and not result.verdict.verified
+            if result.found and not unverified:
+                total.into(result.stats, started)
+                result.stats.fallback = phase == "classic"
+                result.stats.phase = phase
+                return result
+            # a plan the latency engine rejects would be a planner bug: never returned
+            decided = phase == "classic" and not result.stats.dap_exhausted
+            out_of_time = deadline is not None and time.perf_counter() >= deadline
+            if decided or out_of_time:
+                total.into(result.stats, started)
+                result.stats.fallback = True
+                result.stats.phase = phase
+                return result
+        if last or spent >= budget:
+            total.into(result.stats, started)
+            result.stats.fallback = True
+            result.stats.phase = "classic"
+            return result
+        step *= 4
+
+
+#: The first phase budget of :func:`synthesize`'s portfolio (decisions).
+_FIRST_STEP = 500
+
+
+class _Totals:
+    """Figures summed over the phases of :func:`synthesize`."""
+
+    NAMES = ("nodes_created", "leaves_created", "splits", "backtracks", "decisions", "rounds")
+
+    def __init__(self) -> None:
+        self.sums = {name: 0 for name in self.NAMES}
+        self.exhausted = False
+        self.verify_seconds = 0.0
+
+    def add(self, stats: SynthesisStats) -> None:
+        for name in self.NAMES:
+            self.sums[name] += getattr(stats, name)
+        self.exhausted = self.exhausted or stats.dap_exhausted
+        self.verify_seconds += stats.verify_seconds
+
+    def into(self, stats: SynthesisStats, started: float) -> None:
+        for name in self.NAMES:
+            setattr(stats, name, self.sums[name])
+        stats.dap_exhausted = self.exhausted
+        stats.verify_seconds = self.verify_seconds
+        stats.seconds = time.perf_counter() - started - self.verify_seconds
 
 
 # -- writing the plan file -------------------------------------------------------------------
 
-_PLAIN = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.")
+def plan_yaml(plan: Plan, path: str, domain_path: str, stats: SynthesisStats | None = None) -> str:
+    """The plan file text (INTERFACE.md section 2), by :mod:`circa_verify.planwriter`."""
+    from dataclasses import replace
 
+    from .planwriter import plan_text
 
-def _scalar(text: str) -> str:
-    if text and set(text) <= _PLAIN and not text[0] in "-.":
-        return text
-    return "'" + text.replace("'", "''") + "'"
-
-
-def _when(literals: tuple[Literal, ...], domain: Domain) -> str:
-    parts = []
-    for lit in literals:
-        values = domain.feature(lit.feature).values
-        allowed = [v for v in values if v in lit.allowed]
-        rest = [v for v in values if v not in lit.allowed]
-        if len(allowed) == 1:
-            text = _scalar(allowed[0])
-        elif len(rest) == 1 and len(allowed) > 1:
-            text = "{not: " + _scalar(rest[0]) + "}"
-        else:
-            text = "[" + ", ".join(_scalar(v) for v in allowed) + "]"
-        parts.append(f"{_scalar(lit.feature)}: {text}")
-    return "{" + ", ".join(parts) + "}"
-
-
-def plan_yaml(plan: Plan, domain_ref: str, stats: SynthesisStats | None = None) -> str:
-    """The plan file text (INTERFACE.md section 2)."""
-    lines = ["# synthesized by circa-verify synth"
-             + (f" ({stats.planner}: {stats.plan_nodes} plan nodes, {stats.nodes_created} nodes created, "
-                f"{stats.splits} splits, {stats.backtracks} backtracks)" if stats else ""),
-             f"domain: {_scalar(domain_ref)}", "controller:"]
-    for rule in plan.iter_rules():
-        if len(rule.test) == 1:
-            lines.append(f"  - when: {_when(rule.test[0], plan.domain)}")
-        else:
-            lines.append("  - when:")
-            for cube in rule.test:
-                lines.append(f"      - {_when(cube, plan.domain)}")
-        lines.append(f"    do: {_scalar(rule.action)}")
-    if not plan.rules:
-        lines[-1] = "controller: []"
-    lines.append("schedule:")
-    lines.append(f"  test-time: {_scalar(format_time(plan.schedule.test_time).replace(' ', ''))}")
-    if plan.rules:
-        lines.append("  loop: [" + ", ".join(str(i) for i in plan.schedule.loop) + "]")
-    return "\n".join(lines) + "\n"
+    header = ["synthesized by circa-verify synth"]
+    if stats is not None:
+        header.append(_stats_line(stats))
+    placed = replace(plan, domain=replace(plan.domain, path=domain_path))
+    return plan_text(placed, path, header=header)
 
 
 def write_synthesized_plan(result: SynthesisResult, path: str, domain_path: str) -> str:
-    """Write ``result.plan`` to ``path`` with ``domain:`` relative to it;
-    returns the text. Raises ValueError when there is no plan."""
-    if result.plan is None:
-        raise ValueError(f"no plan to write: {result.why}")
-    ref = os.path.relpath(os.path.abspath(domain_path), os.path.dirname(os.path.abspath(path)) or ".")
-    text = plan_yaml(result.plan, ref, result.stats)
+    """Write ``result.plan`` to ``path`` (``domain:`` relative to it) and
+    return the text. Raises ValueError when there is no plan."""
+    text = synthesized_plan_text(result, path, domain_path)
     with open(path, "w", encoding="utf-8") as handle:
         handle.write(text)
     return text
+
+
+def synthesized_plan_text(result: SynthesisResult, path: str, domain_path: str) -> str:
+    """The plan file :func:`write_synthesized_plan` would write (nothing written)."""
+    if result.plan is None:
+        raise ValueError(f"no plan to write: {result.why}")
+    return plan_yaml(result.plan, path, domain_path, result.stats)
+
+
+def with_plan_settings(synthesized: Plan, original: Plan) -> Plan:
+    """The synthesized controller and loop in the place of ``original``
+    (its path, engine and certificate kept; a stated ``response`` is not
+    carried over, since the loop was built for the synthesized rules)."""
+    return Plan(path=original.path, domain=original.domain, rules=synthesized.rules,
+                schedule=synthesized.schedule, response=(), engine=original.engine,
+                certificate=original.certificate, spans=original.spans)
+
+
+def _stats_line(stats: SynthesisStats) -> str:
+    line = (f"{stats.planner}: {stats.nodes_created} nodes created, {stats.splits} splits, "
+            f"{stats.backtracks} backtracks, {stats.plan_nodes} plan nodes, {stats.taps} TAPs, "
+            f"{stats.reachable_states} states in reachable nodes, {stats.seconds:.3f} s")
+    if stats.fallback:
+        line += " (DAP gave up; the classic planner over concrete states decided)"
+    return line
+
+
+def render_no_plan(result: SynthesisResult) -> str:
+    """Why no plan exists, in words (issue 7, deliverable 4)."""
+    why = result.why
+    head = "NO PLAN" if why is None or why.proved else "NO PLAN FOUND"
+    text = f"{head}: {why.message if why else 'the planner found no controller'}"
+    return text + "\n  " + _stats_line(result.stats)
+
+
+def render_synthesis(result: SynthesisResult) -> str:
+    """The planner's answer as text: the nodes and their actions, the TAPs,
+    the loop and the figures; or why there is no plan."""
+    if result.plan is None:
+        return render_no_plan(result)
+    lines = [f"PLAN FOUND: {len(result.plan.rules or ())} TAPs over {result.stats.plan_nodes} plan nodes",
+             "  " + _stats_line(result.stats)]
+    if result.stats.verified_by:
+        lines.append(f"  re-verified by the {result.stats.verified_by} engine ({result.stats.verify_seconds:.3f} s)")
+    lines.append("  nodes (reachable abstract states -> action):")
+    for cube, action in result.nodes:
+        text = " ".join(f"({f} {vs[0]})" if len(vs) == 1 else f"({f} (ONE-OF {' '.join(vs)}))" for f, vs in cube)
+        lines.append(f"    {text or '(any state)'} -> {action or 'no-op'}")
+    bounds = dict(result.response)
+    lines.append("  TAPs:")
+    for rule in result.plan.iter_rules():
+        lines.append(f"    #{rule.index} {rule.describe_test()} -> {rule.action}"
+                     + (f" (planned with R <= {format_time(bounds[rule.action])})" if rule.action in bounds else ""))
+    loop = result.plan.schedule.loop
+    if loop:
+        lines.append("  loop: [" + ", ".join(str(i) for i in loop) + f"], test time {format_time(result.plan.schedule.test_time)}")
+    return "\n".join(lines)

@@ -393,8 +393,10 @@ def puma_domain_only(k: int, known: int | None = None, *, stem: str | None = Non
 def write_family(folder: str | Path, stem: str, domain_text: str, plan_text: str) -> tuple[Path, Path]:
     """Write ``{stem}.circa`` and ``{stem}.yaml`` into ``folder`` (created
     if needed) and return their paths. The plan must name ``{stem}.circa``."""
-    if f"domain: {stem}.circa" not in plan_text.splitlines():
-        raise ValueError(f"the plan does not name {stem}.circa as its domain; generate it with stem={stem!r}")
+    named = [line.split(":", 1)[1].strip() for line in plan_text.splitlines() if line.startswith("domain:")]
+    if named != [f"{stem}.circa"]:
+        raise ValueError(f"the plan names {', '.join(named) or 'no domain'} as its domain, not {stem}.circa; "
+                         f"generate it with stem={stem!r}")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     domain_path = folder / f"{stem}.circa"

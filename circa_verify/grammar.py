@@ -19,6 +19,7 @@ located at ``file:line:col`` with the source line, a caret and a hint.
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import dataclass
 from fractions import Fraction
 from importlib import resources
@@ -281,6 +282,11 @@ def _syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path:
         # ``(NOT (x T))`` or ``(x T)`` where a list of literals was expected
         message = f"found {found} where an opening parenthesis '(' (a literal) was expected"
         hint = "a list of literals has its own parentheses: ((f v) (NOT (f v)) (f (ONE-OF v w)))"
+    elif token is not None and previous is not None and token.type == "NAME" and previous.type == "NAME" \
+            and expected == {"_RPAR"}:
+        before = re.search(r"\(\s*([^\s()\[\];]+)\s*$", text[: previous.start_pos or 0])
+        feature = before.group(1) if before else "f"
+        hint = f"a literal names one value; for several write ({feature} (ONE-OF {previous} {token}))"
     elif "_RPAR" in expected:
         opened = _open_paren(text, offset)
         others = sorted({_expected_text([e]) for e in expected if e != "_RPAR"})

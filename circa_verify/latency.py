@@ -29,6 +29,8 @@ counterexample from them, backwards, with concrete states (omega style).
 
 from __future__ import annotations
 
+import bisect
+import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
@@ -36,7 +38,7 @@ from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from .bounds import response_bounds
 from .model import Kind, Literal, Plan, Transition
-from .plangraph import Bound, PlanArc, PlanGraph, PlanNode, dwell, latency_lower_bounds
+from .plangraph import Bound, PlanArc, PlanGraph, PlanNode, dwell, latency_lower_bounds, latency_weights, node_arcs
 from .results import Reason, Trace, TraceStep, Verdict
 from .symbolic import make_space
 from .timeq import format_time, time_lt
@@ -226,23 +228,32 @@ class _Fixpoint:
     tagged_unpreempted: dict[str, Set]
     iterations: int
     thresholds: int
+    explicit: int = 0
 
 
-def _sums_below(values: Sequence[Fraction], limit: Fraction) -> list[Fraction]:
-    """Every sum of one or more of ``values`` (with repetition) below ``limit``."""
-    found: set[Fraction] = set()
-    frontier = [v for v in values if v < limit]
-    found.update(frontier)
+def _sums_below(values: Sequence[Fraction], limit: Fraction, cap: int | None = None) -> list[Fraction] | None:
+    """Every sum of one or more of ``values`` (with repetition) below
+    ``limit``, ascending; None once there are more than ``cap`` of them.
+    (Integer arithmetic on a common denominator: these can be many.)"""
+    scale = math.lcm(limit.denominator, *(v.denominator for v in values))
+    top = int(limit * scale)
+    steps = sorted({int(v * scale) for v in values if v < limit})
+    found: set[int] = set(steps)
+    frontier = list(steps)
     while frontier:
-        nxt = []
-        for s in frontier:
-            for v in values:
-                total = s + v
-                if total < limit and total not in found:
-                    found.add(total)
-                    nxt.append(total)
-        frontier = nxt
-    return sorted(found)
+        if cap is not None and len(found) > cap:
+            return None
+        following = []
+        for total in frontier:
+            for step in steps:
+                more = total + step
+                if more < top and more not in found:
+                    found.add(more)
+                    following.append(more)
+        frontier = following
+    if cap is not None and len(found) > cap:
+        return None
+    return [Fraction(x, scale) for x in sorted(found)]
 
 
 def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set],
@@ -259,7 +270,8 @@ def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[
     classes = [(d, sp.intersect(part, enabled)) for d, part in loop.dwell_classes]
     classes = [(d, part) for d, part in classes if not sp.is_empty(part)]
     infinite = sp.intersect(enabled, loop.infinite)
-    thresholds = _sums_below([d for d, _ in classes], t.dmin) + [t.dmin]
+    sums = _sums_below([d for d, _ in classes], t.dmin)
+    thresholds = (sums or []) + [t.dmin]
     ge: dict[Fraction, Set] = {}
     posts: dict[Fraction, Set] = {}
 
@@ -270,10 +282,8 @@ def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[
         return posts[level]
 
     def ceil(x: Fraction) -> Fraction | None:
-        for s in thresholds:
-            if s >= x:
-                return s
-        return None
+        k = bisect.bisect_left(thresholds, x)
+        return thresholds[k] if k < len(thresholds) else None
 
     for s in thresholds:
         result = infinite
@@ -289,12 +299,129 @@ def _weight_sets(loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[
     return thresholds, ge, posts, enabled
 
 
+#: more threshold sets than this for one transition, and at most
+#: EXPLICIT_NODES reached nodes enabling it: compute W on those nodes
+#: enumerated instead (fine-grained times against long deadlines make the
+#: thresholds many; the sets involved are then small)
+MAX_THRESHOLDS = 256
+EXPLICIT_NODES = 50_000
+
+
+class _TimedBounds:
+    """``W(t, .)`` and ``L_min(t, .)`` on the reached nodes enabling ``t``,
+    on the arcs of the current graph (SEMANTICS.md section 4): the symbolic
+    threshold sets, or the same definitions on enumerated nodes."""
+
+    def __init__(self, loop: _Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set],
+                 tagged_unpreempted: Mapping[str, Set]) -> None:
+        self.loop, self.t = loop, t
+        self.unpreempted_arcs, self.tagged_arcs = unpreempted, tagged_unpreempted
+        sp = loop.space
+        self.enabled = enabled = sp.intersect(reached, loop.pre[t.name])
+        present = [d for d, part in loop.dwell_classes if not sp.is_empty(sp.intersect(part, enabled))]
+        many = _sums_below(present, t.dmin, cap=MAX_THRESHOLDS) is None
+        self.explicit = many and sp.count(enabled) <= EXPLICIT_NODES
+        if self.explicit:
+            self.thresholds = 0
+            self._explicit()
+        else:
+            self.levels, self.ge, self.posts, _ = _weight_sets(loop, t, reached, unpreempted, tagged_unpreempted)
+            self.thresholds = len(self.levels)
+            #: the nodes where ``t`` is not preempted: ``W(t, n) >= dmin(t)``
+            self.unpreempted = self.ge[t.dmin]
+
+    # -- enumerated ------------------------------------------------------------
+    def _key(self, node: Mapping[str, str]) -> tuple[tuple[int, ...], int | None]:
+        world = self.loop.world
+        state = world.encode({f.name: node[f.name] for f in self.loop.domain.features})
+        return state, (None if node[GHOST] == "none" else int(node[GHOST]))
+
+    def _explicit(self) -> None:
+        loop, t, sp = self.loop, self.t, self.loop.space
+        nodes = {self._key(n): n for n in sp.iter_states(self.enabled)}
+        allowed_at = {u.name: {self._key(n) for n in sp.iter_states(sp.intersect(self.unpreempted_arcs[u.name],
+                                                                                   self.enabled))}
+                      for u in loop.timed}
+        edges = []
+        for key in nodes:
+            def allowed(u: Transition, key=key) -> bool:
+                return u.dmin == 0 or key in allowed_at[u.name]
+            for name, kind, target, _why in node_arcs(loop.world, key, allowed):
+                if target is not None and target in nodes and not (name == t.name and kind == t.kind.value):
+                    edges.append((key, target))
+        self._dwells = {key: dwell(loop.world, loop.response, key[0], key[1])[0] for key in nodes}
+        self._weights, graph = latency_weights(nodes, edges, self._dwells)
+        self._lmins: dict[Any, Fraction] = {}
+        for key in nodes:
+            preds = [self._weights[p] for p in graph.predecessors(key)]
+            if not preds:
+                self._lmins[key] = t.dmin
+            elif any(w is None for w in preds):
+                self._lmins[key] = Fraction(0)
+            else:
+                self._lmins[key] = max(Fraction(0), t.dmin - max(preds))  # type: ignore[type-var]
+        keep = [nodes[k] for k in nodes if not time_lt(self._dwells[k], self._lmins[k])]
+        self.unpreempted = loop._union(sp.state(n) for n in keep)
+        self._nodes = nodes
+
+    # -- reading the bounds -----------------------------------------------------
+    def _post(self, level: Fraction) -> Set:
+        sp = self.loop.space
+        if level not in self.posts:
+            self.posts[level] = sp.intersect(
+                self.loop.post(self.ge[level], self.unpreempted_arcs, self.tagged_arcs, exclude=self.t.name),
+                self.enabled)
+        return self.posts[level]
+
+    def weight(self, node: Mapping[str, str]) -> Fraction:
+        """``min(W(t, node), dmin(t))`` (``node`` enables ``t``)."""
+        if self.explicit:
+            w = self._weights[self._key(node)]
+            return self.t.dmin if w is None else min(w, self.t.dmin)
+        single = self.loop.space.state(node)
+        return max((level for level in self.levels if self.loop.space.subset(single, self.ge[level])),
+                   default=Fraction(0))
+
+    def lmin(self, node: Mapping[str, str]) -> Fraction:
+        """``L_min(t, node)``."""
+        if self.explicit:
+            return self._lmins[self._key(node)]
+        single = self.loop.space.state(node)
+        for level in reversed(self.levels):
+            if self.loop.space.subset(single, self._post(level)):
+                return max(Fraction(0), self.t.dmin - level)
+        return self.t.dmin
+
+    def lmin_classes(self) -> list[tuple[Fraction, Set]]:
+        """The enabled nodes by their ``L_min`` value."""
+        sp = self.loop.space
+        if self.explicit:
+            by_value: dict[Fraction, list[Mapping[str, str]]] = {}
+            for key, node in self._nodes.items():
+                by_value.setdefault(self._lmins[key], []).append(node)
+            return [(value, self.loop._union(sp.state(n) for n in members))
+                    for value, members in sorted(by_value.items())]
+        table: list[tuple[Fraction, Set]] = []
+        covered = sp.empty
+        for level in reversed(self.levels):
+            post = self._post(level)
+            piece = sp.difference(post, covered)
+            if not sp.is_empty(piece):
+                table.append((max(Fraction(0), self.t.dmin - level), piece))
+            covered = sp.union(covered, post)
+        rest = sp.difference(self.enabled, covered)
+        if not sp.is_empty(rest):
+            table.append((self.t.dmin, rest))
+        return table
+
+
 def _fixpoint(loop: _Loop) -> _Fixpoint:
     """The least plan graph: reachability and preemption, alternated."""
     sp = loop.space
     unpreempted = {t.name: sp.empty for t in loop.timed}
     iterations = 0
     thresholds = 0
+    explicit = 0
     while True:
         iterations += 1
         tagged = loop.tagged(unpreempted)
@@ -309,20 +436,24 @@ def _fixpoint(loop: _Loop) -> _Fixpoint:
             reached = sp.union(reached, frontier)
         fresh = {}
         for t in loop.timed:
-            levels, ge, _posts, _enabled = _weight_sets(loop, t, reached, unpreempted, tagged)
-            thresholds = max(thresholds, len(levels))
-            fresh[t.name] = ge[t.dmin]
+            bounds = _TimedBounds(loop, t, reached, unpreempted, tagged)
+            thresholds = max(thresholds, bounds.thresholds)
+            explicit += bounds.explicit
+            fresh[t.name] = bounds.unpreempted
         if all(sp.equal(fresh[name], unpreempted[name]) for name in fresh):
-            return _Fixpoint(layers, reached, unpreempted, tagged, iterations, thresholds)
+            return _Fixpoint(layers, reached, unpreempted, tagged, iterations, thresholds, explicit)
         unpreempted = fresh
 
 
 # -- the coarse pass and its counterexample-guided refinement -----------------
 
-#: refinement budget of the coarse pass: splits, and nodes, before the
-#: finest symbolic partition takes over
-MAX_SPLITS = 12
-MAX_BLOCKS = 48
+#: refinement budget of the coarse pass (counts only, so that the evidence,
+#: and the certificate, are the same on every run): at most MAX_SPLITS
+#: splits and MAX_BLOCKS nodes, and none when the first coarse graph already
+#: has more than SPLIT_FROM nodes; then the finest symbolic partition takes over
+MAX_SPLITS = 40
+MAX_BLOCKS = 128
+SPLIT_FROM = 48
 
 Block = tuple[int | None, int | None, Set]  # (rule, ghost, states)
 Succ = tuple[str, str, str, Set | None]  # (transition, kind, why, image or None for FAILURE)
@@ -527,7 +658,7 @@ def _coarse(loop: _Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
         stats.update(coarse_nodes=len(graph.nodes), coarse_arcs=len(graph.arcs), coarse_splits=splits)
         if not graph.failing:
             break
-        if splits >= MAX_SPLITS or len(blocks) >= MAX_BLOCKS:
+        if splits >= MAX_SPLITS or len(blocks) >= MAX_BLOCKS or (splits == 0 and len(blocks) > SPLIT_FROM):
             return False, None, stats
         where = _split(loop, blocks, graph)
         if where is None:
@@ -601,19 +732,9 @@ def _evidence(loop: _Loop, fix: _Fixpoint) -> PlanGraph:
         split([("on", loop.pre[rel.name]), ("off", sp.complement(loop.pre[rel.name]))])
     lmin_classes: dict[str, list[tuple[Fraction, Set]]] = {}
     for t in loop.timed:
-        levels, ge, posts, enabled = _weight_sets(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
-        table: list[tuple[Fraction, Set]] = []
-        covered = sp.empty
-        for s in reversed(levels):
-            if s not in posts:
-                posts[s] = sp.intersect(loop.post(ge[s], fix.unpreempted, fix.tagged_unpreempted, exclude=t.name), enabled)
-            piece = sp.difference(posts[s], covered)
-            if not sp.is_empty(piece):
-                table.append((max(Fraction(0), t.dmin - s), piece))
-            covered = sp.union(covered, posts[s])
-        rest = sp.difference(enabled, covered)
-        if not sp.is_empty(rest):
-            table.append((t.dmin, rest))
+        bounds = _TimedBounds(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+        table = bounds.lmin_classes()
+        enabled = bounds.enabled
         lmin_classes[t.name] = table
         split([(value, piece) for value, piece in table] + [("off", sp.complement(enabled))])
     blocks.sort(key=lambda item: repr(item[0]))
@@ -621,7 +742,8 @@ def _evidence(loop: _Loop, fix: _Fixpoint) -> PlanGraph:
     nodes = []
     for k, (key, part) in enumerate(blocks):
         sample = sp.pick(part)
-        assert sample is not None
+        if sample is None:
+            raise RuntimeError("an empty evidence node (internal error)")
         ghost = None if sample[GHOST] == "none" else int(sample[GHOST])
         state = loop.world.encode({f.name: sample[f.name] for f in loop.domain.features})
         d, source = dwell(loop.world, loop.response, state, ghost)
@@ -684,7 +806,8 @@ def _witness(loop: _Loop, fix: _Fixpoint) -> Trace:
     bad = loop.bad(fix.reached, fix.unpreempted)
     depth = next(k for k, layer in enumerate(fix.layers) if not sp.is_empty(sp.intersect(layer, bad)))
     target = sp.pick(sp.intersect(fix.layers[depth], bad))
-    assert target is not None
+    if target is None:
+        raise RuntimeError("no witness node (internal error)")
     chain: list[tuple[dict[str, str], tuple[str, str, str] | None]] = [(target, None)]
     current = target
     for j in range(depth - 1, -1, -1):
@@ -808,12 +931,9 @@ def _lmin_at(loop: _Loop, fix: _Fixpoint, t: Transition, node: Mapping[str, str]
     """``L_min(t, node)`` of the finest graph, from the weight sets, and the
     chain of enabling predecessors it comes from (the seed's DFS path)."""
     sp = loop.space
-    levels, ge, posts, enabled = _weight_sets(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
-
-    def weight(state: Mapping[str, str]) -> Fraction:
-        """``min(W(t, p), dmin(t))``: the largest threshold ``p`` reaches."""
-        single = sp.state(state)
-        return max((level for level in levels if sp.subset(single, ge[level])), default=Fraction(0))
+    bounds = _TimedBounds(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+    enabled = bounds.enabled
+    weight = bounds.weight
 
     chain: list[tuple[dict[str, str], Fraction | None, str]] = []
     current = dict(node)
@@ -841,13 +961,7 @@ def _lmin_at(loop: _Loop, fix: _Fixpoint, t: Transition, node: Mapping[str, str]
             break
         total += d
         current = previous
-    lmin = t.dmin
-    for s in reversed(levels):
-        if s not in posts:
-            posts[s] = sp.intersect(loop.post(ge[s], fix.unpreempted, fix.tagged_unpreempted, exclude=t.name), enabled)
-        if sp.subset(sp.state(node), posts[s]):
-            lmin = max(Fraction(0), t.dmin - s)
-            break
+    lmin = bounds.lmin(node)
     if not chain:
         return lmin, f"no enabling predecessor: L_min({t.name}) = dmin = {format_time(t.dmin)}"
     features = [f.name for f in loop.domain.features]
@@ -940,11 +1054,22 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
     """Verify ``plan`` under the latency-bound semantics (SEMANTICS.md s. 4).
 
     Returns a :class:`~circa_verify.results.Verdict` with ``engine="latency"``:
-    verified, or a counterexample :class:`~circa_verify.results.Trace`.
-    ``evidence=True`` attaches the plan graph a certificate is written from.
-    ``stats``: ``nodes``, ``arcs`` (of the final graph), ``coarse_nodes``,
-    ``coarse_arcs``, ``refinements``, ``reachable_states``, ``iterations``,
-    ``thresholds``, ``bdd_nodes``, ``seconds``, ``backend``.
+    verified, or a counterexample :class:`~circa_verify.results.Trace` whose
+    last step is the violation. ``evidence=True`` attaches the
+    :class:`~circa_verify.plangraph.PlanGraph` a certificate is written from
+    (coarse nodes when the coarse pass proved it, else the finest graph with
+    nodes grouped by their bound values). ``coarse=False`` skips the coarse
+    pass (the verdict is the same; for tests and measurements).
+
+    ``stats``: ``nodes`` and ``arcs`` of the final graph (the coarse graph
+    when it proved the plan; else the finest graph: reachable
+    ``(state, ghost)`` pairs and arcs counted per source and outcome),
+    ``reachable_states`` (world states of the finest graph; None when the
+    coarse pass decided), ``coarse_nodes``/``coarse_arcs``/``coarse_splits``
+    (the last coarse graph), ``refinements`` (coarse splits, plus one for
+    the step to the finest partition), ``iterations`` (alternations of
+    reachability and preemption), ``thresholds`` (most ``W`` threshold sets
+    for one transition), ``layers``, ``bdd_nodes``, ``seconds``, ``backend``.
     """
     started = time.perf_counter()
     loop = _Loop(plan, backend)
@@ -953,7 +1078,8 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
         ok, graph, coarse_stats = _coarse(loop)
         stats.update(coarse_stats)
         if ok:
-            assert graph is not None
+            if graph is None:
+                raise RuntimeError("a verified coarse pass without its graph (internal error)")
             stats.update(nodes=len(graph.nodes), arcs=len(graph.arcs), refinements=stats["coarse_splits"],
                          reachable_states=None, iterations=None, seconds=time.perf_counter() - started)
             return Verdict("latency", True, None, stats, graph if evidence else None)
@@ -965,6 +1091,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
         reachable_states=sp.count(sp.image(fix.reached, {GHOST: "none"})),
         iterations=fix.iterations,
         thresholds=fix.thresholds,
+        explicit_bounds=fix.explicit,
         layers=len(fix.layers),
         bdd_nodes=sp.node_count([fix.reached] + list(fix.unpreempted.values())),
     )

@@ -292,7 +292,9 @@ class _PlanReader:
             raise InputError("the plan file is empty", SourceLocation(self.path, 1, 1),
                              source_line=_line(self.lines, 1) or "",
                              hint="a plan needs at least 'domain: FILE.circa'")
-        entries = {key: (key_node, value) for key, key_node, value in self.mapping(node, "the plan", PLAN_KEYS)}
+        # an optional key with an empty (null) value is as good as absent
+        entries = {key: (key_node, value) for key, key_node, value in self.mapping(node, "the plan", PLAN_KEYS)
+                   if key == "domain" or not _is_null(value)}
 
         if "domain" in entries:
             self.record("domain", entries["domain"][1])
@@ -313,7 +315,6 @@ class _PlanReader:
         schedule_node = entries.get("schedule", (None, None))[1]
         test_time = Fraction(0)
         loop: tuple[int, ...] = ()
-        loop_node: Node | None = None
         schedule_span = None
         if schedule_node is not None and not _is_null(schedule_node):
             self.record("schedule", entries["schedule"][0])
@@ -323,9 +324,8 @@ class _PlanReader:
                 self.record("schedule.test-time", parts["test-time"])
                 test_time = self.time(parts["test-time"], "test-time")
             if "loop" in parts:
-                loop_node = parts["loop"]
-                self.record("schedule.loop", loop_node)
-                loop = self.loop(loop_node, rules)
+                self.record("schedule.loop", parts["loop"])
+                loop = self.loop(parts["loop"], rules)
         schedule = Schedule(test_time, loop, span=_span(schedule_span))
 
         response: list[tuple[str, Fraction]] = []

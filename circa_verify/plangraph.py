@@ -57,6 +57,7 @@ __all__ = [
     "node_arcs",
     "CubeT",
     "latency_lower_bounds",
+    "latency_weights",
     "iter_states_of",
 ]
 
@@ -164,7 +165,8 @@ def dwell(world: World, response: Sequence[Fraction], state: State, ghost: int |
     if rule is not None:
         candidates.append((response[rule], f"R({world.rules[rule].action})"))
     for reliable in world.enabled_reliable(state):
-        assert reliable.max_delay is not None
+        if reliable.max_delay is None:
+            raise ValueError(f"reliable temporal {reliable.name} has no MAX-DELAY")
         candidates.append((reliable.max_delay, f"dmax({reliable.name})"))
     if ghost is not None:
         candidates.append((response[ghost], f"R({world.rules[ghost].action}) of the pending ghost"))
@@ -212,18 +214,11 @@ def node_arcs(world: World, node: Node, allowed: Callable[[Transition], bool]) -
     return out
 
 
-def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
-                         dwells: Mapping[Hashable, Fraction | None], dmin: Fraction) -> dict[Hashable, Fraction]:
-    """``L_min(t, n)`` for every node ``n`` in ``enabled`` (the nodes where
-    ``t`` is possibly enabled), given the enabling-predecessor edges
-    ``p -> n`` (arcs labelled other than ``t`` between such nodes).
-
-    ``W(n) = D_max(n) + max over ep(t, n) of W(p)`` (infinite when a cycle of
-    enabling predecessors, or an infinite dwell, reaches ``n``); then
-    ``L_min(t, n) = dmin(t)`` without enabling predecessors, else
-    ``max(0, dmin(t) - max_p W(p))``: the seed's depth-first search with its
-    path-cost termination, computed once per node.
-    """
+def latency_weights(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
+                    dwells: Mapping[Hashable, Fraction | None]) -> tuple[dict[Hashable, Fraction | None], nx.DiGraph]:
+    """``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)`` for every node of
+    ``enabled`` (None: infinite, when a cycle of enabling predecessors or an
+    infinite dwell reaches ``n``), and the enabling-predecessor graph."""
     enabled = set(enabled)
     graph = nx.DiGraph()
     graph.add_nodes_from(enabled)
@@ -246,6 +241,23 @@ def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hash
         if here is None:
             raise ValueError("an infinite dwell outside the infinite set")
         weight[n] = here + (max(preds) if preds else Fraction(0))  # type: ignore[type-var]
+    return weight, graph
+
+
+def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
+                         dwells: Mapping[Hashable, Fraction | None], dmin: Fraction) -> dict[Hashable, Fraction]:
+    """``L_min(t, n)`` for every node ``n`` in ``enabled`` (the nodes where
+    ``t`` is possibly enabled), given the enabling-predecessor edges
+    ``p -> n`` (arcs labelled other than ``t`` between such nodes).
+
+    ``W(n) = D_max(n) + max over ep(t, n) of W(p)`` (infinite when a cycle of
+    enabling predecessors, or an infinite dwell, reaches ``n``); then
+    ``L_min(t, n) = dmin(t)`` without enabling predecessors, else
+    ``max(0, dmin(t) - max_p W(p))``: the seed's depth-first search with its
+    path-cost termination, computed once per node.
+    """
+    enabled = set(enabled)
+    weight, graph = latency_weights(enabled, edges, dwells)
     lmin: dict[Hashable, Fraction] = {}
     for n in enabled:
         preds = [weight[p] for p in graph.predecessors(n)]

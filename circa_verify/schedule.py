@@ -62,6 +62,7 @@ from fractions import Fraction
 from typing import Iterable, Sequence
 
 from .bounds import max_separations
+from .timeq import format_time
 
 __all__ = [
     "ScheduleResult",
@@ -82,9 +83,11 @@ DEFAULT_EXACT_LIMIT = 200_000
 class Relaxation:
     """What would have to give for one TAP, all others unchanged.
 
-    ``kind`` is ``max-per`` (raise the Max-per to ``needed``) or ``runtime``
-    (lower the runtime to ``needed``). ``needed`` is ``None`` when changing
-    this TAP alone does not help (within the values tried).
+    ``kind`` is ``max-per`` (raise the Max-per to ``needed``), ``runtime``
+    (lower the runtime to ``needed``) or ``all-max-per`` (``tap`` -1: every
+    Max-per times the factor ``needed``). ``needed`` is ``None`` when
+    changing this alone does not help, or no value was found within the
+    budget (``note`` says which).
     ``proved_minimal`` is false when a budget ran out below ``needed`` (the
     value is then sufficient, perhaps not the smallest change).
     """
@@ -94,6 +97,7 @@ class Relaxation:
     current: Fraction
     needed: Fraction | None
     proved_minimal: bool
+    note: str = ""
 
 
 @dataclass(frozen=True)
@@ -499,6 +503,7 @@ def find_loop(runtimes: Sequence[Fraction], max_pers: Sequence[Fraction], *, exa
     loop, method, exists, states = outcome
     elapsed = time.perf_counter() - started
     if loop is not None:
+        loop = _prune(loop, r, m)
         separations = max_separations(loop, r)
         if not all(s <= b for s, b in zip(separations, m)) or len(set(loop)) != len(r):
             raise RuntimeError(f"scheduler bug: {method} produced an invalid loop {loop}")
@@ -516,6 +521,44 @@ def find_loop(runtimes: Sequence[Fraction], max_pers: Sequence[Fraction], *, exa
     elapsed = time.perf_counter() - started
     text = _explain(r, m, density, method, exists, core, relaxations, exact_limit)
     return ScheduleResult(None, method, density, None, text, exists, r, m, states, elapsed, core, relaxations)
+
+
+def _prune(loop: tuple[int, ...], r: Sequence[Fraction], m: Sequence[Fraction], limit: int = 600) -> tuple[int, ...]:
+    """Drop repeated occurrences the loop does not need: removing a position
+    only shortens the other TAPs' separations, and is kept when the removed
+    TAP's merged separation stays within its Max-per. Loops longer than
+    ``limit`` are left as they are."""
+    if len(loop) > limit:
+        return loop
+    scale = _scale(list(r) + list(m))
+    ri = [int(x * scale) for x in r]
+    mi = [int(x * scale) for x in m]
+    current = list(loop)
+    changed = True
+    while changed:
+        changed = False
+        for p in range(len(current)):
+            j = current[p]
+            if current.count(j) < 2:
+                continue
+            trial = current[:p] + current[p + 1:]
+            # the separation of j across the removed position
+            length = len(trial)
+            q = (p - 1) % length
+            while trial[q] != j:
+                q = (q - 1) % length
+            gap = 0
+            k = q
+            while True:
+                gap += ri[trial[k]]
+                k = (k + 1) % length
+                if trial[k] == j:
+                    break
+            if gap <= mi[j]:
+                current = trial
+                changed = True
+                break
+    return tuple(current)
 
 
 def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
@@ -587,7 +630,7 @@ def _core(r, m, exact_limit, deadline) -> tuple[int, ...]:
 
 
 def _relax(r, m, core, grid, exact_limit, deadline) -> tuple[Relaxation, ...]:
-    found = []
+    found = [_relax_all(r, m, exact_limit, deadline)]
     for i in core:
         if time.perf_counter() > deadline:
             break
@@ -598,9 +641,32 @@ def _relax(r, m, core, grid, exact_limit, deadline) -> tuple[Relaxation, ...]:
     return tuple(found)
 
 
+def _relax_all(r, m, exact_limit, deadline) -> Relaxation:
+    """The smallest common factor (to 1/1000) on every Max-per that makes
+    the set schedulable; each TAP once in the loop works from
+    ``sum(r) / min(m)`` on, so the search is bounded."""
+    step = Fraction(1, 1000)
+    high = max(Fraction(1), sum(r) / min(m))
+    high = math.ceil(high / step) * step
+    low = Fraction(1)
+    unknown = False
+    while high - low > step and time.perf_counter() <= deadline:
+        mid = low + ((high - low) / step // 2) * step
+        answer = _feasible(r, [x * mid for x in m], exact_limit)
+        if answer is True:
+            high = mid
+        else:
+            unknown = unknown or answer is None
+            low = mid
+    proved = not unknown and high - low <= step
+    return Relaxation(-1, "all-max-per", Fraction(1), high, proved,
+                      "" if proved else "the search budget ran out: a smaller factor may do")
+
+
 def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
-    """The smallest Max-per of TAP ``i`` (on the grid) that makes it schedulable
-    (separations only grow with a larger Max-per allowed: monotone)."""
+    """The smallest Max-per of TAP ``i`` (on the grid) that makes the set
+    schedulable: raising a Max-per never hurts, so the answer is a threshold,
+    found by doubling steps and then bisection."""
     def ok(value: Fraction) -> bool | None:
         trial = list(m)
         trial[i] = value
@@ -608,12 +674,16 @@ def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
 
     low = m[i]                       # known not schedulable
     cap = sum(r) * 4 + max(m)        # beyond this, raising m_i alone is taken not to help
-    step = grid
+    step = max(grid, math.floor(min(r) / 8 / grid) * grid)
     high = None
     unknown_below = False
+    ran_out = False
     while True:
         candidate = m[i] + step
-        if candidate > cap or time.perf_counter() > deadline:
+        if candidate > cap:
+            break
+        if time.perf_counter() > deadline:
+            ran_out = True
             break
         answer = ok(candidate)
         if answer is True:
@@ -624,7 +694,9 @@ def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
         low = candidate
         step *= 2
     if high is None:
-        return Relaxation(i, "max-per", m[i], None, False)
+        note = "the search budget ran out" if ran_out else \
+            (f"no Max-per up to {_time(cap)} helps" if not unknown_below else "none found (search budget per try ran out)")
+        return Relaxation(i, "max-per", m[i], None, False, note)
     while high - low > grid and time.perf_counter() <= deadline:
         mid = low + ((high - low) / grid // 2) * grid
         answer = ok(mid)
@@ -634,7 +706,7 @@ def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
             unknown_below = unknown_below or answer is None
             low = mid
     proved = not unknown_below and high - low <= grid
-    return Relaxation(i, "max-per", m[i], high, proved)
+    return Relaxation(i, "max-per", m[i], high, proved, "" if proved else "a smaller value may do")
 
 
 def _relax_runtime(r, m, i, grid, exact_limit, deadline) -> Relaxation:
@@ -646,8 +718,13 @@ def _relax_runtime(r, m, i, grid, exact_limit, deadline) -> Relaxation:
         return _feasible(trial, m, exact_limit)
 
     smallest = grid
-    if smallest >= r[i] or ok(smallest) is not True:
-        return Relaxation(i, "runtime", r[i], None, False)
+    if smallest >= r[i]:
+        return Relaxation(i, "runtime", r[i], None, False, "already on the smallest grid value")
+    answer = ok(smallest)
+    if answer is not True:
+        return Relaxation(i, "runtime", r[i], None, False,
+                          "even a runtime of one grid step does not help" if answer is False else
+                          "none found (search budget ran out)")
     good, bad = smallest, r[i]       # ok(good), not ok(bad)
     unknown = False
     while bad - good > grid and time.perf_counter() <= deadline:
@@ -658,11 +735,16 @@ def _relax_runtime(r, m, i, grid, exact_limit, deadline) -> Relaxation:
         else:
             unknown = unknown or answer is None
             bad = mid
-    return Relaxation(i, "runtime", r[i], good, not unknown and bad - good <= grid)
+    proved = not unknown and bad - good <= grid
+    return Relaxation(i, "runtime", r[i], good, proved, "" if proved else "perhaps less of a cut suffices")
 
 
 def _ratio(value: Fraction) -> str:
-    return f"{value.numerator}/{value.denominator} = {float(value):.4f}" if value.denominator != 1 else str(value.numerator)
+    if value.denominator == 1:
+        return str(value.numerator)
+    if value.denominator < 10_000:
+        return f"{value.numerator}/{value.denominator} = {float(value):.4f}"
+    return f"{float(value):.4f}"
 
 
 def _explain(r, m, density, method, exists, core, relaxations, exact_limit) -> str:
@@ -674,7 +756,8 @@ def _explain(r, m, density, method, exists, core, relaxations, exact_limit) -> s
         return "\n".join(lines)
     over = [i for i in range(n) if r[i] > m[i]]
     if over:
-        lines.append("no loop exists: " + "; ".join(f"TAP {i}'s runtime {r[i]} exceeds its Max-per {m[i]}" for i in over))
+        lines.append("no loop exists: " + "; ".join(f"TAP {i}'s runtime {_time(r[i])} exceeds its Max-per {_time(m[i])}"
+                                                    for i in over))
     elif method == "density":
         lines.append(f"no loop exists: the density sum(runtime/Max-per) = {_ratio(density)} exceeds 1")
     else:
@@ -683,13 +766,23 @@ def _explain(r, m, density, method, exists, core, relaxations, exact_limit) -> s
         core_density = _density([r[i] for i in core], [m[i] for i in core])
         lines.append(f"TAPs that cannot share a loop: {', '.join(str(i) for i in core)} (their density {_ratio(core_density)})")
     for relax in relaxations:
+        if relax.kind == "all-max-per":
+            if relax.needed is not None:
+                qualifier = "" if relax.proved_minimal else "at most "
+                lines.append(f"  all Max-pers times {qualifier}{_ratio(relax.needed)} would do "
+                             f"(density {_ratio(density / relax.needed)})")
+            continue
         if relax.needed is None:
-            lines.append(f"  TAP {relax.tap}: changing its {relax.kind} alone does not help")
+            lines.append(f"  TAP {relax.tap}: changing its {relax.kind} alone: {relax.note or 'does not help'}")
             continue
         qualifier = "" if relax.proved_minimal else "at most "
         if relax.kind == "max-per":
-            lines.append(f"  TAP {relax.tap}: raise Max-per from {relax.current} to {qualifier}{relax.needed}")
+            lines.append(f"  TAP {relax.tap}: raise Max-per from {_time(relax.current)} to {qualifier}{_time(relax.needed)}")
         else:
-            lines.append(f"  TAP {relax.tap}: cut runtime from {relax.current} to {relax.needed}"
+            lines.append(f"  TAP {relax.tap}: cut runtime from {_time(relax.current)} to {_time(relax.needed)}"
                          + ("" if relax.proved_minimal else " (perhaps less of a cut suffices)"))
     return "\n".join(lines)
+
+
+def _time(value: Fraction) -> str:
+    return str(value.numerator) if value.denominator == 1 else format_time(value)

@@ -809,7 +809,7 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
     state: State | None = state_of(trace.initial)
     now = Fraction(0)
     ok = True
-    if state not in set(world.initial_states()):
+    if not world.satisfies(state, world.compile(plan.domain.initial)):
         ok = False
         checks.append(ReplayCheck(0, "start", now, False, f"{world.describe(state)} is not an initial state"))
     else:

@@ -4,7 +4,9 @@
 # only once the primary has failed. If the primary fails shortly before
 # insertion can begin (say at 3590 s), the backup is powered by 3597.55 s but
 # needs at least 600 s to warm; insertion begins at 3600 s, and 20 s later
-# guidance has lost its attitude reference: lost-attitude-on-primary fires.
+# guidance has lost its attitude reference (lost-attitude-on-primary). No
+# rule may light the engine either while navigation waits for the backup,
+# so 60 s into insertion the window is missed (insertion-window-missed).
 # No response bound helps: the backup's warm-up (MIN-DELAY 600 s) is longer
 # than the 20 s the insertion allows. Both engines report a violation.
 domain: cassini.circa

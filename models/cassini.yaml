@@ -2,7 +2,8 @@
 # (without waiting for the primary to fail), switch navigation to the backup
 # when the primary fails and the backup is warm, and light the main engine
 # when insertion begins. The ignition rule leaves out the one situation in
-# which the navigation switch is due, so no two rules overlap.
+# which the navigation switch is due, so no two rules overlap in a reachable
+# state (they would only where insertion began with an IRU still off).
 #
 # Response bounds (SEMANTICS.md section 2), test time 10 ms, each TAP once:
 #   runtimes r: power-primary 2.01, power-backup 2.01, switch 0.51, ignite 1.01 s

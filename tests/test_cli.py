@@ -81,7 +81,7 @@ def test_engine_option_overrides_the_default(work):
 def test_json_output_is_json_with_the_trace(work, capsys):
     assert main([str(work / "emergency-tie.yaml"), "--format", "json"]) == 1
     data = json.loads(capsys.readouterr().out)
-    assert data["verified"] is False
+    assert data["verdict"] == "violation"
     assert data["trace"]["steps"]
 
 

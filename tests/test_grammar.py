@@ -448,3 +448,18 @@ def test_windows_line_endings(tmp_path):
 def test_control_characters_are_shown_safely():
     text = parse_error("EVENT a\x1b[2J POSTCONDS: ((x T))", 1, 8, "U+001B")
     assert "\x1b" not in text and "\ufffd" in text
+
+
+def test_two_values_without_one_of_and_multiline_features():
+    parse_error("EVENT a PRECONDS: ((x a b)) POSTCONDS: ((x a))", 1, 25,
+                "found 'b' where a closing parenthesis was expected", "write (x (ONE-OF a b))")
+    domain = parse_domain("FEATURES\n  pos: over-button\n       over-box ;; more\n       over-table\n  flag: T nil\n"
+                          "EVENT a POSTCONDS: ((pos over-table))", "m.circa")
+    assert domain.feature("pos").values == ("over-button", "over-box", "over-table")
+    assert domain.feature("flag").values == ("T", "nil")
+
+
+def test_unclosed_paren_hint_skips_comments():
+    parse_error("EVENT a ;; (not this one\n  PRECONDS: ((x T)\n  POSTCONDS: ((x nil))", 3, 3,
+                "found POSTCONDS where a closing parenthesis was expected", "the '(' at line 2, column 13 is not closed")
+    parse_error("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: 30 40", 1, 45, "found the number 40 where")

@@ -178,7 +178,7 @@ def test_alarms_statistics_count_the_finest_graph():
     from alarms import alarms_plan
 
     plan = alarms_plan(3, 21)
-    verdict = verify_latency(plan)
+    verdict = verify_latency(plan, coarse=False)
     graph = explicit_plan_graph(plan)
     assert verdict.stats["nodes"] == len(graph.nodes)
     assert verdict.stats["arcs"] == len({(a.source, a.target, a.transition, a.kind) for a in graph.arcs})

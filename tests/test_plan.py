@@ -405,3 +405,28 @@ def test_windows_line_endings_and_lone_cr(tmp_path):
     with pytest.raises(InputError) as caught:
         load_plan(path)
     assert str(caught.value).startswith(f"{path}:3:9: error: YAML cannot contain the character U+0007")
+
+
+def test_odd_yaml_shapes(tmp_path):
+    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {}}\n    do: flip\n", 3, 19,
+               "the test of light must be {not: value} or {not: [values]}")
+    plan_error(tmp_path, "domain: lamp.circa\n? [a, b]\n: 1\n", 2, 3, "a key of the plan must be a plain name")
+    plan_error(tmp_path, "domain: lamp.circa\nengine: " + "[" * 600 + "]" * 600 + "\n", 1, 1,
+               "the YAML is nested too deeply")
+    with pytest.raises(InputError) as caught:
+        load_plan(str(tmp_path))
+    assert "is a directory, not a plan file" in str(caught.value)
+    with pytest.raises(InputError) as caught:
+        plan_from_data(["domain"], str(tmp_path / "p.yaml"))  # type: ignore[arg-type]
+    assert "a plan is a mapping" in str(caught.value)
+
+
+def test_plan_from_data_reads_booleans_as_t_and_nil(tmp_path):
+    write_plan(tmp_path, "domain: lamp.circa\n")
+    plan = plan_from_data({"domain": "lamp.circa", "controller": [{"when": {"light": True}, "do": "switch-off"},
+                                                                  {"when": {"light": False}, "do": "flip"}],
+                           "engine": None}, str(tmp_path / "p.yaml"))
+    assert [r.test[0][0].allowed for r in plan.rules] == [{"T"}, {"nil"}]
+    assert plan.engine is None
+    bare = load_plan(write_plan(tmp_path, "domain: lamp.circa\nengine:\ncertificate: ~\ncontroller:\n"))
+    assert bare.engine is None and bare.certificate is None and bare.rules is None

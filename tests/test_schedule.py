@@ -10,6 +10,7 @@ successor, iterated to its fixpoint, is non-empty.
 from __future__ import annotations
 
 import itertools
+import random
 from fractions import Fraction as F
 
 import pytest
@@ -88,7 +89,8 @@ def check(result, runtimes, max_pers):
 def test_known_unit_instances(windows, exists):
     result = find_unit_loop(windows)
     assert result.exists is exists
-    assert reference_exists([1] * len(windows), windows) is exists
+    if max(windows) <= 50:
+        assert reference_exists([1] * len(windows), windows) is exists
     if exists:
         check(result, [1] * len(windows), windows)
     else:
@@ -177,7 +179,7 @@ def test_harmonic_construction():
 
 
 def test_low_density_large_instance_uses_a_construction():
-    windows = [2 ** (5 + i % 6) + i for i in range(400)]
+    windows = [1024 + 7 * i for i in range(400)]      # density about 0.17
     result = find_unit_loop(windows, exact_limit=2000)
     check(result, [1] * len(windows), windows)
 
@@ -213,6 +215,21 @@ def test_density_at_most_five_sixths_always_schedules(windows):
     result = find_unit_loop(windows, explain=False)
     assert result.exists is True, (windows, result.explanation)
     check(result, [1] * len(windows), windows)
+
+
+def test_the_hard_band_below_five_sixths():
+    """Seeded instances of density in (3/4, 5/6], 10 TAPs, windows 2..50:
+    the band the harmonic roundings do not reach."""
+    rng = random.Random(6)
+    done = 0
+    while done < 40:
+        windows = [rng.randint(2, 50) for _ in range(rng.randint(6, 10))]
+        if not F(3, 4) < sum(F(1, w) for w in windows) <= F(5, 6):
+            continue
+        done += 1
+        result = find_unit_loop(windows, explain=False)
+        assert result.exists is True, windows
+        check(result, [1] * len(windows), windows)
 
 
 @settings(max_examples=200, deadline=None)

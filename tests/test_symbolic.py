@@ -494,3 +494,14 @@ def test_variable_order_groups_features_of_a_transition():
     for i in range(4):
         assert abs(order.index(f"a{i}") - order.index(f"l{i}")) == 1
     assert variable_order(["x", "y"]) == ("x", "y")
+
+
+def test_module_examples_run():
+    import doctest
+
+    import circa_verify.symbolic as symbolic
+    import circa_verify.symbolic.encoding as encoding
+
+    for module in (symbolic, encoding):
+        failed, tried = doctest.testmod(module)
+        assert tried > 0 and failed == 0, module.__name__

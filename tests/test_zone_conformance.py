@@ -191,3 +191,17 @@ def test_a_certificate_claiming_a_violating_plan_is_rejected():
 def test_wrong_engine_is_named():
     plan, evidence = _evidence("emergency.yaml")
     assert "latency" in check_zone_certificate({"engine": "latency", "evidence": evidence}, plan)
+
+
+@pytest.mark.parametrize("name", sorted(n for n, w in EXPECTED.items() if w["zone"] == "violation"))
+def test_json_counterexample_round_trips_and_replays(name):
+    from circa_verify.render import render_verdict
+    from circa_verify.simulate import trace_from_json
+
+    plan = load_plan(str(CASES / name))
+    verdict = verify_zone(plan)
+    data = json.loads(render_verdict(plan, verdict, "json"))
+    trace = trace_from_json(data)
+    assert [s.delay for s in trace.steps] == [s.delay for s in verdict.trace.steps]
+    result = replay_run(plan, trace)
+    assert result.ok and result.reaches_failure, result.message

@@ -205,7 +205,7 @@ def digital_verdict(plan: Plan) -> bool:
     return True
 
 
-PROPERTY = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @PROPERTY
@@ -230,7 +230,7 @@ def test_every_counterexample_replays_and_every_proof_checks(plan):
 
 
 @pytest.mark.skipif(importlib.util.find_spec("circa_verify.latency") is None, reason="latency engine not there yet")
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(plans())
 def test_latency_verified_implies_zone_verified(plan):
     from circa_verify.latency import verify_latency

@@ -11,20 +11,22 @@ are excluded by the ``valid`` set, which every set of the space lies inside
 (the space's ``full``). One-hot (``n`` variables and an exactly-one
 constraint per feature) is also implemented, as ``encoding="onehot"``, only
 so that the choice can be measured. Measured with
-``benchmarks/bench_symbolic.py --encoding`` (untimed closure of the alarm
-family, cudd, greedy order, this 2-core machine):
+``benchmarks/bench_symbolic.py --encoding`` (closure of the alarm family of
+three-valued alarms and boolean lamps, cudd, greedy order, CPU seconds on
+the 2-core machine of BENCHMARKS.md):
 
-======  =========  ===============  ==============  =============  =============
-alarms  states     binary: nodes     binary: s       one-hot: nodes  one-hot: s
-======  =========  ===============  ==============  =============  =============
-13      1,594,323  79               0.006           105             0.009
-40      1.2e19     235              0.040           313             0.070
-======  =========  ===============  ==============  =============  =============
+======  ===============  ====================  ====================
+alarms  states           binary: nodes, s      one-hot: nodes, s
+======  ===============  ====================  ====================
+13      1,594,323        65, 0.011 (BFS 0.030)  130, 0.012 (BFS 0.055)
+20      3,486,784,401    100, 0.013 (BFS 0.19)  200, 0.015 (BFS 0.43)
+======  ===============  ====================  ====================
 
-Binary needs fewer variables (2 instead of 3 per 3-valued feature) and gives
-smaller BDDs and faster images; quantifying a feature away touches fewer
-levels. One-hot's only advantage, a literal being a single variable, does not
-pay for the exactly-one constraint. So binary is the default.
+Binary needs fewer variables (2 instead of 3 for a three-valued feature),
+its BDDs have half the nodes here, and breadth-first closure runs about
+twice as fast; quantifying a feature away touches fewer levels. One-hot's
+only advantage, a literal on one value being a single variable, does not pay
+for its exactly-one constraints. So binary is the default.
 
 Variable order (:func:`variable_order`): features that occur together in a
 transition (its precondition or any outcome) are placed close together, so a
@@ -35,7 +37,9 @@ both. Start with the feature of largest total weight (ties: declaration
 order); then repeatedly append the unplaced feature whose weight to the
 placed ones, each discounted by ``2 ** -distance`` from the end of the order,
 is largest (ties: declaration order); a feature unconnected to the placed
-ones starts a new cluster the same way. Extra features (the engines' own
+ones starts a new cluster the same way. It matters: declared order (all
+alarms, then all lamps) gives 40,955 nodes and 0.45 s at 13 alarms instead
+of 65 nodes and 0.011 s, and does not finish 20 alarms in a minute. Extra features (the engines' own
 dimensions, named ``@...``, such as the pending ghost) come first, at the top
 of the BDD: a small mode variable above the world splits it into a few
 sub-BDDs that share structure. Each feature's variables are adjacent, most

@@ -135,7 +135,7 @@ class PyedaSpace(EncodedSpace):
 
     def _exist(self, prepared: Any, u: Any) -> Any:
         for v in prepared:
-            u = u.restrict({v: 0}) | u.restrict({v: 1})
+            u = self._or(u.restrict({v: 0}), u.restrict({v: 1}))
         return u
 
     def _prepare_point(self, point: Mapping[int, bool]) -> Any:

@@ -5,9 +5,14 @@ Forward reachability on the zone graph of the closed loop
 subsumption (a new zone included in a stored zone of the same location is
 dropped; stored zones included in a new one are retired). The discrete part
 is explicit: one location per (world state, pending ghost, clock role).
-Measured on the alarms family (BENCHMARKS.md, "Zone engine"), locations
-rarely share a zone exactly: the zones differ by which transition clocks
-run, so a symbolic (BDD) discrete part would mostly hold singletons.
+Measured on the alarms family (BENCHMARKS.md, "Zone engine"): every
+location ends with exactly one zone, and 3-4 locations share each distinct
+zone (N = 8: 28,943 locations, 7,358 distinct zones), while the edges'
+guards, resets and invariants differ from state to state; a symbolic
+discrete part would cut the zone operations by that factor at best, not
+the per-state edge work, so the states stay explicit and the zone
+successors are memoized instead (same zone, same clock signature of the
+edge: same result).
 
 Two abstractions keep the search finite and small, both exact for location
 reachability: clocks that cannot matter before their next reset are freed
@@ -58,6 +63,10 @@ class ZoneSearch:
         self.loop = loop
         self.n = loop.clock_count
         lower, upper = loop.max_constants()
+        largest = max([v for v in lower + upper if v is not None], default=0)
+        if largest >= 1 << 46:
+            raise ValueError(f"a delay bound of {loop.seconds(largest)} s is too large for ticks of "
+                             f"1/{loop.scale} s: the zone engine counts in 64-bit integers")
         self.lower = np.array([_BIG] + [_NEG if v is None else v for v in lower[1:]], dtype=np.int64)
         self.upper = np.array([_BIG] + [_NEG if v is None else v for v in upper[1:]], dtype=np.int64)
         self._inactive: dict[Location, tuple[int, ...]] = {}
@@ -253,6 +262,8 @@ def verify_zone(plan: Plan, *, evidence: bool = False) -> Verdict:
             raise RuntimeError(f"internal error: the zone counterexample does not replay: {check.message}")
         stats["seconds"] = round(time.perf_counter() - started, 6)
         return Verdict(engine="zone", verified=False, trace=trace, stats=stats)
+    # how much a symbolic discrete part could share (locations per distinct zone)
+    stats["distinct zones"] = len({zone.tobytes() for zones in result.stored.values() for zone in zones})
     verdict = Verdict(engine="zone", verified=True, stats=stats)
     if evidence:
         from .evidence import zone_evidence

@@ -1,0 +1,158 @@
+"""The models that ship (issue 2, item 6): they load, their plans state the
+response bounds their comments derive, and every plan has the verdict its
+name promises with both engines.
+
+A plan promises a violation with the line ``# expect: violation`` (the
+convention of ``.ci/models.py``); every other plan must verify and name a
+certificate in ``proofs/``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from circa_verify.bounds import response_bounds
+from circa_verify.grammar import load_domain
+from circa_verify.latency import verify_latency
+from circa_verify.model import Kind
+from circa_verify.plan import load_plan
+from circa_verify.plangraph import explicit_plan_graph
+from circa_verify.world import World
+from circa_verify.zones.engine import verify_zone
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+F = Fraction
+
+#: domain -> (states of the domain, transitions by kind: event, temporal, reliable, action)
+DOMAINS = {
+    "puma.circa": (384, (2, 2, 0, 5)),
+    "cassini.circa": (144, (1, 4, 3, 4)),
+    "aircraft.circa": (288, (3, 5, 2, 4)),
+}
+
+#: plan -> (latency verdict, zone verdict, R per rule as the plan's comments
+#:          derive them, reachable states and finest plan-graph nodes)
+PLANS = {
+    "puma.yaml": (True, True, [F("7.55"), F("7.05"), F("6.55"), F("12.09"), F("12.09")], (96, 108)),
+    "puma-slow.yaml": (False, False, [F("11.62"), F("11.12"), F("10.62"), F("10.62"), F("10.62")], None),
+    "puma-once-per-loop.yaml": (False, True, [F("8.56"), F("8.06"), F("7.56"), F("7.56"), F("7.56")], None),
+    "puma-no-table.yaml": (False, False, [F("5.53"), F("8.05"), F("7.55")], None),
+    "cassini.yaml": (True, True, [F("7.55"), F("7.55"), F("6.05"), F("6.55")], (19, 20)),
+    "cassini-reactive.yaml": (False, False, [F("7.55"), F("7.55"), F("6.05"), F("6.55")], None),
+    "aircraft.yaml": (True, True, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], (138, 184)),
+    "aircraft-no-divert-on-fire.yaml": (False, False, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
+    "aircraft-overlap.yaml": (False, False, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
+}
+
+#: why each violation fails: the reason kinds and transitions a trace may end with
+WHY = {
+    "puma-slow.yaml": ({"missed-preemption", "deadline"}, {"emergency-failure"}),
+    "puma-once-per-loop.yaml": ({"missed-preemption"}, {"emergency-failure"}),
+    "puma-no-table.yaml": ({"missed-preemption", "deadline"}, {"part-falls-off-conveyor"}),
+    "cassini-reactive.yaml": ({"missed-preemption", "deadline"},
+                              {"lost-attitude-on-primary", "insertion-window-missed"}),
+    "aircraft-no-divert-on-fire.yaml": ({"missed-preemption", "deadline"}, {"single-engine-range-exceeded"}),
+    "aircraft-overlap.yaml": ({"ambiguous"}, None),
+}
+
+#: plans whose rules are pairwise disjoint on every state, not only the reachable ones
+GLOBALLY_DISJOINT = ("puma.yaml", "aircraft.yaml")
+
+
+def test_every_file_in_models_is_listed():
+    assert sorted(p.name for p in MODELS.glob("*.circa")) == sorted(DOMAINS)
+    assert sorted(p.name for p in MODELS.glob("*.yaml")) == sorted(PLANS)
+
+
+@pytest.mark.parametrize("name", sorted(DOMAINS))
+def test_domain_loads_with_declared_features(name):
+    domain = load_domain(str(MODELS / name))
+    states, kinds = DOMAINS[name]
+    assert domain.state_count() == states
+    assert sum(1 for _ in World(domain).all_states()) == states
+    counted = tuple(len(domain.by_kind(k)) for k in (Kind.EVENT, Kind.TEMPORAL, Kind.RELIABLE, Kind.ACTION))
+    assert counted == kinds
+    assert all(f.declared for f in domain.features), "the shipped models declare every feature"
+    assert domain.has_initial and domain.goals, "each model has INITIAL and GOALS"
+    assert any(t.leads_to_failure for t in domain.transitions)
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_plan_loads_and_keeps_its_promise_in_the_file(name):
+    text = (MODELS / name).read_text()
+    plan = load_plan(str(MODELS / name))
+    latency, zone, _, _ = PLANS[name]
+    lines = [line.strip() for line in text.splitlines()]
+    assert ("# expect: violation" in lines) == (not latency)
+    assert ("# expect: zone verified" in lines) == (zone and not latency)
+    assert latency <= zone, "latency-verified implies exact-verified (SEMANTICS.md section 5)"
+    assert plan.rules, "every shipped plan has a controller"
+    if latency:
+        assert plan.certificate is not None
+        assert (MODELS / plan.certificate).resolve().parent == (MODELS.parent / "proofs").resolve()
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_response_bounds_are_those_the_comments_derive(name):
+    plan = load_plan(str(MODELS / name))
+    assert list(response_bounds(plan)) == PLANS[name][2]
+
+
+@pytest.mark.parametrize("name", GLOBALLY_DISJOINT)
+def test_no_two_rules_overlap_anywhere(name):
+    plan = load_plan(str(MODELS / name))
+    world = World(plan.domain, plan.rules)
+    for state in world.all_states():
+        holding = [i for i in range(len(plan.rules)) if world.rule_holds(i, state)]
+        assert len(holding) <= 1, (world.describe(state), holding)
+
+
+def _check_verdict(name, verdict):
+    latency, zone, _, _ = PLANS[name]
+    verified = latency if verdict.engine == "latency" else zone
+    assert verdict.verified is verified, (name, verdict.engine, verdict.trace and verdict.trace.reason.message)
+    if verified:
+        assert verdict.trace is None
+        return
+    assert verdict.trace is not None
+    kinds, transitions = WHY[name]
+    reason = verdict.trace.reason
+    assert reason.kind in kinds, reason.message
+    if transitions is not None:
+        assert reason.transition in transitions, reason.message
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_zone_engine_gives_the_promised_verdict(name):
+    _check_verdict(name, verify_zone(load_plan(str(MODELS / name))))
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_latency_engine_gives_the_promised_verdict(name):
+    _check_verdict(name, verify_latency(load_plan(str(MODELS / name))))
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_finest_plan_graph_gives_the_promised_verdict(name):
+    verified, _, _, sizes = PLANS[name]
+    graph = explicit_plan_graph(load_plan(str(MODELS / name)))
+    assert graph.verified is verified
+    if sizes is not None:
+        states, nodes = sizes
+        assert len({node.state for node in graph.nodes}) == states
+        assert len(graph.nodes) == nodes
+
+
+def test_puma_emergency_margin_is_the_one_the_plan_derives():
+    """puma.yaml says the tightest chain leaves L_min = 7.85 s against
+    R(push) = 7.55 s; the finest plan graph must agree."""
+    plan = load_plan(str(MODELS / "puma.yaml"))
+    graph = explicit_plan_graph(plan)
+    lows = [b.lmin for b in graph.bounds if b.transition == "emergency-failure"]
+    assert min(lows) == F("7.85")
+    falls = [b.lmin for b in graph.bounds if b.transition == "part-falls-off-conveyor"]
+    assert min(falls) == F("18.31")

@@ -1,0 +1,232 @@
+"""The TAP compiler (circa_verify.taps) and the plan writer.
+
+What a user checks: the TAPs print as the seed's Fig. 3; each test holds on
+exactly its rule's reachable states; tests of different actions never hold
+together; Max-per keeps every preemption (at the extreme point, the plan
+still verifies, and one grid step beyond it does not); the written plan
+loads and verifies.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import re
+import shutil
+from dataclasses import replace
+from fractions import Fraction as F
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from circa_verify.bounds import max_separations
+from circa_verify.cli import main
+from circa_verify.latency import verify_latency
+from circa_verify.plan import load_plan
+from circa_verify.plangraph import explicit_plan_graph
+from circa_verify.planwriter import plan_text, yaml_scalar
+from circa_verify.taps import GRID, compile_taps, minimize, render_taps, tap_plan, write_tap_plan
+from circa_verify.world import World
+
+HERE = Path(__file__).parent / "taps_data"
+CONFORMANCE = Path("/work/shared/spec/conformance")
+if not CONFORMANCE.exists():  # pragma: no cover - the spec lives beside the checkout elsewhere
+    CONFORMANCE = Path(__file__).parents[1] / "spec" / "conformance"
+
+
+@pytest.fixture(scope="module")
+def puma():
+    plan = load_plan(str(HERE / "puma.yaml"))
+    return plan, compile_taps(plan)
+
+
+def reachable_states(plan):
+    world = World(plan.domain, plan.rules)
+    graph = explicit_plan_graph(plan)
+    return world, {world.encode(dict(node.state)) for node in graph.nodes}
+
+
+# -- Fig. 3 --------------------------------------------------------------------------
+
+def test_puma_prints_as_fig3(puma):
+    _plan, report = puma
+    text = render_taps(report)
+    assert report.schedulable, text
+    assert re.search(r"^#<TAP 0>$", text, re.M)
+    for label in ("  Tests : ", "  Acts  : ", "  Max-per : ", "  Runtime : "):
+        assert label in text
+    # runtimes in microseconds as in Fig. 3, readable units beside
+    assert "  Runtime : 2520010    (2.52001 s)" in text
+    assert "  Acts  : push_emergency_button" in text
+    assert "(AND (EMERGENCY T)\n               (PART_IN_GRIPPER NIL))" in text
+    assert "(NOT (TYPE_OF_CONVEYOR_PART SQUARE))" in text
+    assert re.search(r"^Loop : [0-3]( [0-3])*$", text, re.M)
+    assert "Compiled plan re-verified by the latency engine: verified" in text
+
+
+def test_puma_loop_meets_every_max_per(puma):
+    _plan, report = puma
+    result = report.schedule
+    runtimes = [tap.runtime for tap in report.taps]
+    separations = max_separations(result.loop, runtimes)
+    for tap, separation in zip(report.taps, separations):
+        assert tap.separation == separation
+        assert tap.max_per is not None and separation <= tap.max_per
+        assert tap.max_per % GRID == 0            # on the 1 us grid
+        assert tap.runtime == F(10, 10**6) + report.plan.domain.transition(tap.action).wcet
+
+
+def test_puma_tests_are_exact_on_reachable_states_and_exclusive(puma):
+    plan, report = puma
+    world, reachable = reachable_states(plan)
+    for tap in report.taps:
+        region = {s for s in reachable if world.rule_of(s) in tap.rules}
+        holds = {s for s in reachable if tap_rule_holds(tap, world, s)}
+        assert holds == region
+        assert tap.states == len(region)
+    for a, b in itertools.combinations(report.taps, 2):
+        if a.action != b.action:
+            assert not any(tap_rule_holds(a, world, s) and tap_rule_holds(b, world, s) for s in reachable)
+
+
+def tap_rule_holds(tap, world, state):
+    values = world.decode(state)
+    return any(all(lit.holds(values[lit.feature]) for lit in cube) for cube in tap.test)
+
+
+def test_puma_written_plan_verifies(puma, tmp_path):
+    plan, report = puma
+    out = tmp_path / "out" / "puma-taps.yaml"
+    out.parent.mkdir()
+    write_tap_plan(report, str(out))
+    text = out.read_text()
+    reloaded = load_plan(str(out))
+    # the domain is named relative to the written plan, and is the same file
+    assert os.path.samefile(reloaded.domain.path, HERE / "puma.circa")
+    assert not re.search(r"^domain: /", text, re.M)
+    assert verify_latency(reloaded).verified
+    assert reloaded.schedule.loop == report.schedule.loop
+    assert [r.action for r in reloaded.rules] == [t.action for t in report.taps]
+    assert "emergency: 'T'" in text and "part-in-gripper: 'nil'" in text
+    assert tap_plan(report).schedule.loop == report.schedule.loop
+
+
+def test_max_per_is_exactly_what_the_preemptions_allow():
+    """At R = Max-per + Runtime the plan verifies; one grid step more and the
+    binding preemption fails (conformance emergency: R < 30 s)."""
+    plan = load_plan(str(CONFORMANCE / "emergency.yaml"))
+    report = compile_taps(plan)
+    assert report.schedulable
+    (tap,) = report.taps
+    assert tap.max_per == F(27999999, 10**6)
+    at = replace(report.compiled, response=((tap.action, tap.max_per + tap.runtime),))
+    assert verify_latency(at).verified
+    beyond = replace(report.compiled, response=((tap.action, tap.max_per + tap.runtime + GRID),))
+    assert not verify_latency(beyond).verified
+
+
+def test_puma_extreme_point_verifies(puma):
+    """With every TAP at its Max-per (R_i = Max-per_i + r_i, stated), every
+    preemption the verdict relied on still holds."""
+    _plan, report = puma
+    stated = {}
+    for tap in report.taps:
+        stated[tap.action] = min(stated.get(tap.action, tap.max_per + tap.runtime), tap.max_per + tap.runtime)
+    extreme = replace(report.compiled, response=tuple(sorted(stated.items())))
+    assert verify_latency(extreme).verified
+    for q in report.inequalities:
+        assert q.holds([t.max_per for t in report.taps], [t.runtime for t in report.taps])
+
+
+def test_merge_and_drop():
+    plan = load_plan(str(HERE / "merge.yaml"))
+    report = compile_taps(plan)
+    assert report.schedulable
+    assert len(report.taps) == 1
+    assert report.taps[0].rules == (0, 1)
+    assert any("rule 2" in note and "no reachable state" in note for note in report.notes)
+    assert any("merged" in note for note in report.notes)
+    assert verify_latency(report.compiled).verified
+
+
+@pytest.mark.parametrize("name", ["emergency", "emergency-tight", "iru", "ghost-benign"])
+def test_verified_conformance_plans_compile_and_reverify(name, tmp_path):
+    plan = load_plan(str(CONFORMANCE / f"{name}.yaml"))
+    report = compile_taps(plan)
+    assert report.schedulable, render_taps(report)
+    for f in CONFORMANCE.iterdir():
+        if f.suffix == ".circa":
+            shutil.copy(f, tmp_path / f.name)
+    out = tmp_path / "out.yaml"
+    write_tap_plan(report, str(out))
+    assert verify_latency(load_plan(str(out))).verified
+
+
+@pytest.mark.parametrize("name", ["fig2", "handover-split", "selfloop"])
+def test_violating_plans_are_not_compiled(name):
+    plan = load_plan(str(CONFORMANCE / f"{name}.yaml"))
+    report = compile_taps(plan)
+    assert not report.schedulable
+    assert report.compiled is None
+    assert "does not verify" in render_taps(report)
+
+
+def test_cli_taps_writes_a_plan_that_verifies(tmp_path, capsys):
+    shutil.copy(HERE / "puma.circa", tmp_path / "puma.circa")
+    shutil.copy(HERE / "puma.yaml", tmp_path / "puma.yaml")
+    out = tmp_path / "puma-taps.yaml"
+    assert main(["taps", str(tmp_path / "puma.yaml"), "-o", str(out)]) == 0
+    assert "#<TAP 0>" in capsys.readouterr().out
+    assert main([str(out)]) == 0
+    assert main(["taps", str(CONFORMANCE / "fig2.yaml")]) == 1
+
+
+# -- the minimizer ---------------------------------------------------------------------
+
+def test_minimizer_uses_dont_cares():
+    # 2 x 3 features; on = {(0,0),(0,1)}, off = {(1,0),(0,2)}: feature 0 is a
+    # don't-care once (1,1), (1,2) are unreachable: one literal on feature 1
+    assert minimize([2, 3], [(0, 0), (0, 1)], [(1, 0), (0, 2)]) == ((1, 3),)
+    assert minimize([2, 2], [(0, 0)], []) == ((3, 3),)          # everything else don't-care
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(2, 3), min_size=1, max_size=4), st.data())
+def test_minimizer_is_exact_on_care_states(sizes, data):
+    states = list(itertools.product(*(range(s) for s in sizes)))
+    labels = data.draw(st.lists(st.sampled_from("01-"), min_size=len(states), max_size=len(states)))
+    on = [s for s, l in zip(states, labels) if l == "1"]
+    off = [s for s, l in zip(states, labels) if l == "0"]
+    cubes = minimize(sizes, on, off)
+    inside = lambda s: any(all(c[k] >> v & 1 for k, v in enumerate(s)) for c in cubes)
+    assert all(inside(s) for s in on)
+    assert not any(inside(s) for s in off)
+    assert len(cubes) <= max(1, len(on))
+
+
+# -- the plan writer ------------------------------------------------------------------------
+
+def test_yaml_scalars_that_yaml_11_would_misread_are_quoted():
+    for word in ("off", "on", "yes", "no", "y", "n", "T", "nil", "true", "False", "null", "~", "1", "0.5", "1e3", ""):
+        assert yaml_scalar(word).startswith("'"), word
+    for word in ("over-box", "square", "push-emergency-button", "a"):
+        assert yaml_scalar(word) == word
+
+
+def test_plan_text_round_trips(tmp_path):
+    for name in ("iru", "emergency", "handover-split", "ghost"):
+        plan = load_plan(str(CONFORMANCE / f"{name}.yaml"))
+        for f in CONFORMANCE.iterdir():
+            if f.suffix == ".circa":
+                shutil.copy(f, tmp_path / f.name)
+        out = tmp_path / f"{name}-copy.yaml"
+        text = plan_text(plan, str(out))
+        out.write_text(text)
+        again = load_plan(str(out))
+        assert [(r.action, [[(l.feature, l.allowed) for l in c] for c in r.test]) for r in again.rules] == \
+            [(r.action, [[(l.feature, l.allowed) for l in c] for c in r.test]) for r in plan.rules]
+        assert again.schedule.test_time == plan.schedule.test_time
+        assert again.schedule.loop == plan.schedule.loop
+        assert again.response == plan.response
+        assert plan_text(again, str(out)) == text           # deterministic

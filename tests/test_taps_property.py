@@ -1,0 +1,112 @@
+"""Property: on random small domains and controllers (the latency property
+tests' generator), a controller the latency engine verifies compiles into
+TAPs whose tests are exact on the reachable states and exclusive across
+actions, and whose plan, with the scheduler's loop, verifies again. With
+the loop-derived response bounds (no stated R) a loop always exists: the
+original loop meets the Max-pers filled above its own separations."""
+
+from __future__ import annotations
+
+import itertools
+import sys
+from pathlib import Path
+
+from fractions import Fraction
+
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from circa_verify.bounds import max_separations
+from circa_verify.latency import verify_latency
+from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
+from circa_verify.plangraph import explicit_plan_graph
+from circa_verify.taps import compile_taps
+from circa_verify.world import World
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_latency_property import plans  # noqa: E402
+
+
+def holds(tap, world, state):
+    values = world.decode(state)
+    return any(all(lit.holds(values[lit.feature]) for lit in cube) for cube in tap.test)
+
+
+@st.composite
+def guarded_plans(draw):
+    """Domains with threats (temporals to failure) and an action that fixes
+    each, controllers with a rule per threat (sometimes split in two by
+    another feature, which the compiler may merge), random events that make
+    threats and move other features under pending actions (ghosts)."""
+    n = draw(st.integers(2, 3))
+    features = [Feature(f"f{k}", tuple(f"v{j}" for j in range(draw(st.integers(2, 3))))) for k in range(n)]
+    transitions = []
+    rules = []
+    threats = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=2, unique=True))
+    for k in threats:
+        f = features[k]
+        bad = f.values[-1]
+        transitions.append(Transition(f"fail{k}", Kind.TEMPORAL, (Literal(f.name, frozenset({bad})),),
+                                      (Outcome(failure=True),), min_delay=draw(st.sampled_from([Fraction(30), Fraction(60), Fraction(150)]))))
+        transitions.append(Transition(f"fix{k}", Kind.ACTION, (Literal(f.name, frozenset({bad})),),
+                                      (Outcome(((f.name, f.values[0]),)),), wcet=draw(st.sampled_from([Fraction(1), Fraction(2), Fraction(3)]))))
+        transitions.append(Transition(f"threat{k}", Kind.EVENT, (Literal(f.name, frozenset({f.values[0]})),),
+                                      (Outcome(((f.name, bad),)),)))
+        other = features[(k + 1) % n]
+        if draw(st.booleans()):
+            u = other.values[0]
+            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset({u}))), f"fix{k}"))
+            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset(other.values) - {u})), f"fix{k}"))
+        else:
+            rules.append(((Literal(f.name, frozenset({bad})),), f"fix{k}"))
+    for e in range(draw(st.integers(0, 2))):
+        f = draw(st.sampled_from(features))
+        g = draw(st.sampled_from(features))
+        pre = (Literal(f.name, frozenset({draw(st.sampled_from(f.values))})),)
+        transitions.append(Transition(f"ev{e}", Kind.EVENT, pre, (Outcome(((g.name, draw(st.sampled_from(g.values))),)),)))
+    rules = draw(st.permutations(rules))
+    domain = Domain("guarded", "guarded.circa", tuple(features),
+                    tuple(Literal(f.name, frozenset({f.values[0]})) for f in features), (), tuple(transitions))
+    test_time = draw(st.sampled_from([Fraction(0), Fraction(1, 2)]))
+    return Plan("guarded.yaml", domain, tuple(Rule(i, (cube,), action) for i, (cube, action) in enumerate(rules)),
+                Schedule(test_time, ()))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(plans())
+def test_random_controllers_reverify(plan):
+    check_compiled(plan)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(guarded_plans())
+def test_guarded_controllers_reverify(plan):
+    check_compiled(plan)
+
+
+def check_compiled(plan):
+    if not plan.rules or not verify_latency(plan).verified:
+        return
+    report = compile_taps(plan)
+    event(f"taps={len(report.taps)} stated-R={bool(plan.response)} schedulable={report.schedulable}")
+    if not report.taps:
+        # no rule applies anywhere reachable: nothing to run, and said so
+        assert report.problem
+        return
+    world = World(plan.domain, plan.rules)
+    reachable = {world.encode(dict(n.state)) for n in explicit_plan_graph(plan).nodes}
+    for tap in report.taps:
+        region = {s for s in reachable if world.rule_of(s) in tap.rules}
+        assert {s for s in reachable if holds(tap, world, s)} == region
+    for a, b in itertools.combinations(report.taps, 2):
+        if a.action != b.action:
+            assert not any(holds(a, world, s) and holds(b, world, s) for s in reachable)
+    if not plan.response:
+        assert report.schedulable, report.problem
+    if report.schedulable:
+        assert verify_latency(report.compiled).verified
+        runtimes = [t.runtime for t in report.taps]
+        for tap, sep in zip(report.taps, max_separations(report.schedule.loop, runtimes)):
+            assert tap.max_per is None or sep <= tap.max_per
+    else:
+        assert report.problem

@@ -1,0 +1,59 @@
+"""The zone engine through the command line, as a user meets it: every
+conformance case with ``--engine zone`` (exit 0 verified, 1 violation), a
+zone certificate written and re-checked, tampering caught, and both
+exports written."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from circa_verify.cli import main
+
+CASES = Path(__file__).parent / "zone_cases"
+EXPECTED = {k: v for k, v in json.loads((CASES / "expected.json").read_text()).items() if "zone" in v}
+
+
+@pytest.fixture()
+def work(tmp_path: Path) -> Path:
+    for source in CASES.iterdir():
+        shutil.copy(source, tmp_path / source.name)
+    return tmp_path
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_zone_engine_exit_status(work, name, capsys):
+    wanted = 0 if EXPECTED[name]["zone"] == "verified" else 1
+    assert main([str(work / name), "--engine", "zone"]) == wanted
+    out = capsys.readouterr().out
+    if wanted:
+        assert "after " in out  # exact delays are printed before each step
+
+
+def test_zone_certificate_round_trip_and_tampering(work, capsys):
+    cert = work / "iru-margin.cert.json"
+    assert main([str(work / "iru-margin.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
+    first = cert.read_bytes()
+    assert main([str(work / "iru-margin.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
+    assert cert.read_bytes() == first, "certificates must be byte-identical across runs"
+    assert main(["check", str(cert)]) == 0
+    data = json.loads(cert.read_text())
+    assert data["engine"] == "zone" and data["evidence"]["symbolic_states"]
+    data["evidence"]["symbolic_states"].pop()
+    cert.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["check", str(cert)]) == 1
+    assert "INVALID" in capsys.readouterr().out
+
+
+def test_exports_are_written(work):
+    target = work / "out.tck"
+    assert main(["export", str(work / "handover-one-rule.yaml"), "--to", "tchecker", "-o", str(target)]) == 0
+    assert target.read_text().startswith("#") and "system:" in target.read_text()
+    xml_target = work / "out.xml"
+    assert main(["export", str(work / "handover-one-rule.yaml"), "--to", "uppaal", "-o", str(xml_target)]) == 0
+    assert "<nta>" in xml_target.read_text()
+    assert (work / "out.q").read_text().strip().endswith(")")
