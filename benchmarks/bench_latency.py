@@ -4,8 +4,8 @@ For each N, bisection over whole seconds finds the smallest deadline that
 the engine verifies, and checks that one second less is a violation; then
 prints, for that member: reachable world states, finest plan-graph nodes
 (state, ghost), arcs, the coarse graph's nodes, refinements, threshold sets,
-outer iterations and seconds (verified run, and the violating run one second
-below).
+outer iterations and seconds, wall-clock and CPU (verified run, and the
+violating run one second below; the plan is built outside the timing).
 
     python benchmarks/bench_latency.py [--backend cudd] [N ...]
 """
@@ -25,9 +25,11 @@ from circa_verify.latency import verify_latency  # noqa: E402
 
 
 def run(n: int, deadline: int, backend: str):
-    started = time.perf_counter()
-    verdict = verify_latency(alarms_plan(n, deadline), backend=backend)
-    return verdict, time.perf_counter() - started
+    """The verdict, wall-clock seconds and CPU seconds of one run."""
+    plan = alarms_plan(n, deadline)
+    started, cpu = time.perf_counter(), time.process_time()
+    verdict = verify_latency(plan, backend=backend)
+    return verdict, time.perf_counter() - started, time.process_time() - cpu
 
 
 def smallest_deadline(n: int, backend: str) -> int:
@@ -51,12 +53,12 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     print(f"backend: {args.backend}")
     print("| N | smallest deadline | reachable states | plan-graph nodes | arcs | coarse nodes | refinements "
-          "| thresholds | iterations | seconds (verified) | deadline - 1 s | seconds (violation) |")
+          "| thresholds | iterations | seconds (verified): wall / CPU | deadline - 1 s | seconds (violation): wall / CPU |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in args.sizes:
         deadline = smallest_deadline(n, args.backend)
-        verdict, seconds = run(n, deadline, args.backend)
-        below, below_seconds = run(n, deadline - 1, args.backend)
+        verdict, seconds, cpu = run(n, deadline, args.backend)
+        below, below_seconds, below_cpu = run(n, deadline - 1, args.backend)
         if not verdict.verified or below.verified:
             raise SystemExit(f"N={n}: bisection is inconsistent")
         s = {key: ("-" if value is None else value) for key, value in verdict.stats.items()}
@@ -67,7 +69,8 @@ def main(argv=None) -> int:
 
         print(f"| {n} | {deadline} s | {num('reachable_states')} | {num('nodes')} | {num('arcs')} | "
               f"{num('coarse_nodes')} | {num('refinements')} | {num('thresholds')} | {num('iterations')} | "
-              f"{seconds:.2f} | violation ({below.trace.reason.kind}) | {below_seconds:.2f} |", flush=True)
+              f"{seconds:.2f} / {cpu:.2f} | violation ({below.trace.reason.kind}) | "
+              f"{below_seconds:.2f} / {below_cpu:.2f} |", flush=True)
     return 0
 
 

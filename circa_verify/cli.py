@@ -139,6 +139,10 @@ def _build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--replay", metavar="TRACE.json", help="drive the world along a zone-engine counterexample")
     simulate.add_argument("--event-mean", metavar="TIME", help="mean time between an event's enabling and its firing")
     simulate.add_argument("--temporal-mean", metavar="TIME", help="mean extra delay of a temporal after its minimum")
+    simulate.add_argument("--temporal-shape", choices=("exponential", "uniform"), default="exponential",
+                          help="distribution of a temporal's extra delay after its minimum")
+    simulate.add_argument("--bound-probability", type=float, default=0.05, metavar="P",
+                          help="chance that a drawn delay lies exactly at one of its bounds (ties are real)")
     _common(simulate, engine=False, fmt=False)
     return parser
 
@@ -251,7 +255,6 @@ def _cmd_verify(args, out: _Output) -> int:
             out.info(f"certificate written to {cert_path}")
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)
-        _pictures(plan, verdict, args, out)
     if args.format == "sarif":
         from .ci_formats import render_sarif
 
@@ -265,6 +268,8 @@ def _cmd_verify(args, out: _Output) -> int:
         _write_file(args.output, text + "\n", protect=args.plans)
     else:
         out.result(text)
+    for plan, verdict in items:
+        _pictures(plan, verdict, args, out)
     return worst
 
 
@@ -288,8 +293,13 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
         if args.svg:
             from .pictures import dot_to_svg
 
-            _write_file(args.svg, dot_to_svg(dot_text), protect=[plan.path, plan.domain.path])
-            out.info(f"plan graph picture written to {args.svg}")
+            try:
+                svg_text = dot_to_svg(dot_text)
+            except EngineUnavailable as error:
+                out.info(f"circa-verify: warning: no SVG written: {error}")
+            else:
+                _write_file(args.svg, svg_text, protect=[plan.path, plan.domain.path])
+                out.info(f"plan graph picture written to {args.svg}")
     if args.timeline:
         if verdict.trace is None:
             out.info("no counterexample: no timeline to draw")
@@ -402,7 +412,9 @@ def _cmd_simulate(args, out: _Output) -> int:
             raise InputError(f"{args.replay}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
         report = sim.replay(plan, trace_data)
     else:
-        options = {}
+        if not 0 <= args.bound_probability <= 1:
+            raise InputError(f"--bound-probability must lie in [0, 1], not {args.bound_probability}")
+        options = {"temporal_shape": args.temporal_shape, "bound_probability": args.bound_probability}
         event_mean = _parse_cli_time(args.event_mean, "--event-mean")
         temporal_mean = _parse_cli_time(args.temporal_mean, "--temporal-mean")
         if event_mean is not None:

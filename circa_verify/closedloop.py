@@ -101,6 +101,8 @@ class ClosedLoop:
         self.scale = self._scale()
         self.actions = tuple(self.world.action_of(i) for i in range(len(self.rules)))
         self._edges: dict[Location, tuple[Edge, ...]] = {}
+        self._moves_cache: dict[State, list] = {}
+        self._action_cache: dict[tuple[State, str], list | None] = {}
         self._invariants: dict[Location, tuple[tuple[int, int], ...]] = {}
         self._ambiguity: dict[State, tuple[int, int] | None] = {}
         self._response_ticks = tuple(self.ticks(r) for r in self.response)
@@ -243,42 +245,75 @@ class ClosedLoop:
             self._edges[location] = cached
         return cached
 
-    def _compute_edges(self, location: Location) -> Iterator[Edge]:
-        state, ghost, role = location
-        if state is None:
-            return
-        world = self.world
+    def _moves(self, state: State) -> list[tuple[Transition, str, tuple, int, State | None, tuple[int, ...], bool]]:
+        """The world-level part of edge kind 1, shared by every ghost and
+        clock role: ``(t, kind, guard, outcome, successor, restarted
+        transition clocks, rule changes)``."""
+        moves = self._moves_cache.get(state)
+        if moves is not None:
+            return moves
+        moves = []
         rule = self.rule_of(state)
         enabled = self.enabled(state)
-        e0 = self.episode[0] if self.episode else None
-        y = self.y_clock(location)
-        # 1. nonvolitional transitions
         for t in self.nonvolitional:
             if t.name not in enabled:
                 continue
             guard: tuple[tuple[int, int], ...] = ()
             if t.has_clock and t.dmin > 0:
                 guard = ((self.clock_of[t.name], self._dmin_ticks[t.name]),)
-            for k, successor in enumerate(world.outcomes(t, state)):
+            for k, successor in enumerate(self.world.outcomes(t, state)):
                 if successor is None:
-                    yield Edge(location, FAILURE_LOCATION, str(t.kind), t.name, k, guard, ())
-                    continue
-                resets = self._newly_enabled_resets(state, successor, t.name)
-                new_rule = self.rule_of(successor)
-                if new_rule == rule:
-                    yield Edge(location, (successor, ghost, role), str(t.kind), t.name, k, guard, tuple(resets))
-                elif ghost is not None:
-                    yield Edge(location, (successor, ghost, role), str(t.kind), t.name, k, guard,
-                               tuple(sorted(resets + [y])))
+                    moves.append((t, str(t.kind), guard, k, None, (), False))
                 else:
-                    # a new episode: the new y is e0, the old y's value no longer matters
-                    yield Edge(location, (successor, None, 0), str(t.kind), t.name, k, guard,
-                               tuple(sorted(resets + [e0])) if e0 is not None else tuple(resets))
-                    if rule is not None:
-                        # the action may be in flight: a ghost, z = old y (swap roles), new y = 0
-                        new_y = self.episode[1 - role]
-                        yield Edge(location, (successor, rule, 1 - role), str(t.kind), t.name, k, guard,
-                                   tuple(sorted(resets + [new_y])), ghost_created=True)
+                    moves.append((t, str(t.kind), guard, k, successor,
+                                  tuple(self._newly_enabled_resets(state, successor, t.name)),
+                                  self.rule_of(successor) != rule))
+        self._moves_cache[state] = moves
+        return moves
+
+    def _action_moves(self, state: State, action: Transition) -> list[tuple[int, State | None, tuple[int, ...], bool]] | None:
+        """``None`` if ``action`` is inappropriate in ``state``, else per
+        outcome ``(outcome, successor, restarted clocks, rule changes)``."""
+        key = (state, action.name)
+        if key in self._action_cache:
+            return self._action_cache[key]
+        moves: list | None = None
+        if self.world.enabled(action, state):
+            rule = self.rule_of(state)
+            moves = []
+            for k, successor in enumerate(self.world.outcomes(action, state)):
+                if successor is None:
+                    moves.append((k, None, (), False))
+                else:
+                    moves.append((k, successor, tuple(self._newly_enabled_resets(state, successor, None)),
+                                  self.rule_of(successor) != rule))
+        self._action_cache[key] = moves
+        return moves
+
+    def _compute_edges(self, location: Location) -> Iterator[Edge]:
+        state, ghost, role = location
+        if state is None:
+            return
+        rule = self.rule_of(state)
+        e0 = self.episode[0] if self.episode else None
+        y = self.y_clock(location)
+        # 1. nonvolitional transitions
+        for t, kind, guard, k, successor, resets, changed in self._moves(state):
+            if successor is None:
+                yield Edge(location, FAILURE_LOCATION, kind, t.name, k, guard, ())
+            elif not changed:
+                yield Edge(location, (successor, ghost, role), kind, t.name, k, guard, resets)
+            elif ghost is not None:
+                yield Edge(location, (successor, ghost, role), kind, t.name, k, guard, tuple(sorted(resets + (y,))))
+            else:
+                # a new episode: the new y is e0, the old y's value no longer matters
+                yield Edge(location, (successor, None, 0), kind, t.name, k, guard,
+                           tuple(sorted(resets + (e0,))) if e0 is not None else resets)
+                if rule is not None:
+                    # the action may be in flight: a ghost, z = old y (swap roles), new y = 0
+                    new_y = self.episode[1 - role]
+                    yield Edge(location, (successor, rule, 1 - role), kind, t.name, k, guard,
+                               tuple(sorted(resets + (new_y,))), ghost_created=True)
         # 2. the current action (only when no ghost is pending)
         if rule is not None and ghost is None:
             yield from self._action_edges(location, self.actions[rule], "action", new_episode=True)
@@ -288,21 +323,19 @@ class ClosedLoop:
 
     def _action_edges(self, location: Location, action: Transition, kind: str, *, new_episode: bool) -> Iterator[Edge]:
         state, _, role = location
-        if not self.world.enabled(action, state):
+        moves = self._action_moves(state, action)
+        if moves is None:
             yield Edge(location, FAILURE_LOCATION, kind, action.name, None, (), (), inappropriate=True)
             return
-        rule = self.rule_of(state)
         e0 = self.episode[0] if self.episode else None
-        for k, successor in enumerate(self.world.outcomes(action, state)):
+        for k, successor, resets, changed in moves:
             if successor is None:
                 yield Edge(location, FAILURE_LOCATION, kind, action.name, k, (), ())
-                continue
-            resets = self._newly_enabled_resets(state, successor, None)
-            if new_episode or self.rule_of(successor) != rule:
+            elif new_episode or changed:
                 yield Edge(location, (successor, None, 0), kind, action.name, k, (),
-                           tuple(sorted(resets + [e0])) if e0 is not None else tuple(resets))
+                           tuple(sorted(resets + (e0,))) if e0 is not None else resets)
             else:
-                yield Edge(location, (successor, None, role), kind, action.name, k, (), tuple(resets))
+                yield Edge(location, (successor, None, role), kind, action.name, k, (), resets)
 
     # -- whole automaton (exporters) ----------------------------------------
     def reachable_locations(self) -> list[Location]:

@@ -126,7 +126,15 @@ class SynthesisStats:
     plan_nodes: int = 0
     graph_nodes: int = 0
     taps: int = 0
+    #: concrete states in the reachable plan nodes: exact for the classic
+    #: planner; for DAP an upper bound (a node is reachable when some of its
+    #: states may be)
     reachable_states: int = 0
+    #: reachable world states under the plan, as the latency engine counted
+    #: them (None when it did not, or did not run)
+    verified_reachable_states: int | None = None
+    #: DAP plans the latency engine rejected (a planner bug; never returned)
+    rejected: int = 0
     rounds: int = 0
     seconds: float = 0.0
     verified_by: str | None = None
@@ -1130,7 +1138,7 @@ def _merge(cubes: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
 
 #: Up to this many states in reachable nodes, tests are minimized by the TAP
 #: compiler's minimizer over explicit states; above, by cube expansion.
-EXPLICIT_MINIMIZE = 20_000
+EXPLICIT_MINIMIZE = 1_000
 
 
 def _states_of(cube: tuple[int, ...]) -> Iterable[tuple[int, ...]]:
@@ -1319,6 +1327,7 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
             stats.verify_seconds = time.perf_counter() - before
             result.verdict = verdict
             stats.verified_by = engine if verdict.verified else None
+            stats.verified_reachable_states = (verdict.stats or {}).get("reachable_states")
             if not verdict.verified and concrete:
                 reason = getattr(getattr(verdict, "trace", None), "reason", None)
                 raise RuntimeError(f"planner bug: the synthesized plan does not verify ({engine}): "
@@ -1375,6 +1384,7 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
             total.add(result.stats)
             spent += result.stats.decisions
             unverified = result.found and result.verdict is not None and not result.verdict.verified
+            total.rejected += 1 if unverified else 0
             if result.found and not unverified:
                 total.into(result.stats, started)
                 result.stats.fallback = phase == "classic"
@@ -1409,6 +1419,7 @@ class _Totals:
         self.sums = {name: 0 for name in self.NAMES}
         self.exhausted = False
         self.verify_seconds = 0.0
+        self.rejected = 0
 
     def add(self, stats: SynthesisStats) -> None:
         for name in self.NAMES:
@@ -1421,6 +1432,7 @@ class _Totals:
             setattr(stats, name, self.sums[name])
         stats.dap_exhausted = self.exhausted
         stats.verify_seconds = self.verify_seconds
+        stats.rejected = self.rejected
         stats.seconds = time.perf_counter() - started - self.verify_seconds
 
 

@@ -30,7 +30,11 @@ each between states where ``alarm-n-missed`` stays enabled, and every node
 on the way may be dwelt in for ``R``. The latency bounds therefore verify
 the member iff ``deadline > (2n - 1) * R`` (:func:`alarms_latency_threshold`);
 the smallest whole-second deadline that verifies is
-:func:`alarms_min_whole_deadline`. The exact semantics needs less.
+:func:`alarms_min_whole_deadline`. The exact semantics (section 3) needs as
+much: a lower alarm may ring just before alarm ``n``'s answer is due (no
+ghost pending), and each such alarm costs alarm ``n`` up to ``R`` of waiting
+plus ``R`` for its own answer, after which alarm ``n``'s episode starts
+afresh (the zone engine agrees for ``n <= 4``).
 """
 
 from __future__ import annotations

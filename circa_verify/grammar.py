@@ -87,6 +87,7 @@ def load_domain(path: str) -> Domain:
 
     A missing, unreadable or undecodable file is an :class:`InputError`.
     """
+    path = str(path)
     try:
         with open(path, "rb") as handle:
             data = handle.read()

@@ -11,17 +11,26 @@ verdict is the verdict of the *finest* plan graph (one node per reachable
    readings. A coarse graph that verifies proves the finest one
    (SEMANTICS.md sections 4 and 5: refining never loses precision), and its
    nodes are the certificate.
-2. **Refinement.** Otherwise the coarse counterexample may be spurious, and
-   the nodes are refined to the finest partition, held symbolically: node
-   sets are BDDs over the world features plus ``@ghost``, and states that
-   share their bound values stay together. For each nonvolitional ``t`` with
+2. **Counterexample-guided splitting.** When the coarse graph reaches
+   FAILURE (or an ambiguous node), the last node on a shortest such path
+   that is not yet a single state is split by one feature's values (the
+   features the failing transition, the action or a reliable dwell read
+   first), and the coarse graph is rebuilt; within a fixed budget of splits.
+3. **The finest partition, symbolically.** Past the budget, the nodes are
+   refined to the finest partition, held symbolically: node sets are BDDs
+   over the world features plus ``@ghost``, and states that share their
+   bound values stay together. For each nonvolitional ``t`` with
    ``dmin(t) > 0`` the sets ``Ge_s(t) = {n : W(t, n) >= s}``, where
    ``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)``, are computed for the
    finitely many sums ``s`` of dwell values below ``dmin(t)``; ``t`` is not
    preempted at ``n`` iff ``n in Ge_dmin(t)`` (equivalent to
-   ``D_max(n) >= L_min(t, n)``). Reachability given the preemption sets and
-   preemption sets given the arcs alternate until stable (both monotone: the
-   least fixpoint of section 4).
+   ``D_max(n) >= L_min(t, n)``). When those sums are many (fine-grained
+   times against long deadlines) and the nodes enabling ``t`` few, the same
+   definitions are evaluated on those nodes enumerated. Reachability given
+   the preemption sets and preemption sets given the arcs alternate until
+   stable (both monotone: the least fixpoint of section 4). A coarse
+   counterexample that is real reappears here; one that is spurious does
+   not.
 
 The fixpoint returns its iterates (BFS layers); :func:`_witness` builds the
 counterexample from them, backwards, with concrete states (omega style).
@@ -451,8 +460,8 @@ def _fixpoint(loop: _Loop) -> _Fixpoint:
 #: and the certificate, are the same on every run): at most MAX_SPLITS
 #: splits and MAX_BLOCKS nodes, and none when the first coarse graph already
 #: has more than SPLIT_FROM nodes; then the finest symbolic partition takes over
-MAX_SPLITS = 40
-MAX_BLOCKS = 128
+MAX_SPLITS = 8
+MAX_BLOCKS = 64
 SPLIT_FROM = 48
 
 Block = tuple[int | None, int | None, Set]  # (rule, ghost, states)

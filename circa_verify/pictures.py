@@ -11,7 +11,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 
-from .errors import CircaError
+from .errors import CircaError, EngineUnavailable
 
 __all__ = ["GraphvizMissing", "GraphvizFailed", "dot_available", "dot_to_svg"]
 
@@ -19,8 +19,9 @@ __all__ = ["GraphvizMissing", "GraphvizFailed", "dot_available", "dot_to_svg"]
 DOT_TIMEOUT = 120
 
 
-class GraphvizMissing(CircaError):
-    """``--svg`` needs Graphviz's ``dot`` program, which is not installed."""
+class GraphvizMissing(EngineUnavailable):
+    """``--svg`` needs Graphviz's ``dot`` program, which is not installed
+    (a missing tool, not bad input: the command line exits 3)."""
 
 
 class GraphvizFailed(CircaError):

@@ -100,6 +100,7 @@ def load_plan(path: str) -> Plan:
     >>> plan.rules[0].describe_test(), plan.rules[0].action
     ('(x nil)', 'a')
     """
+    path = str(path)
     try:
         with open(path, "rb") as handle:
             data = handle.read()

@@ -177,7 +177,7 @@ def _plain(value: Any) -> Any:
 def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
     """A verdict as JSON-ready data."""
     return {
-        "plan": plan.path,
+        "plan": str(plan.path),
         "engine": verdict.engine,
         "verdict": "verified" if verdict.verified else "violation",
         "stats": _plain(dict(verdict.stats)),

@@ -390,14 +390,15 @@ def _sx_windows(windows: Sequence[int]) -> list[tuple[Fraction, list[int]]]:
         for w in windows:
             k = w // x
             rounded.append(x * (1 << (k.bit_length() - 1)))
-        options.append((sum((Fraction(1, v) for v in rounded), Fraction(0)), rounded))
+        # floats only rank the bases; the construction itself is exact
+        options.append((sum(1.0 / v for v in rounded), x, rounded))
     options.sort(key=lambda item: (item[0], item[1]))
-    return options
+    return [(density, rounded) for density, _x, rounded in options]
 
 
 def _harmonic_slots(windows: Sequence[int]) -> tuple[tuple[int, ...], str] | None:
     for density, rounded in _sx_windows(windows):
-        if density > 1:
+        if density > 1 + 1e-9:
             break
         loop = harmonic_unit_loop(rounded)
         if loop is not None:
@@ -459,6 +460,8 @@ def _merged_unit_loop(windows: Sequence[int], budget: int) -> tuple[int, ...] | 
     """Merge stages (:func:`_merge_stages`), each searched exactly within
     ``budget`` states; the first loop found, expanded."""
     for items in _merge_stages(windows):
+        if len(items) > 12:
+            continue          # still too many TAPs for the exact search
         reduced = [w for w, _ in items]
         found = exact_search([1] * len(reduced), reduced, budget)
         if found.loop is not None:

@@ -72,6 +72,7 @@ __all__ = [
     "replay_trace",
     "trace_from_json",
     "render_simulation",
+    "format_trace",
 ]
 
 #: The coarsest time grid the simulator draws on (1 us).
@@ -328,6 +329,8 @@ class _StateInfo(NamedTuple):
     action_enabled: tuple[bool, ...]        # per rule: its action's precondition
 
 _RTS = "<rts>"
+#: A run whose clock has not moved for this many happenings is Zeno.
+_MAX_STALL = 100_000
 
 
 @dataclass
@@ -382,6 +385,7 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
         rts_time = previous_slot if rng.random() < ctx.dist.bound_probability else rng.randint(0, previous_slot)
     executing: _Executing | None = None
     failed_tests = 0   # consecutive failing tests with the world unchanged
+    stalled = 0        # happenings at the current instant
     counts = run.counts
 
     while True:
@@ -395,6 +399,14 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
         if rts_time == nearest:
             candidates.append(_RTS)
         pick = candidates[0] if len(candidates) == 1 else rng.choice(candidates)
+        if nearest == now:
+            stalled += 1
+            if stalled > _MAX_STALL:
+                raise InputError(f"{ctx.plan.path}: simulated time stopped at {format_time(ctx.seconds(now))}: "
+                                 f"{_MAX_STALL} happenings at one instant (zero delays: a MIN-DELAY of 0 "
+                                 f"with a zero temporal mean?)", hint="set a positive --temporal-mean")
+        else:
+            stalled = 0
         now = nearest
 
         if pick == _RTS and executing is None:

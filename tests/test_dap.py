@@ -383,3 +383,32 @@ def test_random_domains_synthesize(domain: Domain) -> None:
         assert finest_verified(classic.plan)
     elif classic.why.proved and classic.why.kind != "unschedulable":
         assert not result.found  # no plan under any loop: DAP cannot have one
+
+
+# -- the command line -------------------------------------------------------------------------
+
+def test_cli_synth_writes_a_plan_that_verifies(tmp_path: Path, capsys) -> None:
+    from circa_verify.cli import main
+
+    domain = tmp_path / "emergency.circa"
+    domain.write_text(EMERGENCY.format(deadline=30))
+    out = tmp_path / "plan.yaml"
+    assert main(["synth", str(domain), "-o", str(out)]) == 0
+    assert "PLAN FOUND" in capsys.readouterr().out
+    assert main([str(out)]) == 0
+    assert "verified" in capsys.readouterr().out
+    classic = tmp_path / "classic.yaml"
+    assert main(["synth", str(domain), "-o", str(classic), "--no-abstraction"]) == 0
+    assert "classic" in capsys.readouterr().out
+
+
+def test_cli_synth_without_a_plan_says_why(tmp_path: Path, capsys) -> None:
+    from circa_verify.cli import main
+
+    domain = tmp_path / "tight.circa"
+    domain.write_text(EMERGENCY.format(deadline=3))
+    out = tmp_path / "plan.yaml"
+    assert main(["synth", str(domain), "-o", str(out)]) == 1
+    text = capsys.readouterr().out
+    assert "NO PLAN" in text and "emergency-failure" in text and "(emergency T)" in text
+    assert not out.exists()

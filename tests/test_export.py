@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import sys
 import xml.etree.ElementTree as ET
 from collections import deque
 from dataclasses import dataclass, field
@@ -29,12 +30,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
 
 from circa_verify.export.tchecker import export_tchecker
 from circa_verify.export.uppaal import export_uppaal
 from circa_verify.plan import load_plan
 from circa_verify.zones import dbm
 from circa_verify.zones.engine import verify_zone
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_zone_properties import plans  # noqa: E402
 
 CASES = Path(__file__).parent / "zone_cases"
 GOLDEN = Path(__file__).parent / "golden_export"
@@ -378,3 +383,14 @@ def test_export_is_deterministic():
     plan = load_plan(CASES / "handover-split.yaml")
     assert export_tchecker(plan) == export_tchecker(load_plan(CASES / "handover-split.yaml"))
     assert export_uppaal(plan) == export_uppaal(load_plan(CASES / "handover-split.yaml"))
+
+
+# -- random plans: the exported models mean what the engine decides ---------------------
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(plans())
+def test_exports_of_random_plans_parse_and_agree_with_the_engine(plan):
+    violated = not verify_zone(plan).verified
+    assert failure_reachable(read_tchecker(export_tchecker(plan))) is violated
+    assert failure_reachable(read_uppaal(*export_uppaal(plan))) is violated

@@ -75,6 +75,13 @@ def test_alarms_threshold_formula():
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_alarms_every_combination_is_reachable(tmp_path, n):
+    _, plan = member(tmp_path, "alarms", n, families.alarms_min_whole_deadline(n))
+    graph = explicit_plan_graph(plan)
+    assert len({node.state for node in graph.nodes}) == 3**n
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_alarms_smallest_whole_deadline_is_the_latency_engines(tmp_path, n):
     """The smallest whole-second deadline verifies and one second less does
     not, with the symbolic engine and the explicit finest plan graph."""
@@ -90,11 +97,15 @@ def test_alarms_smallest_whole_deadline_is_the_latency_engines(tmp_path, n):
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
-def test_alarms_exact_engine_agrees_where_it_must(tmp_path, n):
-    """Latency-verified implies exact-verified (SEMANTICS.md section 5);
-    a deadline equal to R is missed in the exact semantics too (a tie)."""
-    _, good = member(tmp_path / "good", "alarms", n, families.alarms_min_whole_deadline(n))
+def test_alarms_exact_engine_agrees(tmp_path, n):
+    """Latency-verified implies exact-verified (SEMANTICS.md section 5); for
+    this family the exact threshold is the same (see the module docstring),
+    and a deadline equal to R is missed too (a tie)."""
+    best = families.alarms_min_whole_deadline(n)
+    _, good = member(tmp_path / "good", "alarms", n, best)
     assert verify_zone(good).verified
+    _, bad = member(tmp_path / "bad", "alarms", n, best - 1)
+    assert not verify_zone(bad).verified
     _, tie = member(tmp_path / "tie", "alarms", n, n + 1)  # R = (n + 1) * 1 s
     verdict = verify_zone(tie)
     assert not verdict.verified and verdict.trace.reason.kind == "deadline"

@@ -183,3 +183,22 @@ def test_alarms_statistics_count_the_finest_graph():
     assert verdict.stats["nodes"] == len(graph.nodes)
     assert verdict.stats["arcs"] == len({(a.source, a.target, a.transition, a.kind) for a in graph.arcs})
     assert verdict.stats["reachable_states"] == 27
+
+
+@pytest.mark.parametrize("explicit_nodes", [0, 50_000])
+@pytest.mark.parametrize("deadline", ["0.08", "0.09", "9"])
+def test_fine_grained_times_take_either_bound_computation(monkeypatch, explicit_nodes, deadline):
+    """Many threshold sets (R = 30 ms against deadlines in seconds): the
+    bounds on enumerated nodes and on threshold sets give the same verdict,
+    the reference's."""
+    import circa_verify.latency as latency
+    from alarms import alarms_plan
+
+    monkeypatch.setattr(latency, "EXPLICIT_NODES", explicit_nodes)
+    plan = alarms_plan(2, deadline, wcet="0.01")
+    expected = reference_verdict(plan)[0]
+    verdict = verify_latency(plan, coarse=False)
+    assert verdict.verified is expected
+    assert verdict.stats["explicit_bounds"] > 0 if (explicit_nodes and deadline == "9") else True
+    if not verdict.verified:
+        replay(explicit_plan_graph(plan), verdict.trace)

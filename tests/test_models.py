@@ -156,3 +156,12 @@ def test_puma_emergency_margin_is_the_one_the_plan_derives():
     assert min(lows) == F("7.85")
     falls = [b.lmin for b in graph.bounds if b.transition == "part-falls-off-conveyor"]
     assert min(falls) == F("18.31")
+
+
+def test_lint_accepts_every_shipped_file(capsys):
+    from circa_verify.cli import main
+
+    files = sorted(str(p) for p in MODELS.glob("*.circa")) + sorted(str(p) for p in MODELS.glob("*.yaml"))
+    assert main(["lint", *files]) == 0
+    out = capsys.readouterr().out
+    assert "states: 384" in out and "states: 144" in out and "states: 288" in out

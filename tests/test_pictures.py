@@ -151,3 +151,10 @@ def test_pictures_for_the_shipped_models(path, tmp_path):
         ET.fromstring((tmp_path / "graph.svg").read_text())
     if code == 1:
         ET.fromstring(out.read_text())
+
+
+def test_timeline_of_an_ambiguous_controller():
+    plan, trace = zone_trace("handover-ambiguous")
+    svg = render_timeline_svg(trace, plan)
+    labels = texts(svg)
+    assert "rule 0: ack" in labels and any("both hold" in label for label in labels)

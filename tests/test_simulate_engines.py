@@ -13,9 +13,10 @@ import json
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from circa_verify.errors import InputError
 from circa_verify.latency import verify_latency
 from circa_verify.plan import load_plan
 from circa_verify.render import render_verdict
@@ -84,42 +85,63 @@ def test_replay_of_a_trace_that_does_not_fail(tmp_path):
 
 @st.composite
 def small_plans(draw):
-    """A random small domain and controller, as text (two boolean features)."""
-    features = ["p", "q"]
-    lines = ["FEATURES", "  p: T nil", "  q: T nil"]
+    """A random small domain and controller, as text: two booleans and a
+    three-valued feature; events, temporals and reliable temporals with one
+    or two preconditions, outcomes to failure or ONE-OF two; one to three
+    actions and rules; sometimes a test time and a loop."""
+    values = {"p": ["T", "nil"], "q": ["T", "nil"], "m": ["a", "b", "c"]}
+    features = list(values)
+
+    def literal():
+        feature = draw(st.sampled_from(features))
+        return feature, draw(st.sampled_from(values[feature]))
+
+    def conjunction(count):
+        return "(" + " ".join(f"({f} {v})" for f, v in (literal() for _ in range(count))) + ")"
+
+    def postconditions():
+        roll = draw(st.integers(0, 7))
+        if roll == 0:
+            return "((failure T))"
+        if roll == 1:
+            (f, v), (g, w) = literal(), literal()
+            return f"(ONE-OF (({f} {v})) (({g} {w})))"
+        f, v = literal()
+        return f"(({f} {v}))"
+
+    lines = ["FEATURES", "  p: T nil", "  q: T nil", "  m: a b c"]
     if draw(st.booleans()):
-        lines.append("INITIAL ((p nil))")
-    literal = st.tuples(st.sampled_from(features), st.sampled_from(["T", "nil"]))
-    kinds = ["EVENT", "TEMPORAL", "RELIABLE-TEMPORAL"]
-    for k in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(kinds))
-        f, v = draw(literal)
-        lines.append(f"{kind} n{k}")
-        lines.append(f"  PRECONDS: (({f} {v}))")
-        if draw(st.integers(0, 3)) == 0:
-            lines.append("  POSTCONDS: ((failure T))")
-        else:
-            g, w = draw(literal)
-            lines.append(f"  POSTCONDS: (({g} {w}))")
+        f, v = literal()
+        lines.append(f"INITIAL (({f} {v}))")
+    for k in range(draw(st.integers(1, 4))):
+        kind = draw(st.sampled_from(["EVENT", "TEMPORAL", "RELIABLE-TEMPORAL"]))
+        lines += [f"{kind} n{k}", f"  PRECONDS: {conjunction(draw(st.integers(1, 2)))}",
+                  f"  POSTCONDS: {postconditions()}"]
         if kind != "EVENT":
             low = draw(st.integers(1, 12))
             lines.append(f"  MIN-DELAY: {low}")
             if kind == "RELIABLE-TEMPORAL":
                 lines.append(f"  MAX-DELAY: {low + draw(st.integers(0, 6))}")
-    for k in range(draw(st.integers(1, 2))):
+    actions = draw(st.integers(1, 3))
+    for k in range(actions):
         lines.append(f"ACTION a{k}")
-        if draw(st.booleans()):
-            f, v = draw(literal)
-            lines.append(f"  PRECONDS: (({f} {v}))")
-        g, w = draw(literal)
-        lines.append(f"  POSTCONDS: (({g} {w}))")
-        lines.append(f"  WORST-CASE-EXEC-TIME: {draw(st.sampled_from(['0.5', '1', '2']))}")
+        count = draw(st.integers(0, 2))
+        if count:
+            lines.append(f"  PRECONDS: {conjunction(count)}")
+        f, v = literal()
+        lines.append(f"  POSTCONDS: (({f} {v}))")
+        lines.append(f"  WORST-CASE-EXEC-TIME: {draw(st.sampled_from(['0.5', '1', '1.25', '2']))}")
+    rule_count = draw(st.integers(1, 3))
     rules = []
-    action_count = sum(1 for line in lines if line.startswith("ACTION"))
-    for k in range(draw(st.integers(1, 2))):
-        f, v = draw(literal)
-        rules.append(f"  - when: {{{f}: {v}}}\n    do: a{draw(st.integers(0, action_count - 1))}")
+    for k in range(rule_count):
+        test = dict(literal() for _ in range(draw(st.integers(1, 2))))
+        when = ", ".join(f"{f}: {v}" for f, v in test.items())
+        rules.append(f"  - when: {{{when}}}\n    do: a{draw(st.integers(0, actions - 1))}")
     plan_text = "domain: d.circa\ncontroller:\n" + "\n".join(rules) + "\n"
+    if draw(st.booleans()):
+        loop = list(range(rule_count)) + draw(st.lists(st.integers(0, rule_count - 1), max_size=2))
+        loop = draw(st.permutations(loop))
+        plan_text += f"schedule:\n  test-time: {draw(st.sampled_from(['0', '100ms', '250ms']))}\n  loop: {list(loop)}\n"
     return "\n".join(lines) + "\n", plan_text
 
 
@@ -129,7 +151,10 @@ def test_random_plans_simulation_never_refutes_a_verified_plan(tmp_path, texts):
     domain_text, plan_text = texts
     (tmp_path / "d.circa").write_text(domain_text)
     (tmp_path / "p.yaml").write_text(plan_text)
-    plan = load_plan(str(tmp_path / "p.yaml"))
+    try:
+        plan = load_plan(str(tmp_path / "p.yaml"))
+    except InputError:
+        assume(False)  # e.g. a rule whose action the generator made unusable
     report = simulate(plan, runs=40, seed=1, keep_traces=1)
     exact = verify_zone(plan)
     if report.failures:

@@ -34,36 +34,44 @@ def holds(tap, world, state):
 
 @st.composite
 def guarded_plans(draw):
-    """Domains with threats (temporals to failure) and an action that fixes
-    each, controllers with a rule per threat (sometimes split in two by
+    """Domains with one-shot threats (temporals to failure) and an action
+    that fixes each, controllers with a rule per threat (sometimes split in two by
     another feature, which the compiler may merge), random events that make
     threats and move other features under pending actions (ghosts)."""
     n = draw(st.integers(2, 3))
-    features = [Feature(f"f{k}", tuple(f"v{j}" for j in range(draw(st.integers(2, 3))))) for k in range(n)]
+    threats = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=n, unique=True))
+    # a threat feature goes v0 -> v2 (bad) once, and the fix leaves it at v1
+    features = [Feature(f"f{k}", ("v0", "v1", "v2") if k in threats else
+                        tuple(f"v{j}" for j in range(draw(st.integers(2, 3))))) for k in range(n)]
     transitions = []
     rules = []
-    threats = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=2, unique=True))
     for k in threats:
         f = features[k]
-        bad = f.values[-1]
+        bad = f.values[2]
         transitions.append(Transition(f"fail{k}", Kind.TEMPORAL, (Literal(f.name, frozenset({bad})),),
                                       (Outcome(failure=True),), min_delay=draw(st.sampled_from([Fraction(30), Fraction(60), Fraction(150)]))))
         transitions.append(Transition(f"fix{k}", Kind.ACTION, (Literal(f.name, frozenset({bad})),),
-                                      (Outcome(((f.name, f.values[0]),)),), wcet=draw(st.sampled_from([Fraction(1), Fraction(2), Fraction(3)]))))
+                                      (Outcome(((f.name, f.values[1]),)),), wcet=draw(st.sampled_from([Fraction(1), Fraction(2), Fraction(3)]))))
         transitions.append(Transition(f"threat{k}", Kind.EVENT, (Literal(f.name, frozenset({f.values[0]})),),
                                       (Outcome(((f.name, bad),)),)))
+        # exclusive: a threat defers to the threats listed before it
+        before = tuple(Literal(features[j].name, frozenset(features[j].values[:2])) for j in threats[:threats.index(k)])
         other = features[(k + 1) % n]
         if draw(st.booleans()):
             u = other.values[0]
-            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset({u}))), f"fix{k}"))
-            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset(other.values) - {u})), f"fix{k}"))
+            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset({u}))) + before, f"fix{k}"))
+            rules.append(((Literal(f.name, frozenset({bad})), Literal(other.name, frozenset(other.values) - {u})) + before,
+                          f"fix{k}"))
         else:
-            rules.append(((Literal(f.name, frozenset({bad})),), f"fix{k}"))
-    for e in range(draw(st.integers(0, 2))):
-        f = draw(st.sampled_from(features))
-        g = draw(st.sampled_from(features))
-        pre = (Literal(f.name, frozenset({draw(st.sampled_from(f.values))})),)
-        transitions.append(Transition(f"ev{e}", Kind.EVENT, pre, (Outcome(((g.name, draw(st.sampled_from(g.values))),)),)))
+            rules.append(((Literal(f.name, frozenset({bad})),) + before, f"fix{k}"))
+    # one-way events on the other features (no cycles): they move the world
+    # under pending actions, which makes ghosts
+    others = [f for k, f in enumerate(features) if k not in threats]
+    for e in range(draw(st.integers(0, 2)) if others else 0):
+        g = draw(st.sampled_from(others))
+        j = draw(st.integers(0, len(g.values) - 2))
+        transitions.append(Transition(f"ev{e}", Kind.EVENT, (Literal(g.name, frozenset({g.values[j]})),),
+                                      (Outcome(((g.name, g.values[j + 1]),)),)))
     rules = draw(st.permutations(rules))
     domain = Domain("guarded", "guarded.circa", tuple(features),
                     tuple(Literal(f.name, frozenset({f.values[0]})) for f in features), (), tuple(transitions))

@@ -71,6 +71,7 @@ class ZoneSearch:
         self.upper = np.array([_BIG] + [_NEG if v is None else v for v in upper[1:]], dtype=np.int64)
         self._inactive: dict[Location, tuple[int, ...]] = {}
         self._posts: dict[tuple, np.ndarray | None] = {}
+        self._signatures: dict[int, tuple] = {}
         self.memo_hits = 0
 
     def inactive(self, location: Location) -> tuple[int, ...]:
@@ -88,9 +89,12 @@ class ZoneSearch:
         return True
 
     def _abstract(self, zone: np.ndarray, location: Location) -> bool:
+        """Free the inactive clocks, extrapolate, and keep the invariant
+        (the zone held it before: intersecting keeps a superset of it, and
+        spares re-imposing the invariant on every edge taken from it)."""
         for clock in self.inactive(location):
             dbm.free(zone, clock)
-        return dbm.extrapolate_lu(zone, self.lower, self.upper)
+        return dbm.extrapolate_lu(zone, self.lower, self.upper) and self._apply_invariant(zone, location)
 
     def initial_zone(self, location: Location) -> np.ndarray | None:
         zone = dbm.zero(self.n)
@@ -108,10 +112,14 @@ class ZoneSearch:
 
         Memoized on the zone and the edge's clock signature: many locations
         share a zone and edges with the same guard, resets and invariants."""
-        target = edge.target
-        key = (zone.tobytes(), self.loop.invariant(edge.source), edge.guard, edge.resets,
-               self.loop.invariant(target), self.inactive(target) if target[0] is not None else None,
-               target[0] is None or self.loop.is_violation(target))
+        signature = self._signatures.get(id(edge))
+        if signature is None:
+            target = edge.target
+            signature = (self.loop.invariant(edge.source), edge.guard, edge.resets, self.loop.invariant(target),
+                         self.inactive(target) if target[0] is not None else None,
+                         target[0] is None or self.loop.is_violation(target))
+            self._signatures[id(edge)] = signature  # edges live as long as the closed loop
+        key = (zone.tobytes(), signature)
         cached = self._posts.get(key, _MISSING)
         if cached is not _MISSING:
             self.memo_hits += 1
@@ -252,6 +260,7 @@ def verify_zone(plan: Plan, *, evidence: bool = False) -> Verdict:
         "zones explored": result.explored,
         "zones stored": result.stored_count,
         "successors": result.successors,
+        "memo hits": search.memo_hits,
         "clocks": loop.clock_count,
         "ticks per second": loop.scale,
     }

@@ -6,7 +6,8 @@ clocks of section 3 (``x(t)``, ``y``, ``z``; the engine's swapped episode
 clocks are renamed back), as the list of its finite bounds
 ``[left, right, "<=" | "<", value]`` meaning ``left - right <= value``, with
 ``"0"`` the reference clock and exact values in seconds as strings
-(``"29999/1000"``). States are sorted.
+(``"29999/1000"``); ``0 - x <= 0`` (every clock is non-negative) is left
+implicit. States are sorted.
 """
 
 from __future__ import annotations
@@ -45,8 +46,8 @@ def _zone_rows(loop: ClosedLoop, location: Location, zone: np.ndarray) -> list[l
             if i == j:
                 continue
             code = int(zone[pi, pj])
-            if code >= dbm.INF:
-                continue
+            if code >= dbm.INF or (i == 0 and code == dbm.LE_ZERO):
+                continue  # no bound, or just "clock >= 0"
             value = Fraction(code >> 1, loop.scale)
             rows.append([names[i], names[j], "<=" if code & 1 else "<", str(value)])
     return rows

@@ -1,0 +1,115 @@
+"""Dynamic Abstraction Planning against the classic CIRCA planner (issue 7).
+
+For growing members of a family (``circa_verify.families``), runs
+``synthesize(domain)`` (DAP, with its portfolio) and
+``synthesize(domain, abstraction=False)`` (the classic planner over concrete
+states), each with a time limit, and prints one markdown row per size:
+plan-graph nodes created (re-creations after backtracking included), plan
+nodes, splits, backtracks and planning seconds of each, the ratios, and
+whether the latency engine verifies the DAP plan (its seconds apart: the
+verifier is the same for both). Then DAP alone on larger members until it
+needs more than the limit: the largest size DAP plans in time.
+
+    python benchmarks/bench_dap.py [--family puma|alarms] [--limit 60] [SIZE ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from circa_verify import families
+from circa_verify.dap import synthesize
+from circa_verify.grammar import parse_domain
+from circa_verify.latency import verify_latency
+
+DEFAULT_SIZES = {
+    "puma": [2, 4, 6, 8, 12, 16, 24, 32],
+    "alarms": [1, 2, 3, 4, 5, 6, 7],
+}
+BEYOND = {
+    "puma": [64, 128, 256, 512, 1024, 2048, 4096],
+    "alarms": [8, 9, 10],
+}
+
+
+def member(family: str, size: int):
+    if family == "puma":
+        text, _ = families.puma_domain_only(size)
+    else:
+        text, _ = families.alarms_domain_only(size, families.alarms_min_whole_deadline(size))
+    return parse_domain(text, f"{family}-{size}.circa")
+
+
+def plan(domain, abstraction: bool, limit: float):
+    started = time.perf_counter()
+    result = synthesize(domain, abstraction=abstraction, verify=False, seconds=limit)
+    return result, time.perf_counter() - started
+
+
+def cell(result, wall: float, limit: float) -> list[str]:
+    s = result.stats
+    found = "yes" if result.found else ("timeout" if wall >= limit else "no")
+    return [found, str(s.nodes_created), str(s.plan_nodes if result.found else "-"), str(s.splits),
+            str(s.backtracks), f"{s.seconds:.3f}"]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sizes", nargs="*", type=int)
+    parser.add_argument("--family", choices=sorted(DEFAULT_SIZES), default="puma")
+    parser.add_argument("--limit", type=float, default=60.0, help="seconds per planner run")
+    parser.add_argument("--no-beyond", action="store_true", help="skip the DAP-only larger sizes")
+    args = parser.parse_args(argv)
+    sizes = args.sizes or DEFAULT_SIZES[args.family]
+    print(f"family {args.family}, limit {args.limit:g} s per run")
+    print()
+    print("| size | states | DAP found | DAP nodes created | DAP plan nodes | DAP splits | DAP backtracks "
+          "| DAP s | DAP phase | classic found | classic nodes created | classic plan nodes (reachable states) "
+          "| classic backtracks | classic s | nodes ratio | time ratio | DAP plan verified (latency, s) |")
+    print("|" + "---|" * 17)
+    last_classic = None
+    for size in sizes:
+        domain = member(args.family, size)
+        dap, dap_wall = plan(domain, True, args.limit)
+        classic, classic_wall = plan(domain, False, args.limit)
+        checked = "-"
+        if dap.plan is not None:
+            started = time.perf_counter()
+            verdict = verify_latency(dap.plan)
+            checked = f"{'yes' if verdict.verified else 'NO'} ({time.perf_counter() - started:.2f})"
+        d, c = cell(dap, dap_wall, args.limit), cell(classic, classic_wall, args.limit)
+        ratio_nodes = (f"{classic.stats.nodes_created / max(1, dap.stats.nodes_created):.1f}x"
+                       if classic.found and dap.found else "-")
+        ratio_time = (f"{classic.stats.seconds / max(1e-9, dap.stats.seconds):.1f}x"
+                      if classic.found and dap.found else "-")
+        print(f"| {size} | {domain.state_count()} | {d[0]} | {d[1]} | {d[2]} | {d[3]} | {d[4]} | {d[5]} "
+              f"| {dap.stats.phase} | {c[0]} | {c[1]} | {c[2]} | {c[4]} | {c[5]} | {ratio_nodes} | {ratio_time} "
+              f"| {checked} |", flush=True)
+        if classic.found:
+            last_classic = (size, dap, classic)
+    print()
+    if last_classic:
+        size, dap, classic = last_classic
+        print(f"largest size the classic planner finishes within {args.limit:g} s: {size} "
+              f"(classic {classic.stats.nodes_created} nodes created, {classic.stats.seconds:.3f} s; "
+              f"DAP {dap.stats.nodes_created} nodes created, {dap.stats.seconds:.3f} s)")
+    if args.no_beyond:
+        return 0
+    largest = None
+    for size in BEYOND[args.family]:
+        domain = member(args.family, size)
+        dap, wall = plan(domain, True, args.limit)
+        print(f"DAP alone, size {size} ({domain.state_count()} states): found {dap.found}, "
+              f"{dap.stats.nodes_created} nodes created, {dap.stats.plan_nodes} plan nodes, "
+              f"{dap.stats.seconds:.3f} s, phase {dap.stats.phase}", flush=True)
+        if not dap.found or wall > args.limit:
+            break
+        largest = size
+    if largest is not None:
+        print(f"largest size DAP plans within {args.limit:g} s (of those tried): {largest}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
