@@ -34,7 +34,7 @@ def main() -> int:
                 wanted = 0
             else:
                 wanted = want
-            result = subprocess.run([tool, str(plan), "--engine", engine, "--quiet"], capture_output=True, text=True,
+            result = subprocess.run([tool, str(plan), "--engine", engine, "--quiet", "--no-cert"], capture_output=True, text=True,
                                     cwd=root, timeout=900)
             status = "ok  " if result.returncode == wanted else "FAIL"
             print(f"{status} {plan.relative_to(root)} [{engine}]: exit {result.returncode}, wanted {wanted}")

@@ -97,6 +97,7 @@ def _build_parser() -> argparse.ArgumentParser:
                             description="Verify each plan; exit 0 if all are verified, 1 on any violation.")
     verify.add_argument("plans", nargs="+", metavar="PLAN.yaml")
     verify.add_argument("--cert", metavar="CERT.json", help="write the certificate here (one plan only)")
+    verify.add_argument("--no-cert", action="store_true", help="write no certificate, even where the plan names one")
     verify.add_argument("--dot", metavar="FILE", help="write the plan graph as Graphviz DOT, counterexample highlighted")
     verify.add_argument("--svg", metavar="FILE", help="write the plan graph as SVG (needs Graphviz 'dot')")
     verify.add_argument("--timeline", metavar="FILE", help="write an SVG timeline of the counterexample")
@@ -220,6 +221,8 @@ def _synthesized(plan, args, out: _Output):
 
 
 def _cmd_verify(args, out: _Output) -> int:
+    if args.cert and args.no_cert:
+        raise InputError("--cert and --no-cert contradict each other: give one")
     if args.cert and len(args.plans) > 1:
         raise InputError("--cert names one certificate: give one plan with it")
     for option in ("dot", "svg", "timeline"):
@@ -241,7 +244,7 @@ def _cmd_verify(args, out: _Output) -> int:
                 continue
             plan = planned
         engine = _engine_for(plan, args)
-        cert_path = args.cert or _plan_certificate_path(plan)
+        cert_path = None if args.no_cert else (args.cert or _plan_certificate_path(plan))
         started = time.perf_counter()
         verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
         verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))

@@ -73,6 +73,10 @@ __all__ = [
     "DEFAULT_BUDGET",
 ]
 
+#: Schedule revisions (a tighter bound for the action at fault) per planning run.
+_TIGHTEN = 8
+#: The time grid of revised bounds: 1 us below the bound a preemption needs.
+_GRID = Fraction(1, 10**6)
 #: Decisions (alternatives tried) the search may make per planning round.
 DEFAULT_BUDGET = 200_000
 
@@ -143,6 +147,8 @@ class SynthesisStats:
     #: and the plan are then the classic planner's)
     fallback: bool = False
     dap_exhausted: bool = False
+    #: planning rounds re-run with a loop the scheduler built for a tighter bound
+    schedule_revisions: int = 0
     #: which phase of the portfolio answered: eager / lazy (DAP) or classic
     phase: str = ""
     #: seconds the latency engine took to re-verify the plan (not in ``seconds``)
@@ -1265,6 +1271,7 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
     hypothesis: dict[int, Fraction] = {a: 2 * (test_time + c.trans[a].wcet) for a in c.actions}
     assumed: set[int] = set()
     seen: list[frozenset[int]] = []
+    tightened = 0
     while True:
         stats.rounds += 1
         response: list[Fraction | None] = [None] * len(c.trans)
@@ -1282,13 +1289,36 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
             proved = not search.exhausted
             stats.dap_exhausted = search.exhausted
             why = _reason(search, response, proved)
-            if assumed and stats.rounds > 1 and proved:
+            if assumed and proved:
+                # planner and scheduler in step: ask the scheduler for a loop
+                # that gives the action at fault the bound the plan needs
+                names = {c.trans[a].name: a for a in c.actions}
+                fault = names.get(why.best_action) if why.kind == "deadline" else None
+                if fault in assumed and why.needed is not None and tightened < _TIGHTEN:
+                    tightened += 1
+                    wanted = dict(hypothesis)
+                    wanted[fault] = why.needed - _GRID
+                    order = sorted(assumed)
+                    loop = _loop_for(c, order, test_time, wanted)
+                    if loop is None:
+                        # let the other TAPs run less often (twice their bound)
+                        relaxed = {a: (wanted[a] if a == fault else 2 * hypothesis[a]) for a in wanted}
+                        loop = _loop_for(c, order, test_time, relaxed)
+                    if loop is not None:
+                        runtimes = [test_time + c.trans[a].wcet for a in order]
+                        seps = max_separations(loop, runtimes)
+                        for a, sep, r in zip(order, seps, runtimes):
+                            hypothesis[a] = sep + r
+                        stats.schedule_revisions += 1
+                        continue
+                bounds = ", ".join(f"R({c.trans[a].name}) = {format_time(hypothesis[a])}" for a in sorted(assumed))
                 why = NoPlanReason(
                     "unschedulable",
-                    f"a plan exists only with response bounds no TAP loop of its actions meets: "
-                    f"with the loop's bounds ({', '.join(f'R({c.trans[a].name}) = {format_time(hypothesis[a])}' for a in sorted(assumed))}) "
-                    f"planning fails because {why.message}",
-                    why.cube, why.transition, why.needed, why.best, why.best_action, True)
+                    f"each action alone would be fast enough, but with the TAPs the plan needs in one loop "
+                    f"({bounds}) planning fails: {why.message}"
+                    + (f"; the scheduler was asked {tightened} time(s) for tighter bounds"
+                       if tightened else ""),
+                    why.cube, why.transition, why.needed, why.best, why.best_action, False)
             return SynthesisResult(None, stats, why)
         g = search.g
         plan, regions, used = _build_plan(c, g, test_time, domain)
@@ -1413,7 +1443,7 @@ _FIRST_STEP = 500
 class _Totals:
     """Figures summed over the phases of :func:`synthesize`."""
 
-    NAMES = ("nodes_created", "leaves_created", "splits", "backtracks", "decisions", "rounds")
+    NAMES = ("nodes_created", "leaves_created", "splits", "backtracks", "decisions", "rounds", "schedule_revisions")
 
     def __init__(self) -> None:
         self.sums = {name: 0 for name in self.NAMES}
