@@ -11,6 +11,7 @@ verifier is the same for both). Then DAP alone on larger members until it
 needs more than the limit: the largest size DAP plans in time.
 
     python benchmarks/bench_dap.py [--family puma|alarms] [--limit 60] [SIZE ...]
+    python benchmarks/bench_dap.py --models      # the shipped models/*.circa
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import time
 
 from circa_verify import families
 from circa_verify.dap import synthesize
-from circa_verify.grammar import parse_domain
+from circa_verify.grammar import load_domain, parse_domain
 from circa_verify.latency import verify_latency
 
 DEFAULT_SIZES = {
@@ -28,7 +29,7 @@ DEFAULT_SIZES = {
     "alarms": [1, 2, 3, 4, 5, 6, 7],
 }
 BEYOND = {
-    "puma": [64, 128, 256, 512, 1024, 2048, 4096],
+    "puma": [64, 256, 1024, 4096, 16384, 65536],
     "alarms": [8, 9, 10],
 }
 
@@ -60,9 +61,15 @@ def main(argv=None) -> int:
     parser.add_argument("--family", choices=sorted(DEFAULT_SIZES), default="puma")
     parser.add_argument("--limit", type=float, default=60.0, help="seconds per planner run")
     parser.add_argument("--no-beyond", action="store_true", help="skip the DAP-only larger sizes")
+    parser.add_argument("--beyond-only", action="store_true", help="only the DAP-only larger sizes")
+    parser.add_argument("--models", action="store_true", help="the shipped models instead of a family")
     args = parser.parse_args(argv)
+    if args.models:
+        return models(args.limit)
     sizes = args.sizes or DEFAULT_SIZES[args.family]
     print(f"family {args.family}, limit {args.limit:g} s per run")
+    if args.beyond_only:
+        return beyond(args.family, args.limit)
     print()
     print("| size | states | DAP found | DAP nodes created | DAP plan nodes | DAP splits | DAP backtracks "
           "| DAP s | DAP phase | classic found | classic nodes created | classic plan nodes (reachable states) "
@@ -96,18 +103,49 @@ def main(argv=None) -> int:
               f"DAP {dap.stats.nodes_created} nodes created, {dap.stats.seconds:.3f} s)")
     if args.no_beyond:
         return 0
+    return beyond(args.family, args.limit)
+
+
+def models(limit: float) -> int:
+    """Each shipped domain, planned by DAP and by the classic planner."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent / "models"
+    print("| model | states | planner | found | phase | nodes created | plan nodes | splits | backtracks "
+          "| TAPs | s | latency engine verifies (s) |")
+    print("|" + "---|" * 12)
+    for path in sorted(root.glob("*.circa")):
+        domain = load_domain(str(path))
+        for abstraction in (True, False):
+            result, _ = plan(domain, abstraction, limit)
+            s = result.stats
+            checked = "-"
+            if result.plan is not None:
+                started = time.perf_counter()
+                verdict = verify_latency(result.plan)
+                checked = f"{'yes' if verdict.verified else 'NO'} ({time.perf_counter() - started:.1f})"
+            print(f"| {path.stem} | {domain.state_count()} | {'DAP' if abstraction else 'classic'} "
+                  f"| {'yes' if result.found else 'no'} | {s.phase or '-'} | {s.nodes_created} | {s.plan_nodes} "
+                  f"| {s.splits} | {s.backtracks} | {s.taps} | {s.seconds:.3f} | {checked} |", flush=True)
+    return 0
+
+
+def beyond(family: str, limit: float) -> int:
+    """DAP alone on larger members until one takes longer than ``limit``."""
     largest = None
-    for size in BEYOND[args.family]:
-        domain = member(args.family, size)
-        dap, wall = plan(domain, True, args.limit)
+    for size in BEYOND[family]:
+        started = time.perf_counter()
+        domain = member(family, size)
+        dap, wall = plan(domain, True, limit)
+        wall = time.perf_counter() - started
         print(f"DAP alone, size {size} ({domain.state_count()} states): found {dap.found}, "
               f"{dap.stats.nodes_created} nodes created, {dap.stats.plan_nodes} plan nodes, "
-              f"{dap.stats.seconds:.3f} s, phase {dap.stats.phase}", flush=True)
-        if not dap.found or wall > args.limit:
+              f"{dap.stats.seconds:.3f} s planning, {wall:.1f} s with parsing, phase {dap.stats.phase}", flush=True)
+        if not dap.found or wall > limit:
             break
         largest = size
     if largest is not None:
-        print(f"largest size DAP plans within {args.limit:g} s (of those tried): {largest}")
+        print(f"largest size DAP plans within {limit:g} s, parsing included (of those tried): {largest}")
     return 0
 
 

@@ -88,6 +88,32 @@ def largest_table(seed: int, limit: float = 10.0) -> str:
     return "\n".join(rows)
 
 
+def taps_table() -> str:
+    """The TAP compiler on the verified plans of models/ and tests/taps_data/."""
+    from pathlib import Path
+
+    from circa_verify.latency import verify_latency
+    from circa_verify.plan import load_plan
+    from circa_verify.taps import compile_taps
+
+    root = Path(__file__).parents[1]
+    rows = ["| plan | rules -> TAPs | reachable states | path inequalities | loop | density | compile s | re-verified |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for path in sorted(list((root / "models").glob("*.yaml")) + list((root / "tests" / "taps_data").glob("*.yaml"))):
+        plan = load_plan(str(path))
+        if plan.rules is None or not verify_latency(plan).verified:
+            continue
+        started = time.perf_counter()
+        report = compile_taps(plan)
+        elapsed = time.perf_counter() - started
+        loop = " ".join(map(str, report.schedule.loop)) if report.schedulable else "none"
+        density = f"{float(report.schedule.density):.3f}" if report.schedule else "-"
+        rows.append(f"| {path.relative_to(root)} | {len(plan.rules)} -> {len(report.taps)} | {report.reachable_states} | "
+                    f"{len(report.inequalities)} | {loop} | {density} | {elapsed:.2f} | "
+                    f"{'yes' if report.schedulable else 'no'} |")
+    return "\n".join(rows)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--per-band", type=int, default=100, help="instances per band up to 5/6")
@@ -98,6 +124,8 @@ def main() -> None:
     band_table(args.per_band, args.per_band_high, args.seed)
     print("\nLargest instance solved within 10 s (TAP count doubled until one takes longer):\n")
     print(largest_table(args.seed), flush=True)
+    print("\nThe TAP compiler on the verified plans of models/ and tests/taps_data/:\n")
+    print(taps_table(), flush=True)
 
 
 if __name__ == "__main__":

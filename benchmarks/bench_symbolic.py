@@ -9,7 +9,8 @@ declaration order separates each alarm from its lamp: the greedy order of
 :mod:`circa_verify.symbolic.encoding` must bring them together.
 
 Each measurement runs in a fresh subprocess (peak RSS is per run; a run
-over the time limit is killed). Usage::
+over 60 CPU seconds is killed: the machine is shared, so CPU time, not wall
+time, is the figure and the limit). Usage::
 
     python benchmarks/bench_symbolic.py             # the backend table
     python benchmarks/bench_symbolic.py --encoding  # binary vs one-hot, greedy vs declared order

@@ -3,47 +3,66 @@
 Seed, "Dynamic Abstraction Planning", "DAP Technique" (Fig. 4 and 5) and
 "Actions"; SEMANTICS.md sections 2 and 4. The planner begins with every
 non-failure state in one abstract node, assigns to each reachable node an
-action necessarily enabled there (or no-op), and splits a node by the values
-of one feature where no assignment works. Splitting only ever divides a node
-by a feature's values, so every node is a feature *cube*; the planner keeps
-them as per-feature bit masks (exact, and cheaper than BDD calls for cube
-algebra) and hands the unions (each action's region, the rule tests) to the
-TAP compiler or the cube minimizer below.
+action necessarily enabled there (or no-op), and splits a node by one
+feature where no assignment works.
 
-The plan graph the search keeps is SEMANTICS.md section 4 read on the
-abstract nodes, built *incrementally* (arcs only grow, ``L_min`` only
-shrinks, so a violation found on a partial assignment stays a violation
-under every extension and the search may prune there):
+**Nodes.** A split divides a node by one feature: into the values a
+precondition literal admits and the rest, or into single values. Every node
+is therefore a feature *cube*, held exactly as per-feature bit masks (cube
+algebra is all the search needs: possibly/necessarily enabled, images,
+meets). The symbolic layer (:mod:`circa_verify.symbolic`) holds the unions:
+each action's region, the don't-cares, and the check that every test covers
+its region and meets no other reachable node.
 
-- a graph node is ``(leaf, ghost)``; ``D_max`` is the least of ``R`` of the
-  leaf's action, ``dmax`` of every reliable temporal *necessarily* enabled on
-  the leaf and ``R`` of the pending ghost;
-- for each nonvolitional ``t`` with ``dmin(t) > 0`` and each node where ``t``
-  is possibly enabled, ``W(t, X) = max over ep(t, X) of W(t, X') + D_max(X')``
-  (capped at ``dmin(t)``), so ``L_min(t, X) = dmin(t) - W(t, X)``: the seed's
-  depth-first search with its path-cost termination, kept up to date by
-  relaxation as arcs appear;
+**The plan graph** the search keeps is SEMANTICS.md section 4 read on the
+abstract nodes, built *incrementally* with a trail for undo (arcs only
+grow, ``L_min`` only shrinks, so a violation found on a partial assignment
+stays one under every extension and the search may prune there):
+
+- a graph node is ``(node, pending ghost)``; ``D_max`` is the least of ``R``
+  of the node's action, ``dmax`` of every reliable temporal *necessarily*
+  enabled on it and ``R`` of the pending ghost;
+- for each nonvolitional ``t`` with ``dmin(t) > 0`` and each graph node where
+  ``t`` is possibly enabled, ``W(t, X) = max over ep(t, X) of W(t, X') +
+  D_max(X')`` (capped at ``dmin(t)``) and ``L_min(t, X) = dmin(t) - W(t, X)``:
+  the seed's depth-first search with its path-cost termination, kept up to
+  date by relaxation as arcs appear (a self-loop inside a coarse node makes
+  it its own enabling predecessor: ``L_min`` drops to 0, and DAP must split);
 - ``t`` is preempted at ``X`` iff ``D_max(X) < L_min(t, X)`` (strict);
-  otherwise its arcs go to every leaf meeting its image (FAILURE for a
-  failure outcome: a *conflict*); ghosts follow section 4.
+  otherwise its arcs go to every node meeting its image (FAILURE for a
+  failure outcome, an inappropriate action or ghost: a *conflict*); ghosts
+  follow section 4, rule identity being the action (one TAP per action).
 
-Search (refinement search, seed "DAP Technique"): depth first over the
-reachable unassigned leaves in creation order. The alternatives at a leaf are
-its actions (ordered: those that disable the most threats, then the most goal
-literals gained, then the shortest WCET), no-op, and splits by a feature
-(ordered by the counterexamples: features of the precondition of the
-transition that could not be preempted, of the action the leaf needs, of the
-transitions that loop inside the leaf; and the features the failed
-alternatives' conflicts named). A conflict undoes the alternative
-(chronological backtracking over a trail); the budget bounds the decisions.
+**Search** (refinement search): depth first over the reachable unassigned
+nodes in creation order. Alternatives at a node, best first: actions that
+disable the most threats, then gain the most goal literals (GOALS counted
+on the images), then the shortest WCET; no-op; then splits, ranked by what
+the counterexamples name: the precondition of the transition that could not
+be preempted, of the action the node needs, the features changed by
+transitions looping inside the node. A conflict names its features; when it
+lies in an *earlier* node, the search jumps back there and refines that
+node. Otherwise backtracking is conflict-directed: each conflict rests on
+the decisions that reached its node and lowered its ``L_min`` (parent
+pointers and relaxation sources), and a dead end jumps to the latest of
+them; a dead end resting on no decision proves there is no plan.
 
-Planner and scheduler in step (seed, "Actions"): the search plans against
-assumed response bounds ``H``; start with each action's best bound
-(``2 r``, a loop of that TAP alone), then the round-robin bounds of the TAPs
-the last plan used, until the plan uses only TAPs whose loop meets the bounds
-it assumed (smaller ``R`` never removes a preemption, so the plan stays
-safe); the scheduler (:func:`circa_verify.schedule.find_loop`) builds the loop.
-If the best bounds admit no plan, no schedule can, and the reason says why.
+**Portfolio** (:func:`synthesize`): DAP refining ahead of the threats a
+no-op walks into ("eager"), the classic planner over concrete states
+(:mod:`circa_verify.classic`, complete: it decides and explains when no plan
+exists), DAP refining only where an assignment failed ("lazy"), with
+budgets growing four-fold per round. ``stats.phase`` says which answered.
+
+**Planner and scheduler in step** (seed, "Actions"): the search plans
+against assumed response bounds ``H``: first each action's best bound
+(``2 r``, its TAP alone in the loop), then the round-robin bounds of the
+TAPs the last plan used, until the plan's TAPs have a loop meeting the
+bounds it assumed (smaller ``R`` never removes a preemption, so the plan
+stays safe; the latency engine re-verifies it). When planning fails at a
+loop's bounds because one action is too slow, the scheduler
+(:func:`circa_verify.schedule.find_loop`) is asked for a loop giving that
+action the bound the preemption needs (the others kept, else allowed twice
+their bound) and planning is redone. If the best bounds admit no plan, no
+loop can, and the reason says why (:class:`NoPlanReason`).
 """
 
 from __future__ import annotations
@@ -1153,41 +1172,87 @@ def _states_of(cube: tuple[int, ...]) -> Iterable[tuple[int, ...]]:
     return itertools.product(*([j for j in range(m.bit_length()) if m >> j & 1] for m in cube))
 
 
-def _minimized_tests(c: _Compiled, regions: dict[int, list[tuple[int, ...]]]) -> dict[int, list[tuple[int, ...]]]:
+def _expanded(c: _Compiled, cubes: Iterable[tuple[int, ...]], off: Sequence[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """Cube expansion: merge, widen each cube clear of ``off``, drop the
+    cubes another one contains."""
+    chosen: list[tuple[int, ...]] = []
+    for cube in _merge(list(cubes)):
+        if any(c.within(cube, done) for done in chosen):
+            continue
+        wide = _expand(c, cube, off)
+        chosen = [x for x in chosen if not c.within(x, wide)]
+        chosen.append(wide)
+    return [cube for cube in _merge(chosen) if not any(cube != other and c.within(cube, other) for other in chosen)]
+
+
+def _minimized_tests(c: _Compiled, regions: dict[int, list[tuple[int, ...]]],
+                     backend: str = "auto") -> dict[int, list[tuple[int, ...]]]:
     """A test per action: cubes covering its nodes, clear of every other
-    reachable node (unreachable states are don't-cares). Small spaces use
-    :func:`circa_verify.taps.minimize` (multi-valued, espresso-style)."""
+    reachable node (unreachable states are don't-cares).
+
+    Candidates, the shortest kept: the TAP compiler's espresso-style
+    :func:`circa_verify.taps.minimize` over explicit states (small spaces);
+    the cubes of the BDD of ``region | unreachable`` (symbolic layer), then
+    expanded; plain cube expansion. Each is checked on BDDs: it covers the
+    region and meets no other reachable node."""
     total = sum(c.size(cube) for cubes in regions.values() for cube in cubes)
+    space = None
+    try:
+        from .symbolic import make_space
+
+        space = make_space(c.domain, backend=backend)
+    except ImportError:
+        space = None
+    explicit = None
     if total <= EXPLICIT_MINIMIZE:
         try:
-            from .taps import minimize
+            from .taps import minimize as explicit
         except ImportError:
-            minimize = None
-        if minimize is not None:
-            sizes = [len(vs) for vs in c.values]
-            states = {a: [s for cube in cubes for s in _states_of(cube)] for a, cubes in regions.items()}
-            out: dict[int, list[tuple[int, ...]]] = {}
-            for a in regions:
-                if a == NOOP:
-                    continue
-                off = [s for b, ss in states.items() if b != a for s in ss]
-                out[a] = [tuple(cube) for cube in minimize(sizes, states[a], off)]
-            return out
+            explicit = None
+    sizes = [len(vs) for vs in c.values]
+    care = None
+    if space is not None:
+        care = space.union_all(_bdd(c, space, cube) for cubes in regions.values() for cube in cubes)
     tests: dict[int, list[tuple[int, ...]]] = {}
     for a, cubes in regions.items():
         if a == NOOP:
             continue
         off = [cube for b, cs in regions.items() if b != a for cube in cs]
-        chosen: list[tuple[int, ...]] = []
-        for cube in _merge(list(cubes)):
-            if any(c.within(cube, done) for done in chosen):
-                continue
-            wide = _expand(c, cube, off)
-            chosen = [x for x in chosen if not c.within(x, wide)]
-            chosen.append(wide)
-        tests[a] = [cube for cube in _merge(chosen)
-                    if not any(cube != other and c.within(cube, other) for other in chosen)]
+        candidates = [_expanded(c, cubes, off)]
+        if explicit is not None:
+            on_states = [st for cube in cubes for st in _states_of(cube)]
+            off_states = [st for cube in off for st in _states_of(cube)]
+            candidates.append([tuple(cube) for cube in explicit(sizes, on_states, off_states)])
+        if space is not None:
+            on = space.union_all(_bdd(c, space, cube) for cube in cubes)
+            loose = space.union(on, space.complement(care))
+            from_bdd = [_mask_of(c, cube) for cube in space.cubes(loose)]
+            candidates.append(_expanded(c, from_bdd, off))
+        best = min(candidates, key=lambda cs: (len(cs), sum(_literal_count(c, x) for x in cs)))
+        if space is not None:
+            test = space.union_all(_bdd(c, space, cube) for cube in best)
+            off_set = space.union_all(_bdd(c, space, cube) for cube in off) if off else space.empty
+            if not space.subset(on, test) or not space.disjoint(test, off_set):
+                raise RuntimeError(f"planner bug: the test of {c.trans[a].name} does not fit its region")
+        tests[a] = sorted(best)
     return tests
+
+
+def _bdd(c: _Compiled, space, cube: tuple[int, ...]):
+    return space.cube({c.names[k]: frozenset(v for j, v in enumerate(c.values[k]) if m >> j & 1)
+                       for k, m in enumerate(cube) if m != c.full[k]})
+
+
+def _mask_of(c: _Compiled, cube) -> tuple[int, ...]:
+    masks = list(c.full)
+    for name, values in cube.items():
+        k = c.index[name]
+        masks[k] = sum(1 << c.vindex[k][v] for v in values)
+    return tuple(masks)
+
+
+def _literal_count(c: _Compiled, cube: tuple[int, ...]) -> int:
+    return sum(1 for k, m in enumerate(cube) if m != c.full[k])
 
 
 def _literals(c: _Compiled, cube: tuple[int, ...]) -> tuple[Literal, ...]:
@@ -1200,11 +1265,12 @@ def _literals(c: _Compiled, cube: tuple[int, ...]) -> tuple[Literal, ...]:
     return tuple(lits)
 
 
-def _build_plan(c: _Compiled, g: _Graph, test_time: Fraction, domain: Domain) -> tuple[Plan, dict, list[int]]:
+def _build_plan(c: _Compiled, g: _Graph, test_time: Fraction, domain: Domain,
+                backend: str = "auto") -> tuple[Plan, dict, list[int]]:
     regions: dict[int, list[tuple[int, ...]]] = {}
     for leaf in g.live_leaves():
         regions.setdefault(g.assign[leaf], []).append(g.cubes[leaf])
-    tests = _minimized_tests(c, regions)
+    tests = _minimized_tests(c, regions, backend)
     used = sorted(tests, key=lambda a: c.trans[a].name)
     rules = tuple(Rule(i, tuple(_literals(c, cube) for cube in tests[a]), c.trans[a].name) for i, a in enumerate(used))
     plan = Plan(path=os.path.join(os.path.dirname(domain.path) or ".", "synthesized.yaml"), domain=domain,
@@ -1321,7 +1387,7 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
                     why.cube, why.transition, why.needed, why.best, why.best_action, False)
             return SynthesisResult(None, stats, why)
         g = search.g
-        plan, regions, used = _build_plan(c, g, test_time, domain)
+        plan, regions, used = _build_plan(c, g, test_time, domain, backend)
         loop = _loop_for(c, used, test_time, hypothesis)
         if loop is None:
             key = frozenset(used) | frozenset(assumed)
@@ -1393,19 +1459,20 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     deadline = None if seconds is None else started + seconds
     total = _Totals()
     # DAP's refinements are heuristic (it splits where counterexamples
-    # point), so it runs as a portfolio with growing budgets: refining ahead
-    # of the threats a no-op walks into, refining only where an assignment
-    # failed, and the classic planner over concrete states (complete: it
-    # decides, and explains, when no plan exists). Each phase's budget is
-    # four times the last one's, so the total work stays within a small
-    # factor of the best phase's.
+    # point), so it runs as a portfolio with growing budgets: DAP refining
+    # ahead of the threats a no-op walks into ("eager"), the classic planner
+    # over concrete states (complete: it decides, and explains, when no plan
+    # exists; and where the latency model forces concrete nodes anyway, as in
+    # the alarms family, it is the faster), and DAP refining only where an
+    # assignment failed ("lazy"). Each round's budget is four times the last
+    # one's, so the total work stays within a small factor of the best phase's.
     step = min(_FIRST_STEP, budget)
     spent = 0
     result: SynthesisResult | None = None
     while True:
         last = spent + 3 * step >= budget or step >= budget
         share = budget - spent if last else step
-        for phase in ("eager", "lazy", "classic"):
+        for phase in ("eager", "classic", "lazy"):
             left = None if deadline is None else max(0.0, deadline - time.perf_counter())
             part = share if phase == "classic" and last else min(share, step)
             result = plan_search(domain, concrete=phase == "classic", backend=backend, budget=max(1, part),

@@ -23,6 +23,7 @@ import re
 from dataclasses import dataclass
 from fractions import Fraction
 from importlib import resources
+from pathlib import Path
 from typing import Iterable, Sequence
 
 from lark import Lark, Token, Transformer, v_args
@@ -69,8 +70,18 @@ _NEEDS = {
 
 
 def grammar_text() -> str:
-    """The text of ``grammar/circa.lark`` as shipped in the package."""
-    return resources.files("circa_verify._grammar").joinpath("circa.lark").read_text(encoding="utf-8")
+    """The text of ``grammar/circa.lark``.
+
+    An installed wheel carries it as the package ``circa_verify._grammar``;
+    a source checkout imported directly (``python -m pytest`` from the
+    project's root puts the source tree first on ``sys.path``) reads it from
+    the top-level ``grammar/`` folder beside the package.
+    """
+    try:
+        return resources.files("circa_verify._grammar").joinpath("circa.lark").read_text(encoding="utf-8")
+    except ModuleNotFoundError:
+        beside = Path(__file__).resolve().parent.parent / "grammar" / "circa.lark"
+        return beside.read_text(encoding="utf-8")
 
 
 @functools.lru_cache(maxsize=1)

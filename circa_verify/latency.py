@@ -997,8 +997,8 @@ def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reaso
     pair = loop.world.ambiguity(state)
     if pair is not None:
         a, b = pair
-        message = (f"rules {a} ({loop.rules[a].action}) and {b} ({loop.rules[b].action}) both hold: "
-                   f"the controller is ambiguous")
+        message = (f"rules {a} ({loop.rules[a].action}) and {b} ({loop.rules[b].action}) both hold in "
+                   f"{loop.world.describe(state)}")
         return Reason("ambiguous", message, rules=(a, b)), None
     here = sp.state(node)
     for t in loop.nonvolitional:

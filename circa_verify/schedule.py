@@ -15,8 +15,10 @@ How a loop is found (:func:`find_loop`), in this order:
    ``sum r_i / m_i <= 1`` (in a loop of length ``T`` TAP ``i`` occurs at
    least ``T / m_i`` times, so ``T >= T * density``). Failing either: none
    exists, proved.
-2. **A short exact search** (below) with a small state budget: it finds the
-   short loops a user wants to read when they exist.
+2. **Short loops first** (up to 10 TAPs): the loop with the fewest
+   positions, up to ``2n + 2``, by iterative deepening within a budget (the
+   loop a user wants to read); then **a short exact search** (below) with a
+   small state budget.
 3. **Harmonic constructions** (Holte et al. 1989, Chan & Chin 1993): cut time
    into slots of length ``q = max r_i``; TAP ``i`` then needs a slot at least
    every ``w_i = floor(m_i / q)`` slots. Round every window down to
@@ -26,7 +28,17 @@ How a loop is found (:func:`find_loop`), in this order:
    are always schedulable, by giving each TAP a residue class. With unit
    runtimes this schedules every instance of density ``<= 1/2`` (Sa) and
    more with the best base (Sx). The loop is then checked.
-4. **The exact search** with the full budget ``exact_limit``.
+4. **Merged TAPs**: TAPs of equal-sized groups with close windows are
+   merged, pair by pair, into virtual TAPs that serve their members in
+   round robin (a virtual TAP of ``k`` members and window
+   ``min(w) // k`` serves each member within its window); once few enough
+   remain, the coarser instance is searched exactly and its loop expanded
+   (group sizes are powers of two, so the round robins close within ``k``
+   turns). This is what schedules the band between the harmonic bound and
+   5/6 (every unit instance of density ``<= 5/6`` is schedulable: Kawamura
+   2024), and instances of hundreds of TAPs.
+5. **The exact search** with the full budget ``exact_limit`` (up to 24
+   TAPs; above that a failure of the constructions is reported as unknown).
 
 The exact search walks the graph of states "time since the start of each
 TAP's last occurrence" ``a = (a_1..a_n)``, integers on a common grid.
@@ -71,6 +83,7 @@ __all__ = [
     "find_unit_loop",
     "loop_is_valid",
     "exact_search",
+    "shortest_loop",
     "harmonic_unit_loop",
     "DEFAULT_EXACT_LIMIT",
 ]
@@ -407,45 +420,78 @@ def _harmonic_slots(windows: Sequence[int]) -> tuple[tuple[int, ...], str] | Non
     return None
 
 
+def _valid_int(loop: Sequence[int], runtimes: Sequence[int], max_pers: Sequence[int]) -> bool:
+    """A quick integer check of a candidate loop (the result of find_loop is
+    checked again by bounds.max_separations)."""
+    n = len(runtimes)
+    last = [-1] * n
+    first = [-1] * n
+    clock = 0
+    starts = []
+    for j in loop:
+        starts.append(clock)
+        clock += runtimes[j]
+    for position, j in enumerate(loop):
+        if last[j] >= 0 and starts[position] - last[j] > max_pers[j]:
+            return False
+        if first[j] < 0:
+            first[j] = starts[position]
+        last[j] = starts[position]
+    return all(first[j] >= 0 and clock - last[j] + first[j] <= max_pers[j] for j in range(n))
+
+
 def _merge_stages(windows: Sequence[int]) -> list[list[tuple[int, tuple[int, ...]]]]:
     """Coarser instances: TAPs merged into virtual TAPs that serve their
     members in round robin. A virtual TAP of ``k`` members with window
     ``v = min(member windows) // k`` serves each member at least every
-    ``k * v`` slots. Greedy: each stage merges the pair whose merge adds the
-    least density, while the density stays ``<= 1``."""
+    ``k * v`` slots. Greedy: each stage merges the pair of equal-sized groups
+    whose merge adds the least density, while the density stays ``<= 1``
+    (sizes are powers of two, so the round robins close within ``max k``
+    turns of the loop)."""
     items = [(w, (i,)) for i, w in enumerate(windows)]
+    density = sum((Fraction(1, w) for w in windows), Fraction(0))
     stages = []
     while len(items) > 2:
         best = None
-        for a in range(len(items)):
-            for b in range(a + 1, len(items)):
+        # pairs of equal-sized groups, adjacent by window (the cheap merges)
+        by_size: dict[int, list[int]] = {}
+        for k, (w, members) in enumerate(items):
+            by_size.setdefault(len(members), []).append(k)
+        for indices in by_size.values():
+            indices.sort(key=lambda k: (items[k][0], items[k][1]))
+            for a, b in zip(indices, indices[1:]):
                 members = items[a][1] + items[b][1]
                 v = min(windows[i] for i in members) // len(members)
                 if v < 1:
                     continue
-                added = Fraction(1, v) - Fraction(1, items[a][0]) - Fraction(1, items[b][0])
+                added = 1.0 / v - 1.0 / items[a][0] - 1.0 / items[b][0]
                 key = (added, v, members)
                 if best is None or key < best[0]:
                     best = (key, a, b, v, members)
         if best is None:
             break
         _key, a, b, v, members = best
-        items = [item for k, item in enumerate(items) if k not in (a, b)] + [(v, tuple(sorted(members)))]
-        if sum((Fraction(1, w) for w, _ in items), Fraction(0)) > 1:
+        density += Fraction(1, v) - Fraction(1, items[a][0]) - Fraction(1, items[b][0])
+        if density > 1:
             break
+        items = [item for k, item in enumerate(items) if k not in (a, b)] + [(v, tuple(sorted(members)))]
         stages.append(list(items))
     return stages
 
 
-def _expand_merged(loop: Sequence[int], items: Sequence[tuple[int, tuple[int, ...]]]) -> tuple[int, ...]:
+def _expand_merged(loop: Sequence[int], items: Sequence[tuple[int, tuple[int, ...]]],
+                   max_length: int = 200_000) -> tuple[int, ...] | None:
     """Replace each virtual TAP's occurrences by its members in round robin,
-    repeating the loop until every round robin closes."""
+    repeating the loop until every round robin closes (None if that makes
+    the loop longer than ``max_length``)."""
     repeats = 1
     for index, (_w, members) in enumerate(items):
         count = sum(1 for j in loop if j == index)
         k = len(members)
         need = k // math.gcd(count, k)
         repeats = repeats * need // math.gcd(repeats, need)
+    if repeats * len(loop) > max_length:
+        return None
     turn = [0] * len(items)
     expanded = []
     for _ in range(repeats):
@@ -466,7 +512,7 @@ def _merged_unit_loop(windows: Sequence[int], budget: int) -> tuple[int, ...] | 
         found = exact_search([1] * len(reduced), reduced, budget)
         if found.loop is not None:
             loop = _expand_merged(found.loop, items)
-            if loop_is_valid(loop, [1] * len(windows), windows):
+            if loop is not None and _valid_int(loop, [1] * len(windows), windows):
                 return loop
         elif found.complete:
             continue
@@ -564,6 +610,65 @@ def _prune(loop: tuple[int, ...], r: Sequence[Fraction], m: Sequence[Fraction], 
     return tuple(current)
 
 
+def shortest_loop(runtimes: Sequence[int], max_pers: Sequence[int], max_length: int,
+                  budget: int = 50_000) -> tuple[tuple[int, ...] | None, bool]:
+    """The loop with the fewest positions, up to ``max_length``, by
+    iterative deepening (loops are rotated to start with TAP 0; a prefix is
+    cut off as soon as a separation, or the wait before a TAP's first
+    occurrence, exceeds its Max-per). Returns the loop, and whether the
+    search finished within ``budget`` prefixes (so that None means "none
+    this short")."""
+    n = len(runtimes)
+    nodes = 0
+    for length in range(n, max_length + 1):
+        sequence = [0]
+        last = [-1] * n
+        last[0] = 0
+        first = [-1] * n
+        first[0] = 0
+
+        def extend(clock: int, seen: int) -> tuple[int, ...] | None:
+            nonlocal nodes
+            nodes += 1
+            if nodes > budget:
+                raise _Budget
+            if len(sequence) == length:
+                if seen == n and _valid_int(sequence, runtimes, max_pers):
+                    return tuple(sequence)
+                return None
+            if n - seen > length - len(sequence):
+                return None
+            for j in range(n):
+                if last[j] >= 0:
+                    if clock - last[j] > max_pers[j]:
+                        continue
+                elif clock > max_pers[j]:
+                    continue
+                saved = (last[j], first[j])
+                if first[j] < 0:
+                    first[j] = clock
+                last[j] = clock
+                sequence.append(j)
+                found = extend(clock + runtimes[j], seen + (saved[1] < 0))
+                sequence.pop()
+                last[j], first[j] = saved
+                if found is not None:
+                    return found
+            return None
+
+        try:
+            found = extend(runtimes[0], 1)
+        except _Budget:
+            return None, False
+        if found is not None:
+            return found, True
+    return None, True
+
+
+class _Budget(Exception):
+    """The short-loop search ran out of its budget."""
+
+
 def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
     """(loop, method, exists, states) for the instance."""
     n = len(r)
@@ -578,6 +683,10 @@ def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
     ri = [int(x * scale) for x in r]
     mi = [int(x * scale) for x in m]
     states = 0
+    if n <= 10:
+        short, _done = shortest_loop(ri, mi, min(2 * n + 2, 16))
+        if short is not None:
+            return short, "shortest loop search", True, states
     if n <= 16:
         first = exact_search(ri, mi, min(exact_limit, 2_000))
         states += first.states
@@ -600,9 +709,11 @@ def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
             states += slot.states
             if slot.loop is not None and loop_is_valid(slot.loop, r, m):
                 return slot.loop, "slots of the longest runtime, exact search", True, states
-        merged = _merged_unit_loop(windows, min(exact_limit, 10_000)) if n <= 64 else None
+        merged = _merged_unit_loop(windows, min(exact_limit, 10_000)) if n <= 4096 else None
         if merged is not None and loop_is_valid(merged, r, m):
             return merged, "merged TAPs (round robin), exact search", True, states
+    if n > 24:
+        return None, "constructions (exact search not tried above 24 TAPs)", None, states
     full = exact_search(ri, mi, exact_limit)
     states += full.states
     if full.loop is not None:
@@ -754,8 +865,12 @@ def _explain(r, m, density, method, exists, core, relaxations, exact_limit) -> s
     lines = []
     n = len(r)
     if exists is None:
-        lines.append(f"no loop found within {exact_limit} states of the exact search (unknown, not proved impossible); "
-                     f"density {_ratio(density)}")
+        if method.startswith("constructions"):
+            lines.append(f"no loop found by the constructions, and {len(r)} TAPs are too many for the exact search "
+                         f"(unknown, not proved impossible); density {_ratio(density)}")
+        else:
+            lines.append(f"no loop found within {exact_limit} states of the exact search (unknown, not proved "
+                         f"impossible); density {_ratio(density)}")
         return "\n".join(lines)
     over = [i for i in range(n) if r[i] > m[i]]
     if over:

@@ -53,7 +53,7 @@ the RTS runs and the loop that runs them:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Iterable, Sequence
 
@@ -84,7 +84,7 @@ __all__ = [
 #: Max-per values lie on a 1 us grid.
 GRID = Fraction(1, 10**6)
 #: Domains with at most this many states use the explicit finest plan graph.
-EXPLICIT_LIMIT = 200_000
+EXPLICIT_LIMIT = 20_000
 
 OBJECTIVE = ("max-min fairness of Max-per/Runtime (progressive filling, exact): the smallest "
              "ratio as large as possible, then the next")
@@ -517,8 +517,9 @@ def compile_taps(plan: Plan, *, backend: str = "auto") -> TapReport:
         raise ValueError("the plan has no controller to compile")
     verdict = _verify(plan, backend)
     if not verdict.verified:
-        return TapReport(plan, verdict, problem="the controller does not verify: there are no deadlines to compile "
-                                                "TAPs for (fix the plan first)")
+        why = verdict.trace.reason.message if verdict.trace is not None else "a violation"
+        return TapReport(plan, verdict, problem=f"the controller does not verify under the latency engine, on whose "
+                                                f"plan graph Max-per rests ({why}): fix the plan first")
     world = World(plan.domain, plan.rules)
     graph = _graph(plan, backend)
     if not graph.verified:

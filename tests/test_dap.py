@@ -412,3 +412,15 @@ def test_cli_synth_without_a_plan_says_why(tmp_path: Path, capsys) -> None:
     text = capsys.readouterr().out
     assert "NO PLAN" in text and "emergency-failure" in text and "(emergency T)" in text
     assert not out.exists()
+
+
+def test_synthesized_puma_certificate_checks(tmp_path: Path, capsys) -> None:
+    from circa_verify.cli import main
+
+    domain_path = ROOT / "models" / "puma.circa"
+    out = tmp_path / "puma.yaml"
+    cert = tmp_path / "puma.cert.json"
+    assert main(["synth", str(domain_path), "-o", str(out)]) == 0
+    assert main([str(out), "--cert", str(cert)]) == 0
+    assert main(["check", str(cert)]) == 0
+    capsys.readouterr()

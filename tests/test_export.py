@@ -105,7 +105,9 @@ def _tck_attributes(text: str, where: str) -> dict[str, str]:
     return attributes
 
 
-def read_tchecker(text: str) -> Automaton:
+def read_tchecker(text: str, ours: bool = True) -> Automaton:
+    """Read a TChecker model; with ``ours``, also insist on the forms the
+    exporter writes (guards ``x>=c``, invariants ``x<=c``, resets to 0)."""
     auto = Automaton()
     events: set[str] = set()
     processes: set[str] = set()
@@ -147,7 +149,8 @@ def read_tchecker(text: str) -> Automaton:
                 "labels": labels,
                 "invariant": [(x, c) for x, y, op, c in invariant if op == "<=" and y is None],
             }
-            assert len(auto.locations[fields[1]]["invariant"]) == len(invariant), f"{where}: unexpected invariant form"
+            if ours:
+                assert len(auto.locations[fields[1]]["invariant"]) == len(invariant), f"{where}: unexpected invariant"
         elif keyword == "edge":
             assert len(fields) == 4 and fields[0] in processes, where
             source, target, event = fields[1:]
@@ -156,9 +159,10 @@ def read_tchecker(text: str) -> Automaton:
             attributes = _tck_attributes(attrs, where)
             assert set(attributes) <= {"provided", "do"}, where
             guard = _tck_atoms(attributes["provided"], set(auto.clocks), where) if "provided" in attributes else []
-            assert all(op == ">=" and y is None for x, y, op, c in guard), f"{where}: unexpected guard form"
             statements = _tck_statements(attributes.get("do", ""), set(auto.clocks), where)
-            assert all(y is None and c == 0 for x, y, c in statements), f"{where}: only resets to 0 expected"
+            if ours:
+                assert all(op == ">=" and y is None for x, y, op, c in guard), f"{where}: unexpected guard form"
+                assert all(y is None and c == 0 for x, y, c in statements), f"{where}: only resets to 0 expected"
             auto.edges.append((source, target, [(x, c) for x, y, op, c in guard], [x for x, y, c in statements]))
         else:
             pytest.fail(f"{where}: unexpected {keyword} declaration")
@@ -311,6 +315,36 @@ def failure_reachable(auto: Automaton) -> bool:
 
 
 # -- the tests ---------------------------------------------------------------------------
+
+
+def test_the_reader_accepts_the_documented_forms_and_rejects_others():
+    sample = "\n".join([
+        "# a model in the documented syntax, every form the reader knows",
+        "system:sample",
+        "event:go",
+        "clock:1:u",
+        "clock:1:w",
+        "process:Q",
+        "location:Q:a{initial: : labels: one,two}",
+        "location:Q:b{committed:}",
+        "location:Q:c{urgent: : invariant: u<=4&&w-u<=2}",
+        "location:Q:d",
+        "edge:Q:a:b:go{provided: u==1&&u-w>=0 : do: w=0;u=w+3}",
+        "edge:Q:b:c:go",
+        "edge:Q:c:d:go{}",
+    ])
+    auto = read_tchecker(sample, ours=False)
+    assert set(auto.locations) == {"a", "b", "c", "d"} and len(auto.edges) == 3
+    for broken in (
+        sample.replace("system:sample\n", "") + "\nsystem:sample",  # system must come first
+        sample.replace("event:go", "event:stop"),  # undeclared event
+        sample.replace("clock:1:w", "clock:1:v"),  # undeclared clock
+        sample.replace("{committed:}", "{committed}"),  # attributes are key:value
+        sample.replace("u<=4&&w-u<=2", "u<=4&&w<="),  # a comparison without its integer term
+    ):
+        with pytest.raises(AssertionError):
+            read_tchecker(broken, ours=False)
+
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))

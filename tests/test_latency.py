@@ -129,6 +129,15 @@ def test_ghost_lands_where_its_precondition_is_false():
     assert reason.kind == "inappropriate-action" and reason.precondition == "(light T)"
 
 
+def test_ambiguous_rules_are_named_with_the_state():
+    verdict = verify_latency(load_plan(str(DATA / "handover-ambiguous.yaml")))
+    reason = verdict.trace.reason
+    assert reason.kind == "ambiguous" and reason.rules == (0, 1)
+    assert reason.message == "rules 0 (ack) and 1 (ack-a) both hold in alarm=T, mode=a"
+    assert reference_verdict(load_plan(str(DATA / "handover-ambiguous.yaml")))[0] is False
+    replay(explicit_plan_graph(load_plan(str(DATA / "handover-ambiguous.yaml"))), verdict.trace)
+
+
 def test_selfloop_keeps_the_deadline_running():
     reason = reasons("selfloop.yaml")
     assert reason.transition == "burn-out" and reason.right == 0

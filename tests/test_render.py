@@ -26,7 +26,8 @@ from circa_verify.results import Reason, Trace, TraceStep, Verdict
 DATA = Path(__file__).parent / "data" / "latency"
 GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("CIRCA_UPDATE_GOLDEN") == "1"
-CASES = ["fig2", "emergency-tie", "ghost", "selfloop", "handover-split", "iru-margin", "emergency"]
+CASES = ["fig2", "emergency-tie", "ghost", "selfloop", "handover-split", "iru-margin", "emergency",
+         "handover-ambiguous"]
 
 
 def _golden(name: str, text: str) -> None:

@@ -19,6 +19,7 @@ from hypothesis import given, settings, strategies as st
 from circa_verify.bounds import max_separations
 from circa_verify.schedule import (
     exact_search,
+    shortest_loop,
     find_loop,
     find_unit_loop,
     harmonic_unit_loop,
@@ -170,6 +171,15 @@ def test_runtime_relaxation():
 
 # -- constructions -----------------------------------------------------------------
 
+def test_shortest_loop_is_shortest():
+    # {2, 4, 4}: 0 1 0 2 (4 positions) is the shortest
+    loop, done = shortest_loop([1, 1, 1], [2, 4, 4], 8)
+    assert done and loop == (0, 1, 0, 2)
+    # the Puma numbers of Fig. 3 fit in one turn of 3 positions
+    assert find_loop([F(252001, 10**5), F(354001, 10**5), F(352001, 10**5)],
+                     [F(9984774, 10**6), F(12029856, 10**6), F(12029856, 10**6)]).loop == (0, 1, 2)
+
+
 def test_harmonic_construction():
     loop = harmonic_unit_loop([2, 4, 8, 8])
     assert loop is not None and len(loop) == 8
@@ -185,10 +195,12 @@ def test_low_density_large_instance_uses_a_construction():
 
 
 def test_exact_search_reports_its_budget():
-    # {2, 3, M} with big M: no loop; a tiny budget cannot prove it
-    found = exact_search([1, 1, 1, 1], [3, 4, 5, 60], limit=3)
+    # {2, 3, M}: no loop; a tiny budget cannot prove it, the full one does
+    found = exact_search([1, 1, 1], [2, 3, 60], limit=3)
     assert found.loop is None and not found.complete
-    assert find_unit_loop([3, 4, 5, 60], exact_limit=3, explain=False).exists in (None, False)
+    result = find_unit_loop([2, 3, 60], exact_limit=3, explain=False)
+    assert result.exists is None and "not proved impossible" in result.explanation
+    assert find_unit_loop([2, 3, 60], explain=False).exists is False
 
 
 # -- property tests ------------------------------------------------------------------

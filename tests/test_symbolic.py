@@ -74,7 +74,12 @@ class Explicit:
 
 
 def states_of(space, ref, handle):
-    return frozenset(tuple(s[n] for n in ref.names) for s in space.iter_states(handle))
+    """The explicit states of a handle, checking that it holds valid states
+    only (no invalid code of the encoding: those would count but not list)."""
+    listed = frozenset(tuple(s[n] for n in ref.names) for s in space.iter_states(handle))
+    assert space.subset(handle, space.full)
+    assert space.count(handle) == len(listed)
+    return listed
 
 
 # -- hypothesis strategies ------------------------------------------------------

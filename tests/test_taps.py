@@ -230,3 +230,30 @@ def test_plan_text_round_trips(tmp_path):
         assert again.schedule.loop == plan.schedule.loop
         assert again.response == plan.response
         assert plan_text(again, str(out)) == text           # deterministic
+
+
+def test_project_puma_model_prints_as_fig3_with_a_loop_that_verifies(tmp_path):
+    """The project's Puma model (models/puma.yaml), issue 6's "done when"."""
+    path = Path(__file__).parents[1] / "models" / "puma.yaml"
+    if not path.exists():
+        pytest.skip("models/puma.yaml is not in this checkout")
+    plan = load_plan(str(path))
+    report = compile_taps(plan)
+    assert report.schedulable, render_taps(report)
+    text = render_taps(report)
+    assert text.count("#<TAP ") == len(report.taps) >= 3
+    out = tmp_path / "puma-taps.yaml"
+    write_tap_plan(report, str(out))
+    assert verify_latency(load_plan(str(out))).verified
+
+
+def test_symbolic_evidence_gives_the_same_taps(monkeypatch, puma):
+    """Above EXPLICIT_LIMIT states the compiler reads the latency engine's
+    evidence graph instead of the explicit one: same TAPs, same Max-pers."""
+    import circa_verify.taps as taps_module
+
+    plan, report = puma
+    monkeypatch.setattr(taps_module, "EXPLICIT_LIMIT", 0)
+    again = compile_taps(plan)
+    assert again.schedulable
+    assert [(t.test, t.max_per) for t in again.taps] == [(t.test, t.max_per) for t in report.taps]

@@ -90,6 +90,9 @@ class CuddSpace(EncodedSpace):
     def _exist(self, prepared: Any, u: Any) -> Any:
         return self._bdd.exist(prepared, u)
 
+    def _and_exist(self, prepared: Any, a: Any, b: Any) -> Any:
+        return _cudd.and_exists(a, b, prepared)
+
     def _prepare_point(self, point: Mapping[int, bool]) -> Any:
         return {self._varnames[i]: value for i, value in point.items()}
 

@@ -11,20 +11,19 @@ are excluded by the ``valid`` set, which every set of the space lies inside
 (the space's ``full``). One-hot (``n`` variables and an exactly-one
 constraint per feature) is also implemented, as ``encoding="onehot"``, only
 so that the choice can be measured. Measured with
-``benchmarks/bench_symbolic.py --encoding`` (closure of the alarm family of
-three-valued alarms and boolean lamps, cudd, greedy order, CPU seconds on
-the 2-core machine of BENCHMARKS.md):
+``benchmarks/bench_symbolic.py --encoding`` (closure of the alarm family,
+three-valued alarms and boolean lamps, on cudd with the greedy order; CPU
+seconds, chaining / breadth-first; BENCHMARKS.md has the whole table):
 
-======  ===============  ====================  ====================
-alarms  states           binary: nodes, s      one-hot: nodes, s
-======  ===============  ====================  ====================
-13      1,594,323        65, 0.011 (BFS 0.030)  130, 0.012 (BFS 0.055)
-20      3,486,784,401    100, 0.013 (BFS 0.19)  200, 0.015 (BFS 0.43)
-======  ===============  ====================  ====================
+- 13 alarms (1,594,323 states): binary 65 nodes, 0.012 / 0.032 s;
+  one-hot 130 nodes, 0.012 / 0.053 s;
+- 20 alarms (3.5e9 states): binary 100 nodes, 0.013 / 0.17 s; one-hot 200
+  nodes, 0.017 / 0.42 s;
+- 32 alarms (1.9e15 states), breadth-first: binary 2.3 s, one-hot 6.7 s.
 
 Binary needs fewer variables (2 instead of 3 for a three-valued feature),
-its BDDs have half the nodes here, and breadth-first closure runs about
-twice as fast; quantifying a feature away touches fewer levels. One-hot's
+its BDDs have half the nodes here, and breadth-first closure runs 1.7 to
+2.8 times as fast; quantifying a feature away touches fewer levels. One-hot's
 only advantage, a literal on one value being a single variable, does not pay
 for its exactly-one constraints. So binary is the default.
 
@@ -37,9 +36,10 @@ both. Start with the feature of largest total weight (ties: declaration
 order); then repeatedly append the unplaced feature whose weight to the
 placed ones, each discounted by ``2 ** -distance`` from the end of the order,
 is largest (ties: declaration order); a feature unconnected to the placed
-ones starts a new cluster the same way. It matters: declared order (all
-alarms, then all lamps) gives 40,955 nodes and 0.45 s at 13 alarms instead
-of 65 nodes and 0.011 s, and does not finish 20 alarms in a minute. Extra features (the engines' own
+ones starts a new cluster the same way. It matters: the declared order (all
+alarms, then all lamps) gives 40,955 nodes and 0.68 s at 13 alarms instead
+of 65 nodes and 0.012 s, and does not finish 20 alarms in a CPU minute.
+Extra features (the engines' own
 dimensions, named ``@...``, such as the pending ghost) come first, at the top
 of the BDD: a small mode variable above the world splits it into a few
 sub-BDDs that share structure. Each feature's variables are adjacent, most

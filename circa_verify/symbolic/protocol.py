@@ -74,7 +74,11 @@ class StateSpace(Protocol):
     # -- reading sets back --------------------------------------------------
     def count(self, states: StateSet) -> int: ...
     def pick(self, states: StateSet) -> dict[str, str] | None:
-        """One state of the set (deterministic for the same set), or None."""
+        """One state of the set (deterministic for the same set), or None.
+
+        The backends of ``circa_verify.symbolic`` return the least state
+        (value indices compared feature by feature in declaration order),
+        the same on every backend."""
     def iter_states(self, states: StateSet) -> Iterable[dict[str, str]]:
         """Every state, in a deterministic order (small sets only)."""
     def split(self, states: StateSet, feature: str) -> dict[str, StateSet]:

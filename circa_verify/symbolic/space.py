@@ -55,6 +55,7 @@ class EncodedSpace:
         self._literal_cache: dict[tuple[str, frozenset[str]], Any] = {}
         self._image_cache: dict[tuple[tuple[str, str], ...], tuple[Any, Any, Any]] = {}
         self._point_cache: dict[tuple[str, str], Any] = {}
+        self._guard_cache: dict[tuple[tuple[str, tuple[str, ...]], ...], Any] = {}
 
     # -- what a backend provides --------------------------------------------
     # (``_true``/``_false`` are attributes set by ``_init_bdd``)
@@ -92,6 +93,10 @@ class EncodedSpace:
 
     def _exist(self, prepared: Any, u: Any) -> Any:
         raise NotImplementedError
+
+    def _and_exist(self, prepared: Any, a: Any, b: Any) -> Any:
+        """``exists vars. a & b`` (a package may fuse the two: CUDD does)."""
+        return self._exist(prepared, self._and(a, b))
 
     def _prepare_point(self, point: Mapping[int, bool]) -> Any:
         """A backend's own form of a partial assignment, for :meth:`_let`."""
@@ -268,7 +273,22 @@ class EncodedSpace:
         self, states: StateSet, precondition: Iterable[Literal], assignments: Mapping[str, str]
     ) -> StateSet:
         """The image, under one outcome, of the states meeting ``precondition``."""
-        return self.image(self.conjunction_of(states, precondition), assignments)
+        guard = self._guard(precondition)
+        if not assignments:
+            return self._and(states, guard)
+        quantified, cube, _ = self._transfer(assignments)
+        return self._and(self._and_exist(quantified, states, guard), cube)
+
+    def _guard(self, literals: Iterable[Literal]) -> Any:
+        """The conjunction of ``literals`` over the codes (not cut to valid)."""
+        key = tuple(sorted((lit.feature, tuple(sorted(lit.allowed))) for lit in literals))
+        cached = self._guard_cache.get(key)
+        if cached is None:
+            cached = self._true
+            for feature, allowed in key:
+                cached = self._and(cached, self._literal_raw(feature, frozenset(allowed)))
+            self._guard_cache[key] = cached
+        return cached
 
     def conjunction_of(self, states: StateSet, literals: Iterable[Literal]) -> StateSet:
         """``states`` restricted to the states meeting every literal."""
@@ -280,10 +300,9 @@ class EncodedSpace:
     def successors(self, states: StateSet, transition: Transition) -> StateSet:
         """Where ``transition`` takes the states of ``states`` where it is
         enabled, over its non-failure outcomes (``failure`` is not a state)."""
-        enabled = self.conjunction_of(states, transition.pre)
-        if self._is_false(enabled):
-            return self._false
-        return self.image_many(enabled, (o.as_dict() for o in transition.outcomes if not o.failure))
+        return self.union_all(
+            self.post(states, transition.pre, o.as_dict()) for o in transition.outcomes if not o.failure
+        )
 
     def possibly(self, states: StateSet, precondition: Iterable[Literal]) -> bool:
         return not self._is_false(self.conjunction_of(states, precondition))

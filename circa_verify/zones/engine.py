@@ -117,7 +117,7 @@ class ZoneSearch:
             target = edge.target
             signature = (self.loop.invariant(edge.source), edge.guard, edge.resets, self.loop.invariant(target),
                          self.inactive(target) if target[0] is not None else None,
-                         target[0] is None or self.loop.is_violation(target))
+                         target[0] is None, self.loop.is_violation(target))
             self._signatures[id(edge)] = signature  # edges live as long as the closed loop
         key = (zone.tobytes(), signature)
         cached = self._posts.get(key, _MISSING)
