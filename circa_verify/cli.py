@@ -108,8 +108,12 @@ def _build_parser() -> argparse.ArgumentParser:
     lint.add_argument("files", nargs="+", metavar="FILE")
     _common(lint, engine=False, fmt=False)
 
-    check = sub.add_parser("check", help="re-check certificates against the files they name, without search")
+    check = sub.add_parser("check", help="re-check certificates (or replay zone counterexamples), without search",
+                           description="Re-check each certificate against the files it names, without search. "
+                                       "A counterexample written by '--engine zone --format json' is replayed "
+                                       "against the exact semantics instead (valid: it reaches failure).")
     check.add_argument("certs", nargs="+", metavar="CERT.json")
+    check.add_argument("--plan", metavar="PLAN.yaml", help="the plan a counterexample belongs to (default: the one it names)")
     _common(check, engine=False, fmt=False)
 
     synth = sub.add_parser("synth", help="synthesize a controller (DAP planning, TAP compilation, scheduling)")
@@ -322,11 +326,62 @@ def _cmd_lint(args, out: _Output) -> int:
     return EXIT_OK
 
 
+def _read_json(path: str):
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except OSError as error:
+        raise InputError(f"cannot read {path}: {error.strerror or error}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path} is not UTF-8 text") from None
+    except json.JSONDecodeError as error:
+        from .errors import SourceLocation
+
+        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
+
+
+def _is_counterexample(data) -> bool:
+    return isinstance(data, dict) and "evidence" not in data and ("trace" in data or "steps" in data)
+
+
+def _check_counterexample(path: str, data, args, out: _Output) -> bool:
+    """Replay a zone counterexample against SEMANTICS.md section 3."""
+    from .simulate import trace_from_json
+    from .zones.replay import replay_run
+
+    plan_path = args.plan
+    if plan_path is None:
+        named = data.get("plan") if isinstance(data, dict) else None
+        if not isinstance(named, str):
+            raise InputError(f"{path} names no plan", hint="give it with --plan PLAN.yaml")
+        candidates = [Path(named), Path(path).parent / named]
+        plan_path = next((str(c) for c in candidates if c.exists()), None)
+        if plan_path is None:
+            raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
+    plan = _load_plan(plan_path)
+    trace = trace_from_json(data)
+    if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
+        raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
+                         hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
+    result = replay_run(plan, trace)
+    if result.ok and result.reaches_failure:
+        out.result(f"{path}: valid counterexample: {result.message}")
+        return True
+    out.result(f"{path}: INVALID counterexample: {result.message}")
+    return False
+
+
 def _cmd_check(args, out: _Output) -> int:
     from .checker import check_certificate
 
     worst = EXIT_OK
     for path in args.certs:
+        if path.endswith(".json"):
+            data = _read_json(path)
+            if _is_counterexample(data):
+                if not _check_counterexample(path, data, args, out):
+                    worst = EXIT_VIOLATION
+                continue
         result = check_certificate(path)
         if result.ok:
             out.result(f"{path}: valid: {result.message}" if result.message else f"{path}: valid")

@@ -138,3 +138,34 @@ def test_python_dash_m_entry_point_exists():
     import importlib.util
 
     assert importlib.util.find_spec("circa_verify.__main__") is not None
+
+
+def test_check_replays_a_zone_counterexample_and_rejects_a_tampered_one(work, capsys):
+    plan = work / "emergency-tie.yaml"
+    assert main([str(plan), "--engine", "zone", "--format", "json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    trace = work / "trace.json"
+    trace.write_text(json.dumps(data))
+    assert main(["check", str(trace), "--plan", str(plan)]) == 0
+    assert "valid counterexample" in capsys.readouterr().out
+    data["trace"]["steps"][-1]["delay"] = "1"
+    trace.write_text(json.dumps(data))
+    assert main(["check", str(trace), "--plan", str(plan)]) == 1
+    assert "INVALID counterexample" in capsys.readouterr().out
+
+
+def test_check_of_a_zone_certificate(work, capsys):
+    cert = work / "zone.cert.json"
+    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
+    assert main(["check", str(cert)]) == 0
+    data = json.loads(cert.read_text())
+    assert data["engine"] == "zone"
+
+
+def test_no_cert_writes_nothing(work):
+    plan = work / "emergency.yaml"
+    plan.write_text(plan.read_text() + "certificate: emergency.cert.json\n")
+    assert main([str(plan), "--no-cert"]) == 0
+    assert not (work / "emergency.cert.json").exists()
+    assert main([str(plan)]) == 0
+    assert (work / "emergency.cert.json").exists()
