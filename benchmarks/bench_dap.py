@@ -50,7 +50,12 @@ def plan(domain, abstraction: bool, limit: float):
 
 def cell(result, wall: float, limit: float) -> list[str]:
     s = result.stats
-    found = "yes" if result.found else ("timeout" if wall >= limit else "no")
+    if result.found:
+        found = "yes"
+    elif wall >= limit:
+        found = "timeout"
+    else:
+        found = "budget" if result.why is not None and not result.why.proved else "no plan"
     return [found, str(s.nodes_created), str(s.plan_nodes if result.found else "-"), str(s.splits),
             str(s.backtracks), f"{s.seconds:.3f}"]
 

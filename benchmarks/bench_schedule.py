@@ -97,7 +97,7 @@ def taps_table() -> str:
     from circa_verify.taps import compile_taps
 
     root = Path(__file__).parents[1]
-    rows = ["| plan | rules -> TAPs | reachable states | path inequalities | loop | density | compile s | re-verified |",
+    rows = ["| plan | rules -> TAPs | reachable states | path inequalities | loop | density | compile s | loop found, plan re-verified |",
             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for path in sorted(list((root / "models").glob("*.yaml")) + list((root / "tests" / "taps_data").glob("*.yaml"))):
         plan = load_plan(str(path))

@@ -1467,6 +1467,7 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     # assignment failed ("lazy"). Each round's budget is four times the last
     # one's, so the total work stays within a small factor of the best phase's.
     step = min(_FIRST_STEP, budget)
+    slice_seconds = _FIRST_SLICE
     spent = 0
     result: SynthesisResult | None = None
     while True:
@@ -1474,6 +1475,11 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
         share = budget - spent if last else step
         for phase in ("eager", "classic", "lazy"):
             left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+            if step > _FIRST_STEP and not (last and phase == "classic"):
+                # after the first round, a round's phases also share a time
+                # slice (a DAP decision on coarse nodes costs more than a
+                # classic one)
+                left = slice_seconds if left is None else min(left, slice_seconds)
             part = share if phase == "classic" and last else min(share, step)
             result = plan_search(domain, concrete=phase == "classic", backend=backend, budget=max(1, part),
                                  test_time=test_time, seconds=left, verify=verify, planner="dap",
@@ -1501,8 +1507,11 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
             result.stats.phase = "classic"
             return result
         step *= 4
+        slice_seconds *= 4
 
 
+#: The first phase time slice of :func:`synthesize`'s portfolio (seconds).
+_FIRST_SLICE = 0.5  # (the second round's slice is four times this)
 #: The first phase budget of :func:`synthesize`'s portfolio (decisions).
 _FIRST_STEP = 500
 
@@ -1577,6 +1586,8 @@ def _stats_line(stats: SynthesisStats) -> str:
     line = (f"{stats.planner}: {stats.nodes_created} nodes created, {stats.splits} splits, "
             f"{stats.backtracks} backtracks, {stats.plan_nodes} plan nodes, {stats.taps} TAPs, "
             f"{stats.reachable_states} states in reachable nodes, {stats.seconds:.3f} s")
+    if stats.verified_reachable_states is not None:
+        line += f"; {stats.verified_reachable_states} reachable states (latency engine)"
     if stats.fallback:
         line += " (DAP gave up; the classic planner over concrete states decided)"
     return line
@@ -1590,6 +1601,10 @@ def render_no_plan(result: SynthesisResult) -> str:
     return text + "\n  " + _stats_line(result.stats)
 
 
+#: Plan nodes :func:`render_synthesis` lists before it abbreviates.
+_SHOWN_NODES = 40
+
+
 def render_synthesis(result: SynthesisResult) -> str:
     """The planner's answer as text: the nodes and their actions, the TAPs,
     the loop and the figures; or why there is no plan."""
@@ -1600,9 +1615,12 @@ def render_synthesis(result: SynthesisResult) -> str:
     if result.stats.verified_by:
         lines.append(f"  re-verified by the {result.stats.verified_by} engine ({result.stats.verify_seconds:.3f} s)")
     lines.append("  nodes (reachable abstract states -> action):")
-    for cube, action in result.nodes:
+    shown = result.nodes[:_SHOWN_NODES]
+    for cube, action in shown:
         text = " ".join(f"({f} {vs[0]})" if len(vs) == 1 else f"({f} (ONE-OF {' '.join(vs)}))" for f, vs in cube)
         lines.append(f"    {text or '(any state)'} -> {action or 'no-op'}")
+    if len(result.nodes) > len(shown):
+        lines.append(f"    ... and {len(result.nodes) - len(shown)} more")
     bounds = dict(result.response)
     lines.append("  TAPs:")
     for rule in result.plan.iter_rules():

@@ -46,7 +46,6 @@ def _node_label(graph: PlanGraph, node: PlanNode) -> str:
 def _trace_path(graph: PlanGraph, trace: Trace) -> tuple[list[int | None], set[tuple[int, int | None, str]]]:
     """The nodes and arcs of ``graph`` the trace walks through (as far as it
     matches: a zone trace may leave the latency graph)."""
-    index = {a: k for k, a in enumerate(graph.rule_actions)}
     node = graph.find(trace.initial, None)
     if node is None:
         return [], set()
@@ -58,10 +57,14 @@ def _trace_path(graph: PlanGraph, trace: Trace) -> tuple[list[int | None], set[t
             arcs.add((current, None, step.transition))
             path.append(None)
             break
-        ghost = index.get(step.ghost) if step.ghost is not None else None
-        following = graph.find(step.state, ghost)
-        if following is None:
+        # a pending ghost is named by its action: any rule of that action
+        ghosts = [None] if step.ghost is None else [i for i, a in enumerate(graph.rule_actions) if a == step.ghost]
+        found = [graph.find(step.state, g) for g in ghosts]
+        found = [f for f in found if f is not None and any(
+            a.source == current and a.target == f.id and a.transition == step.transition for a in graph.arcs)]
+        if not found:
             break
+        following = found[0]
         arcs.add((current, following.id, step.transition))
         path.append(following.id)
         current = following.id

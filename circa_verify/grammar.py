@@ -754,8 +754,8 @@ class _Builder:
         raw: _RawTime = field.value
         try:
             number = parse_decimal(str(raw.number))
-        except ValueError:  # pragma: no cover - the grammar only lexes decimals
-            raise self.at(raw.number, f"malformed time {raw.number}") from None
+        except ValueError as problem:  # the grammar only lexes decimals: too many digits
+            raise self.at(raw.number, f"time {raw.number}: {problem}") from None
         if number < 0:
             raise self.at(raw.number, f"{field.name} cannot be negative: {raw.number}")
         factor = Fraction(1)

@@ -282,7 +282,11 @@ class _PlanReader:
                                      + (f" ({hint})" if hint.startswith("did") else ""),
                                      "units: s, ms, us (or seconds, milliseconds, microseconds)")
                 factor = UNITS[unit.lower()]
-            value = parse_decimal(number) * factor
+            try:
+                value = parse_decimal(number) * factor
+            except ValueError as problem:
+                raise self.error(node, f"time {text!r} for {what}: {problem}",
+                                 "a time is a number of seconds (30, 0.1) or a string like 500ms, 12.5s, 250us") from None
         if value < 0:
             raise self.error(node, f"{what} cannot be negative: {format_time(value)}")
         return value

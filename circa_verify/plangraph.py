@@ -43,7 +43,7 @@ from typing import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 import networkx as nx
 
 from .bounds import response_bounds
-from .model import Kind, Plan, Transition
+from .model import Plan, Transition
 from .timeq import format_time, time_lt
 from .world import State, World
 

@@ -83,6 +83,7 @@ __all__ = [
     "find_unit_loop",
     "loop_is_valid",
     "exact_search",
+    "ExactResult",
     "shortest_loop",
     "harmonic_unit_loop",
     "DEFAULT_EXACT_LIMIT",
@@ -187,13 +188,16 @@ def _grid_of(values: Sequence[Fraction]) -> Fraction:
 # -- the exact search -----------------------------------------------------------
 
 @dataclass(frozen=True)
-class _Exact:
+class ExactResult:
+    """What :func:`exact_search` found: a loop, or (``complete``) a proof
+    that none exists, and the states visited."""
+
     loop: tuple[int, ...] | None
     complete: bool          # False: the budget ran out
     states: int
 
 
-def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = DEFAULT_EXACT_LIMIT) -> _Exact:
+def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = DEFAULT_EXACT_LIMIT) -> ExactResult:
     """Depth-first search of the "time since last start" graph (module doc).
 
     Integer runtimes and Max-pers. Returns a loop (a cycle of the graph) or,
@@ -206,7 +210,7 @@ def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = 
     if any(x <= 0 for x in r):
         raise ValueError(f"runtimes must be positive: {r}")
     if any(r[i] > m[i] for i in range(n)):
-        return _Exact(None, True, 0)
+        return ExactResult(None, True, 0)
     # Interchangeable TAPs (equal runtime and Max-per): states are taken up
     # to permutations inside each class. Canonical form: the a-values of a
     # class in ascending order, classes in a fixed order.
@@ -285,10 +289,10 @@ def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = 
                 cycle_from = on_path[nxt]
                 slots = path_moves[cycle_from:] + [slot]
                 loop = _unfold(path_states[cycle_from], slots, path_states, cycle_from, groups, bounds, slot_r, slot_class, n)
-                return _Exact(loop, True, visited)
+                return ExactResult(loop, True, visited)
             visited += 1
             if visited > limit:
-                return _Exact(None, False, visited)
+                return ExactResult(None, False, visited)
             on_path[nxt] = len(path_states)
             path_states.append(nxt)
             path_moves.append(slot)
@@ -302,7 +306,7 @@ def exact_search(runtimes: Sequence[int], max_pers: Sequence[int], limit: int = 
             dead.add(done)
             if path_moves:
                 path_moves.pop()
-    return _Exact(None, True, visited)
+    return ExactResult(None, True, visited)
 
 
 def _unfold(start: tuple[int, ...], slots: list[int], path_states, cycle_from, groups, bounds, slot_r, slot_class, n) -> tuple[int, ...]:

@@ -12,7 +12,9 @@ the RTS runs and the loop that runs them:
    espresso-style: each uncovered region state is expanded into a maximal
    cube that meets no reachable state outside the region (raising whole
    features first, then single values), the cubes are made irredundant by a
-   greedy cover, and the result is checked against the state sets. Regions
+   greedy cover; for small boolean encodings pyeda's espresso is run too
+   (:func:`espresso_cubes`) and the shorter test kept; the result is checked
+   against the state sets it came from. Regions
    are disjoint, so tests of different TAPs never hold together on a
    reachable state: the loop order cannot change what the controller does.
    A rule with an empty region needs no TAP and is dropped. Rules of the
@@ -75,6 +77,7 @@ __all__ = [
     "tap_plan_text",
     "write_tap_plan",
     "minimize",
+    "espresso_cubes",
     "preemption_inequalities",
     "fill_max_pers",
     "GRID",
@@ -308,9 +311,79 @@ def _reachable(graph: PlanGraph, world: World) -> set[tuple[int, ...]]:
     return states
 
 
+#: Boolean encodings up to this many variables are also given to espresso.
+ESPRESSO_VARIABLES = 12
+
+
+def espresso_cubes(sizes: Sequence[int], on: Iterable[tuple[int, ...]],
+                   off: Iterable[tuple[int, ...]]) -> tuple[Cube, ...] | None:
+    """pyeda's espresso on a boolean encoding: one variable per feature of
+    two values (set: the first value), one per value (one-hot) otherwise;
+    codes that are no state, and states in neither set, are don't-cares.
+    None when the encoding has more than ``ESPRESSO_VARIABLES`` variables."""
+    columns: list[tuple[int, int]] = []          # variable -> (feature, value it asserts)
+    for k, size in enumerate(sizes):
+        if size == 2:
+            columns.append((k, 0))
+        else:
+            columns.extend((k, v) for v in range(size))
+    if len(columns) > ESPRESSO_VARIABLES:
+        return None
+    from pyeda.inter import espresso_tts, exprvars, truthtable
+
+    def code(state: tuple[int, ...]) -> int:
+        bits = 0
+        for bit, (k, v) in enumerate(columns):
+            if state[k] == v:
+                bits |= 1 << bit
+        return bits
+
+    table = ["-"] * (1 << len(columns))
+    for state in off:
+        table[code(state)] = "0"
+    for state in on:
+        table[code(state)] = "1"
+    if "1" not in table:
+        return ()
+    variables = exprvars("x", len(columns))
+    (minimized,) = espresso_tts(truthtable(variables, "".join(table)))
+    text = str(minimized.to_dnf())
+    if text == "1":
+        return (tuple((1 << size) - 1 for size in sizes),)
+    terms = minimized.to_dnf()
+    terms = terms.xs if type(terms).__name__ == "OrOp" else (terms,)
+    cubes = []
+    for term in terms:
+        literals = term.xs if type(term).__name__ == "AndOp" else (term,)
+        cube = [(1 << size) - 1 for size in sizes]
+        for literal in literals:
+            name = str(literal)
+            negative = name.startswith("~")
+            k, v = columns[int(name.strip("~x[]"))]
+            mask = 1 << v
+            if sizes[k] == 2 and negative:
+                mask = 1 << (1 - v)
+            elif negative:
+                mask = ((1 << sizes[k]) - 1) & ~mask
+            cube[k] &= mask
+        cubes.append(tuple(cube))
+    return tuple(cubes)
+
+
+def _test_cost(cubes: Sequence[Cube], sizes: Sequence[int]) -> tuple[int, int]:
+    full = tuple((1 << s) - 1 for s in sizes)
+    return len(cubes), sum(_cost(c, full) for c in cubes)
+
+
 def _compile_test(world: World, region: set, reachable: set) -> tuple[tuple[Literal, ...], ...]:
     sizes = [len(f.values) for f in world.features]
-    cubes = minimize(sizes, region, reachable - region)
+    off = reachable - region
+    cubes = minimize(sizes, region, off)
+    other = espresso_cubes(sizes, region, off)
+    if other is not None and all(any(_inside(s, c) for c in other) for s in region) and \
+            not any(_inside(s, c) for s in off for c in other) and \
+            _test_cost(other, sizes) < _test_cost(cubes, sizes):
+        cubes = tuple(sorted(other, key=lambda c: (_cost(c, tuple((1 << z) - 1 for z in sizes)), c)))
     test = tuple(_literals(c, world) for c in cubes)
     # the check against the state sets it came from
     rule = Rule(0, test, "check")
@@ -605,8 +678,9 @@ def _schedule_and_check(plan: Plan, verdict: Verdict, compiled: Plan, groups, ba
         finite = [p for p in max_pers if p is not None]
         roomy = (max(finite) if finite else Fraction(0)) + sum(runtimes)
         windows = [p if p is not None else roomy for p in max_pers]
-        result = find_loop(runtimes, windows, grid=GRID)
-        if not result.schedulable and floor_values is not None:
+        last = floor_values is not None
+        result = find_loop(runtimes, windows, grid=GRID, explain=False, exact_limit=50_000)
+        if not result.schedulable and last:
             original = compiled.schedule.loop or tuple(range(len(rules)))
             if loop_is_valid(original, runtimes, windows):
                 result = replace(result, loop=tuple(original), method="the original loop", exists=True,
@@ -621,6 +695,13 @@ def _schedule_and_check(plan: Plan, verdict: Verdict, compiled: Plan, groups, ba
                     notes.append("no loop met the max-min Max-pers; filled again above the original separations")
                 break
             notes.append(f"the loop for '{label}' did not re-verify (this should not happen); trying again")
+        elif last:
+            # the report explains the max-min Max-pers (the primary choice):
+            # which TAPs clash and what would have to give
+            max_pers, binding = fill_max_pers(inequalities, runtimes, None)
+            finite = [p for p in max_pers if p is not None]
+            roomy = (max(finite) if finite else Fraction(0)) + sum(runtimes)
+            result = find_loop(runtimes, [p if p is not None else roomy for p in max_pers], grid=GRID, explain=True)
     separations = result.separations if result is not None and result.schedulable else None
     taps = []
     for k, rule in enumerate(rules):

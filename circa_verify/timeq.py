@@ -49,7 +49,27 @@ def parse_decimal(text: str) -> Fraction:
     """
     if not _DECIMAL.fullmatch(text.strip()):
         raise ValueError(f"not a decimal number: {text!r}")
+    check_decimal_size(text)
     return Fraction(text.strip())
+
+
+#: The most digits and the largest exponent a written time may have: beyond
+#: them a number is no time a controller has, and exact arithmetic on it
+#: would hang or overflow Python's int-to-text limit (QA finding).
+MAX_DIGITS = 40
+MAX_EXPONENT = 40
+
+
+def check_decimal_size(text: str) -> None:
+    """Raise ``ValueError`` (saying why) if the decimal ``text`` has more than
+    :data:`MAX_DIGITS` digits or an exponent beyond :data:`MAX_EXPONENT`."""
+    mantissa, _, exponent = text.strip().lower().partition("e")
+    digits = sum(ch.isdigit() for ch in mantissa)
+    if digits > MAX_DIGITS:
+        raise ValueError(f"{digits} digits is out of range (at most {MAX_DIGITS})")
+    magnitude = exponent.lstrip("+-").lstrip("0")
+    if len(magnitude) > 3 or (magnitude and int(magnitude) > MAX_EXPONENT):
+        raise ValueError(f"the exponent {exponent} is out of range (at most {MAX_EXPONENT} either way)")
 
 
 def unit_factor(unit: str) -> Fraction:

@@ -47,7 +47,6 @@ EXPECTED = {
 def replay(graph: PlanGraph, trace: Trace) -> None:
     """Fail unless ``trace`` is a path of arcs of ``graph`` from an initial
     node that ends where the trace's reason says."""
-    actions = {a: k for k, a in enumerate(graph.rule_actions)}
     node = graph.find(trace.initial, None)
     assert node is not None and node.initial, "the trace does not start in an initial node"
     for k, step in enumerate(trace.steps):
@@ -56,9 +55,14 @@ def replay(graph: PlanGraph, trace: Trace) -> None:
             arcs = [a for a in graph.arcs_from(node.id) if a.target is None and a.transition == step.transition]
             assert arcs, f"no arc {step.transition} to FAILURE from node {node.id}"
             break
-        ghost = None if step.ghost is None else actions[step.ghost]
-        following = graph.find(step.state, ghost)
-        assert following is not None, f"step {k + 1} leaves the plan graph"
+        # a pending ghost is named by its action: any rule of that action
+        ghosts = [None] if step.ghost is None else [i for i, a in enumerate(graph.rule_actions) if a == step.ghost]
+        candidates = [graph.find(step.state, g) for g in ghosts]
+        candidates = [c for c in candidates if c is not None and any(
+            a.target == c.id and a.transition == step.transition and a.kind == step.kind
+            for a in graph.arcs_from(node.id))]
+        assert candidates, f"step {k + 1} leaves the plan graph"
+        following = candidates[0]
         arcs = [a for a in graph.arcs_from(node.id)
                 if a.target == following.id and a.transition == step.transition and a.kind == step.kind]
         assert arcs, f"step {k + 1}: no arc {step.transition} ({step.kind}) from node {node.id} to {following.id}"

@@ -13,6 +13,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import circa_verify.latency as latency
 from circa_verify.certificate import write_certificate
 from circa_verify.checker import check_certificate
 from circa_verify.latency import verify_latency
@@ -99,6 +100,16 @@ def test_engine_equals_reference(plan):
             assert verdict.verified is expected, (backend, coarse, why)
             if not verdict.verified:
                 replay(graph, verdict.trace)
+    # the bounds evaluated on enumerated nodes instead of threshold sets
+    saved = latency.MAX_THRESHOLDS
+    latency.MAX_THRESHOLDS = 0
+    try:
+        verdict = verify_latency(plan, coarse=False)
+    finally:
+        latency.MAX_THRESHOLDS = saved
+    assert verdict.verified is expected, ("enumerated bounds", why)
+    if not verdict.verified:
+        replay(graph, verdict.trace)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -117,8 +128,13 @@ def test_every_proof_is_a_valid_certificate(tmp_path_factory, plan):
     located = replace(plan, path=str(plan_file), domain=replace(plan.domain, path=str(domain_file)))
     import circa_verify.plan as plan_module
 
-    for coarse in (True, False):
-        verdict = verify_latency(located, coarse=coarse, evidence=True)
+    for coarse, thresholds in ((True, latency.MAX_THRESHOLDS), (False, latency.MAX_THRESHOLDS), (False, 0)):
+        saved = latency.MAX_THRESHOLDS
+        latency.MAX_THRESHOLDS = thresholds
+        try:
+            verdict = verify_latency(located, coarse=coarse, evidence=True)
+        finally:
+            latency.MAX_THRESHOLDS = saved
         write_certificate(located, verdict, folder / "random.cert.json")
         original = plan_module.load_plan
         plan_module.load_plan = lambda path: located  # the files are stand-ins for the in-memory plan

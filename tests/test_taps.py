@@ -26,7 +26,7 @@ from circa_verify.latency import verify_latency
 from circa_verify.plan import load_plan
 from circa_verify.plangraph import explicit_plan_graph
 from circa_verify.planwriter import plan_text, yaml_scalar
-from circa_verify.taps import GRID, compile_taps, minimize, render_taps, tap_plan, write_tap_plan
+from circa_verify.taps import GRID, compile_taps, espresso_cubes, minimize, render_taps, tap_plan, write_tap_plan
 from circa_verify.world import World
 
 HERE = Path(__file__).parent / "taps_data"
@@ -198,11 +198,12 @@ def test_minimizer_is_exact_on_care_states(sizes, data):
     labels = data.draw(st.lists(st.sampled_from("01-"), min_size=len(states), max_size=len(states)))
     on = [s for s, l in zip(states, labels) if l == "1"]
     off = [s for s, l in zip(states, labels) if l == "0"]
-    cubes = minimize(sizes, on, off)
-    inside = lambda s: any(all(c[k] >> v & 1 for k, v in enumerate(s)) for c in cubes)
-    assert all(inside(s) for s in on)
-    assert not any(inside(s) for s in off)
-    assert len(cubes) <= max(1, len(on))
+    for cubes in (minimize(sizes, on, off), espresso_cubes(sizes, on, off)):
+        assert cubes is not None
+        inside = lambda s: any(all(c[k] >> v & 1 for k, v in enumerate(s)) for c in cubes)
+        assert all(inside(s) for s in on)
+        assert not any(inside(s) for s in off)
+        assert len(cubes) <= max(1, len(on))
 
 
 # -- the plan writer ------------------------------------------------------------------------
@@ -257,3 +258,21 @@ def test_symbolic_evidence_gives_the_same_taps(monkeypatch, puma):
     again = compile_taps(plan)
     assert again.schedulable
     assert [(t.test, t.max_per) for t in again.taps] == [(t.test, t.max_per) for t in report.taps]
+
+
+def test_no_loop_is_reported_with_what_would_have_to_give(tmp_path):
+    """Deadlines the stated R meet but no loop of these runtimes can: the
+    report names the clashing TAPs, the density and the factor on Max-per."""
+    plan = load_plan(str(HERE / "puma-tight.yaml"))
+    assert verify_latency(plan).verified
+    report = compile_taps(plan)
+    assert not report.schedulable and report.compiled is None
+    text = render_taps(report)
+    assert "Loop : none" in text
+    assert "no loop exists" in text and "exceeds 1" in text
+    assert "TAPs that cannot share a loop: " in text
+    assert "all Max-pers times" in text
+    assert report.schedule.exists is False and report.schedule.core
+    assert main(["taps", str(HERE / "puma-tight.yaml")]) == 1
+    assert main(["taps", str(HERE / "puma-tight.yaml"), "-o", str(tmp_path / "x.yaml")]) == 2
+    assert not (tmp_path / "x.yaml").exists()

@@ -1,0 +1,48 @@
+"""Regressions from adversarial QA of the inputs (see /work/notes/qa.md).
+
+Absurd numbers are bad input (exit 2, located), never a hang or an
+internal error: ``1e99999999`` used to hang Fraction(), and ``1e5000`` to
+crash on Python's int-to-text limit (exit 3).
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from circa_verify.cli import main
+
+DATA = Path(__file__).parent / "cli_data"
+PLAN = "domain: emergency.circa\ncontroller:\n  - when: {emergency: T}\n    do: push-emergency-button\n"
+
+
+@pytest.fixture()
+def work(tmp_path: Path) -> Path:
+    shutil.copy(DATA / "emergency.circa", tmp_path / "emergency.circa")
+    return tmp_path
+
+
+@pytest.mark.parametrize("value", ["1e99999999", "1e5000", "1e-5000", "1e41", "1" * 5000])
+def test_absurd_response_bound_is_located_bad_input(work, capsys, value):
+    (work / "plan.yaml").write_text(PLAN + f"response:\n  push-emergency-button: {value}\n")
+    assert main([str(work / "plan.yaml"), "--no-cert"]) == 2
+    err = capsys.readouterr().err
+    assert "plan.yaml:6:26: error:" in err and "out of range" in err and "^" in err
+
+
+@pytest.mark.parametrize("value", ["1e99999999", "1e5000", "1" * 5000])
+def test_absurd_domain_delay_is_located_bad_input(work, capsys, value):
+    text = (work / "emergency.circa").read_text()
+    assert "MIN-DELAY: 30 [seconds]" in text
+    (work / "emergency.circa").write_text(text.replace("MIN-DELAY: 30 [seconds]", f"MIN-DELAY: {value}"))
+    (work / "plan.yaml").write_text(PLAN)
+    assert main([str(work / "plan.yaml"), "--no-cert"]) == 2
+    err = capsys.readouterr().err
+    assert "emergency.circa:" in err and "error:" in err and "out of range" in err
+
+
+def test_large_but_sane_times_still_load(work, capsys):
+    (work / "plan.yaml").write_text(PLAN + "response:\n  push-emergency-button: 1e40\n")
+    assert main([str(work / "plan.yaml"), "--no-cert"]) == 1  # R = 1e40 s misses the 30 s deadline
