@@ -169,8 +169,8 @@ def _normalize_argv(argv: list[str]) -> list[str]:
 
 # -- output files ----------------------------------------------------------
 
-def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
-    """Write atomically; never overwrite an input the user wrote."""
+def _refuse_inputs(path: str, protect: Sequence[str]) -> None:
+    """Raise InputError if ``path`` is (or links to) one of the inputs."""
     target = Path(path)
     for source in protect:
         try:
@@ -178,6 +178,12 @@ def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[s
                 raise InputError(f"refusing to overwrite the input file {source}", hint="choose another output path")
         except OSError:
             pass
+
+
+def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
+    """Write atomically; never overwrite an input the user wrote."""
+    target = Path(path)
+    _refuse_inputs(path, protect)
     if target.exists() and not force:
         raise InputError(f"{path} exists already", hint="pass --force to overwrite it, or choose another path")
     parent = target.parent if str(target.parent) else Path(".")
@@ -237,8 +243,10 @@ def _cmd_verify(args, out: _Output) -> int:
     items = []
     worst = EXIT_OK
     reports = []
+    inputs = list(args.plans)
     for path in args.plans:
         plan = _load_plan(path)
+        inputs.append(plan.domain.path)
         if plan.rules is None:
             planned, synthesis = _synthesized(plan, args, out)
             if planned is None:
@@ -249,6 +257,8 @@ def _cmd_verify(args, out: _Output) -> int:
             plan = planned
         engine = _engine_for(plan, args)
         cert_path = None if args.no_cert else (args.cert or _plan_certificate_path(plan))
+        if cert_path:
+            _refuse_inputs(cert_path, [path, plan.domain.path])
         started = time.perf_counter()
         verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
         verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
@@ -272,7 +282,7 @@ def _cmd_verify(args, out: _Output) -> int:
         reports = [render_junit(items)]
     text = "\n".join(r.rstrip("\n") for r in reports if r)
     if args.output:
-        _write_file(args.output, text + "\n", protect=args.plans)
+        _write_file(args.output, text + "\n", protect=inputs)
     else:
         out.result(text)
     for plan, verdict in items:

@@ -44,7 +44,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Sequence, Union
 
-from .timeq import parse_time_text
+from .timeq import exact_decimal, parse_time_text
 
 __all__ = [
     "TimeLike",
@@ -92,21 +92,10 @@ def _decimal(value: Fraction) -> str:
     >>> _decimal(Fraction(151, 20)), _decimal(Fraction(30))
     ('7.55', '30')
     """
-    if value.denominator == 1:
-        return str(value.numerator)
-    rest, twos, fives = value.denominator, 0, 0
-    while rest % 2 == 0:
-        rest //= 2
-        twos += 1
-    while rest % 5 == 0:
-        rest //= 5
-        fives += 1
-    if rest != 1:
+    text = exact_decimal(value)
+    if text is None:
         raise ValueError(f"{value} s has no exact decimal form; give times in decimals")
-    digits = max(twos, fives)
-    scaled = abs(value) * 10**digits
-    text = str(scaled.numerator).rjust(digits + 1, "0")
-    return ("-" if value < 0 else "") + text[:-digits] + "." + text[-digits:]
+    return text
 
 
 def _seconds(value: Fraction) -> str:

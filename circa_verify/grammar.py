@@ -29,7 +29,7 @@ from typing import Iterable, Sequence
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
-from .errors import InputError, SourceLocation, did_you_mean
+from .errors import InputError, SourceLocation, did_you_mean, read_user_file
 from .model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, Span, Transition, canon_name, canon_value
 from .timeq import UNITS, parse_decimal
 
@@ -99,27 +99,7 @@ def load_domain(path: str) -> Domain:
     A missing, unreadable or undecodable file is an :class:`InputError`.
     """
     path = str(path)
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read()
-    except FileNotFoundError:
-        raise InputError(f"no such domain file: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"{path} is a directory, not a domain file") from None
-    except OSError as error:
-        raise InputError(f"cannot read domain file {path}: {error.strerror or error}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        line_start = data.rfind(b"\n", 0, error.start) + 1
-        column = len(data[line_start:error.start].decode("utf-8", "replace")) + 1
-        raise InputError(
-            f"the file is not valid UTF-8 (byte 0x{data[error.start]:02x})",
-            SourceLocation(path, line, column),
-            source_line=shown_line(data.split(b"\n")[line - 1].decode("utf-8", "replace")),
-            hint="save the domain file as UTF-8 text",
-        ) from None
+    text = read_user_file(path, "domain", shown_line)
     return parse_domain(text, path)
 
 

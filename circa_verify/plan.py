@@ -22,7 +22,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from .bounds import rule_runtimes, rule_timings
-from .errors import InputError, SourceLocation, did_you_mean
+from .errors import InputError, SourceLocation, did_you_mean, read_user_file
 from .grammar import load_domain, shown_line
 from .model import Domain, Kind, Literal, Plan, Rule, Schedule, Span, canon_name, canon_value
 from .timeq import UNITS, format_time, parse_decimal
@@ -101,26 +101,7 @@ def load_plan(path: str) -> Plan:
     ('(x nil)', 'a')
     """
     path = str(path)
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read()
-    except FileNotFoundError:
-        raise InputError(f"no such plan file: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"{path} is a directory, not a plan file") from None
-    except OSError as error:
-        raise InputError(f"cannot read plan file {path}: {error.strerror or error}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        line_start = data.rfind(b"\n", 0, error.start) + 1
-        column = len(data[line_start:error.start].decode("utf-8", "replace")) + 1
-        raw_lines = data.split(b"\n")
-        shown = shown_line(raw_lines[line - 1].decode("utf-8", "replace")) if line <= len(raw_lines) else ""
-        raise InputError(f"the file is not valid UTF-8 (byte 0x{data[error.start]:02x})",
-                         SourceLocation(path, line, column), source_line=shown,
-                         hint="save the plan file as UTF-8 text") from None
+    text = read_user_file(path, "plan", shown_line)
     lines = _YAML_LINES.split(text)  # the line breaks PyYAML counts
     node = _compose(text, path, lines)
     return _PlanReader(path, lines).read(node, None)

@@ -18,6 +18,7 @@ from fractions import Fraction
 from typing import Iterable, Sequence
 
 from .model import Literal, Plan, Rule
+from .timeq import exact_decimal
 
 __all__ = ["plan_text", "write_plan", "yaml_scalar", "time_text", "when_text"]
 
@@ -64,19 +65,7 @@ def time_text(value: Fraction) -> str:
 
 def _decimal(value: Fraction) -> str | None:
     """Exact decimal text, or None when the value has none (e.g. 1/3)."""
-    denominator, twos, fives = value.denominator, 0, 0
-    while denominator % 2 == 0:
-        denominator //= 2
-        twos += 1
-    while denominator % 5 == 0:
-        denominator //= 5
-        fives += 1
-    if denominator != 1:
-        return None
-    digits = max(twos, fives)
-    scaled = value * 10**digits
-    whole = str(scaled.numerator).rjust(digits + 1, "0")
-    return f"{whole[:-digits]}.{whole[-digits:]}" if digits else whole
+    return exact_decimal(value)
 
 
 def _literal_value(lit: Literal, values: Sequence[str]) -> str:

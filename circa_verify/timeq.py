@@ -15,6 +15,7 @@ __all__ = [
     "parse_decimal",
     "unit_factor",
     "parse_time_text",
+    "exact_decimal",
     "format_time",
     "format_us",
     "time_min",
@@ -115,26 +116,32 @@ def format_us(value: Time) -> str:
     return _decimal_text(value * 10**6)
 
 
-def _decimal_text(value: Fraction) -> str:
-    """Exact decimal text when the value has one, else a fraction."""
+def exact_decimal(value: Fraction) -> str | None:
+    """The exact decimal text of ``value``, or None when it has none.
+
+    >>> exact_decimal(Fraction(151, 20)), exact_decimal(Fraction(30)), exact_decimal(Fraction(1, 3))
+    ('7.55', '30', None)
+    """
     if value.denominator == 1:
         return str(value.numerator)
-    denominator = value.denominator
-    twos = fives = 0
-    while denominator % 2 == 0:
-        denominator //= 2
+    rest, twos, fives = value.denominator, 0, 0
+    while rest % 2 == 0:
+        rest //= 2
         twos += 1
-    while denominator % 5 == 0:
-        denominator //= 5
+    while rest % 5 == 0:
+        rest //= 5
         fives += 1
-    if denominator != 1:
-        return f"{value.numerator}/{value.denominator}"
+    if rest != 1:
+        return None
     digits = max(twos, fives)
-    scaled = value * 10**digits
-    sign = "-" if scaled < 0 else ""
-    whole = str(abs(scaled.numerator))
-    whole = whole.rjust(digits + 1, "0")
-    return f"{sign}{whole[:-digits]}.{whole[-digits:]}"
+    whole = str(abs(value * 10**digits).numerator).rjust(digits + 1, "0")
+    return ("-" if value < 0 else "") + whole[:-digits] + "." + whole[-digits:]
+
+
+def _decimal_text(value: Fraction) -> str:
+    """Exact decimal text when the value has one, else a fraction."""
+    text = exact_decimal(value)
+    return text if text is not None else f"{value.numerator}/{value.denominator}"
 
 
 def time_min(*values: Time) -> Time:

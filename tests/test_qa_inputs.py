@@ -46,3 +46,25 @@ def test_absurd_domain_delay_is_located_bad_input(work, capsys, value):
 def test_large_but_sane_times_still_load(work, capsys):
     (work / "plan.yaml").write_text(PLAN + "response:\n  push-emergency-button: 1e40\n")
     assert main([str(work / "plan.yaml"), "--no-cert"]) == 1  # R = 1e40 s misses the 30 s deadline
+
+
+def test_cert_never_overwrites_the_plan_or_domain(work, capsys):
+    plan = work / "plan.yaml"
+    plan.write_text(PLAN)
+    domain_text = (work / "emergency.circa").read_text()
+    assert main([str(plan), "--cert", str(plan)]) == 2
+    assert main([str(plan), "--cert", str(work / "emergency.circa")]) == 2
+    plan.write_text(PLAN + "certificate: plan.yaml\n")
+    assert main([str(plan)]) == 2
+    assert "refusing to overwrite the input file" in capsys.readouterr().err
+    assert plan.read_text() == PLAN + "certificate: plan.yaml\n"
+    assert (work / "emergency.circa").read_text() == domain_text
+
+
+def test_report_output_never_overwrites_the_domain(work, capsys):
+    plan = work / "plan.yaml"
+    plan.write_text(PLAN)
+    domain_text = (work / "emergency.circa").read_text()
+    assert main([str(plan), "--no-cert", "-o", str(work / "emergency.circa")]) == 2
+    assert "refusing to overwrite the input file" in capsys.readouterr().err
+    assert (work / "emergency.circa").read_text() == domain_text
