@@ -89,6 +89,7 @@ def parse_time_text(text: str) -> Fraction:
         raise ValueError(f"not a time: {text!r}")
     number, unit = match.groups()
     factor = unit_factor(unit) if unit else Fraction(1)
+    check_decimal_size(number)
     return Fraction(number) * factor
 
 

@@ -15,14 +15,14 @@ so that the choice can be measured. Measured with
 three-valued alarms and boolean lamps, on cudd with the greedy order; CPU
 seconds, chaining / breadth-first; BENCHMARKS.md has the whole table):
 
-- 13 alarms (1,594,323 states): binary 65 nodes, 0.012 / 0.032 s;
-  one-hot 130 nodes, 0.012 / 0.053 s;
-- 20 alarms (3.5e9 states): binary 100 nodes, 0.013 / 0.17 s; one-hot 200
-  nodes, 0.017 / 0.42 s;
-- 32 alarms (1.9e15 states), breadth-first: binary 2.3 s, one-hot 6.7 s.
+- 13 alarms (1,594,323 states): binary 65 nodes, 0.012 / 0.024 s;
+  one-hot 130 nodes, 0.012 / 0.038 s;
+- 20 alarms (3.5e9 states): binary 100 nodes, 0.013 / 0.097 s; one-hot 200
+  nodes, 0.016 / 0.18 s;
+- 32 alarms (1.9e15 states), breadth-first: binary 1.0 s, one-hot 2.8 s.
 
 Binary needs fewer variables (2 instead of 3 for a three-valued feature),
-its BDDs have half the nodes here, and breadth-first closure runs 1.7 to
+its BDDs have half the nodes here, and breadth-first closure runs 1.6 to
 2.8 times as fast; quantifying a feature away touches fewer levels. One-hot's
 only advantage, a literal on one value being a single variable, does not pay
 for its exactly-one constraints. So binary is the default.
@@ -37,7 +37,7 @@ order); then repeatedly append the unplaced feature whose weight to the
 placed ones, each discounted by ``2 ** -distance`` from the end of the order,
 is largest (ties: declaration order); a feature unconnected to the placed
 ones starts a new cluster the same way. It matters: the declared order (all
-alarms, then all lamps) gives 40,955 nodes and 0.68 s at 13 alarms instead
+alarms, then all lamps) gives 40,955 nodes and 0.44 s at 13 alarms instead
 of 65 nodes and 0.012 s, and does not finish 20 alarms in a CPU minute.
 Extra features (the engines' own
 dimensions, named ``@...``, such as the pending ghost) come first, at the top
