@@ -47,6 +47,7 @@ class _Output:
 
     def info(self, text: str) -> None:
         if not self.quiet:
+            sys.stdout.flush()
             sys.stderr.write(text + "\n")
 
 
@@ -242,29 +243,31 @@ def _cmd_verify(args, out: _Output) -> int:
 
     items = []
     worst = EXIT_OK
-    reports = []
-    inputs = list(args.plans)
+    reports: list[str] = []
+    # text goes out plan by plan; JSON, SARIF, JUnit and -o at the end, whole
+    streaming = args.format == "text" and not args.output
     for path in args.plans:
         plan = _load_plan(path)
-        inputs.append(plan.domain.path)
         if plan.rules is None:
             planned, synthesis = _synthesized(plan, args, out)
             if planned is None:
                 dap = _engine_module("dap", "the planner")
                 reports.append(dap.render_no_plan(synthesis))
+                if streaming:
+                    out.result(reports.pop())
                 worst = max(worst, EXIT_VIOLATION)
                 continue
             plan = planned
         engine = _engine_for(plan, args)
-        cert_path = None if args.no_cert else (args.cert or _plan_certificate_path(plan))
-        if cert_path:
-            _refuse_inputs(cert_path, [path, plan.domain.path])
+        cert_path = _certificate_path(plan, engine, args, out)
         started = time.perf_counter()
         verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
         verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
         items.append((plan, verdict))
         if args.format in ("text", "json"):
             reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
+            if streaming:
+                out.result(reports.pop())
         if verdict.verified and cert_path:
             from .certificate import write_certificate
 
@@ -280,14 +283,33 @@ def _cmd_verify(args, out: _Output) -> int:
         from .ci_formats import render_junit
 
         reports = [render_junit(items)]
-    text = "\n".join(r.rstrip("\n") for r in reports if r)
-    if args.output:
-        _write_file(args.output, text + "\n", protect=inputs)
-    else:
-        out.result(text)
+    elif args.format == "json" and len(args.plans) > 1:
+        reports = ["[\n" + ",\n".join(r.rstrip("\n") for r in reports) + "\n]"]
+    if not streaming:
+        text = "\n".join(r.rstrip("\n") for r in reports if r)
+        if args.output:
+            _write_file(args.output, text + "\n", protect=args.plans)
+        else:
+            out.result(text)
     for plan, verdict in items:
         _pictures(plan, verdict, args, out)
     return worst
+
+
+def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
+    """Where this run's certificate goes: ``--cert``, else the plan's
+    ``certificate:`` when the run uses the plan's own engine (another engine's
+    proof does not replace it), else nowhere."""
+    if args.no_cert:
+        return None
+    if args.cert:
+        return args.cert
+    named = _plan_certificate_path(plan)
+    if named and engine != (plan.engine or "latency"):
+        out.info(f"{plan.path}: the {engine} engine's proof is not written over {named} "
+                 f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
+        return None
+    return named
 
 
 def _plan_certificate_path(plan) -> str | None:

@@ -99,8 +99,13 @@ def _stats_text(verdict: Verdict) -> str:
         parts.append(f"{count} refinement" + ("" if count == 1 else "s"))
     if stats.get("reachable_states") is not None:
         parts.append(f"{stats['reachable_states']} reachable states")
-    if stats.get("zones") is not None:
-        parts.append(f"{stats['zones']} zones")
+    if stats.get("locations") is not None:
+        parts.append(f"{stats['locations']} locations")
+    for key in ("zones explored", "zones stored"):
+        if stats.get(key) is not None:
+            parts.append(f"{stats[key]} {key}")
+    if stats.get("seconds") is not None:
+        parts.append(f"{stats['seconds']:.3f} s")
     return ", ".join(parts)
 
 

@@ -169,3 +169,20 @@ def test_no_cert_writes_nothing(work):
     assert not (work / "emergency.cert.json").exists()
     assert main([str(plan)]) == 0
     assert (work / "emergency.cert.json").exists()
+
+
+def test_another_engine_does_not_replace_the_plans_certificate(work, capsys):
+    plan = work / "emergency.yaml"
+    plan.write_text(plan.read_text() + "certificate: emergency.cert.json\n")
+    assert main([str(plan)]) == 0
+    cert = work / "emergency.cert.json"
+    latency_proof = cert.read_bytes()
+    assert main([str(plan), "--engine", "zone"]) == 0
+    assert cert.read_bytes() == latency_proof
+    assert "use --cert" in capsys.readouterr().err
+
+
+def test_several_plans_in_json_make_one_array(work, capsys):
+    assert main([str(work / "emergency.yaml"), str(work / "emergency-tie.yaml"), "--format", "json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert [item["verdict"] for item in data] == ["verified", "violation"]

@@ -10,6 +10,7 @@ the diff.
 from __future__ import annotations
 
 import json
+import re
 import os
 from fractions import Fraction
 from pathlib import Path
@@ -48,7 +49,14 @@ def in_data(monkeypatch):
 def test_text_trace_matches_golden(in_data, case):
     plan = load_plan(f"{case}.yaml")
     verdict = verify_latency(plan)
+    assert verdict.stats.pop("seconds") >= 0  # the one figure that differs between runs
     _golden(f"latency-{case}.txt", render_verdict(plan, verdict, "text") + "\n")
+
+
+def test_verified_report_gives_nodes_arcs_refinements_and_time(in_data):
+    plan = load_plan("emergency.yaml")
+    summary = render_verdict(plan, verify_latency(plan), "text").splitlines()[1]
+    assert re.fullmatch(r"  \(2 plan-graph nodes, 2 arcs, 0 refinements, (\d+ reachable states, )?\d+\.\d{3} s\)", summary), summary
 
 
 @pytest.mark.parametrize("case", CASES)
