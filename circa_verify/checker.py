@@ -106,6 +106,10 @@ def check_certificate_data(data: dict[str, Any], base: Path) -> CheckResult:
         message = _check(data, base)
     except _Invalid as invalid:
         return CheckResult(False, str(invalid))
+    except (TypeError, KeyError, AttributeError, ValueError, IndexError, ZeroDivisionError) as error:
+        # A field of the wrong shape: the certificate proves nothing (the safe
+        # answer), and saying which field is more use than a traceback.
+        return CheckResult(False, f"malformed certificate: {type(error).__name__}: {error}")
     return CheckResult(True, message)
 
 

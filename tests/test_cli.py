@@ -186,3 +186,21 @@ def test_several_plans_in_json_make_one_array(work, capsys):
     assert main([str(work / "emergency.yaml"), str(work / "emergency-tie.yaml"), "--format", "json"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert [item["verdict"] for item in data] == ["verified", "violation"]
+
+
+@pytest.mark.parametrize("body", [
+    {"format": "circa-verify certificate 1", "files": {"domain": 5, "plan": "x"}},
+    {"format": "circa-verify certificate 1", "files": {"domain": {"path": []}, "plan": {}}},
+])
+def test_a_garbled_certificate_is_invalid_not_an_internal_error(work, capsys, body):
+    cert = work / "garbled.cert.json"
+    cert.write_text(json.dumps(body))
+    assert main(["check", str(cert)]) == 1
+    assert "INVALID" in capsys.readouterr().out
+
+
+def test_json_that_is_no_certificate_is_bad_input(work, capsys):
+    cert = work / "list.json"
+    cert.write_text("[1, 2, 3]")
+    assert main(["check", str(cert)]) == 2
+    assert "not a JSON certificate" in capsys.readouterr().err
