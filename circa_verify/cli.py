@@ -164,7 +164,7 @@ def _normalize_argv(argv: list[str]) -> list[str]:
             return argv
         if not os.path.exists(word) and "." not in word and difflib.get_close_matches(word, COMMANDS, n=1):
             raise _UsageError(f"circa-verify: error: unknown command {word!r} ({did_you_mean(word, COMMANDS, 'commands')})")
-        return argv[:position] + ["verify"] + argv[position:]
+        return ["verify"] + argv  # options may come before the plan: verify takes them anywhere
     return argv
 
 
@@ -246,8 +246,10 @@ def _cmd_verify(args, out: _Output) -> int:
     reports: list[str] = []
     # text goes out plan by plan; JSON, SARIF, JUnit and -o at the end, whole
     streaming = args.format == "text" and not args.output
+    inputs = list(args.plans)  # never overwritten: the plans and their domains
     for path in args.plans:
         plan = _load_plan(path)
+        inputs.append(plan.domain.path)
         if plan.rules is None:
             planned, synthesis = _synthesized(plan, args, out)
             if planned is None:
@@ -260,6 +262,8 @@ def _cmd_verify(args, out: _Output) -> int:
             plan = planned
         engine = _engine_for(plan, args)
         cert_path = _certificate_path(plan, engine, args, out)
+        if cert_path:
+            _refuse_inputs(cert_path, [path, plan.domain.path])
         started = time.perf_counter()
         verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
         verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
@@ -288,7 +292,7 @@ def _cmd_verify(args, out: _Output) -> int:
     if not streaming:
         text = "\n".join(r.rstrip("\n") for r in reports if r)
         if args.output:
-            _write_file(args.output, text + "\n", protect=args.plans)
+            _write_file(args.output, text + "\n", protect=inputs)
         else:
             out.result(text)
     for plan, verdict in items:

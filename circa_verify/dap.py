@@ -70,7 +70,7 @@ from __future__ import annotations
 import heapq
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Callable, Iterable, Sequence
 
@@ -89,6 +89,7 @@ __all__ = [
     "synthesize",
     "write_synthesized_plan",
     "plan_yaml",
+    "plan_search",
     "DEFAULT_BUDGET",
 ]
 

@@ -9,7 +9,6 @@ and the planners agree with a brute-force search on small random domains.
 from __future__ import annotations
 
 import itertools
-import os
 from fractions import Fraction
 from pathlib import Path
 
@@ -368,7 +367,7 @@ def test_random_domains_search_agrees_with_brute_force(domain: Domain) -> None:
     assert found[(True, False)] == brute_force(domain, response)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_domains())
 def test_random_domains_synthesize(domain: Domain) -> None:
     classic = synthesize_classic(domain, verify=False)

@@ -68,3 +68,9 @@ def test_report_output_never_overwrites_the_domain(work, capsys):
     assert main([str(plan), "--no-cert", "-o", str(work / "emergency.circa")]) == 2
     assert "refusing to overwrite the input file" in capsys.readouterr().err
     assert (work / "emergency.circa").read_text() == domain_text
+
+
+def test_common_options_may_come_before_the_plan(work, capsys):
+    (work / "plan.yaml").write_text(PLAN)
+    assert main(["--engine", "zone", "--no-cert", str(work / "plan.yaml")]) == 0
+    assert "verified (zone engine)" in capsys.readouterr().out
