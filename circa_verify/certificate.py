@@ -96,8 +96,30 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The certificate of a verified ``verdict`` as JSON-ready data."""
+def controller_data(plan: Plan) -> dict[str, Any]:
+    """The controller and loop of ``plan`` shaped like a plan file's
+    ``controller`` and ``schedule`` (for a certificate of a synthesized
+    controller, whose plan file has none: the checker rebuilds it from this)."""
+    from .planwriter import time_text
+
+    rules = []
+    for rule in plan.rules or ():
+        cubes = []
+        for cube in rule.test:
+            allowed: dict[str, set[str]] = {}
+            for literal in cube:
+                allowed[literal.feature] = allowed.get(literal.feature, set(literal.allowed)) & set(literal.allowed)
+            cubes.append({feature: sorted(values) for feature, values in sorted(allowed.items())})
+        rules.append({"when": cubes, "do": rule.action})
+    loop = list(plan.schedule.loop) if plan.schedule.loop else list(range(len(rules)))
+    return {"controller": rules, "schedule": {"test-time": time_text(plan.schedule.test_time), "loop": loop}}
+
+
+def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str], *,
+                     synthesized: bool = False) -> dict[str, Any]:
+    """The certificate of a verified ``verdict`` as JSON-ready data
+    (``synthesized``: the plan file has no controller; the certificate then
+    carries the one that was synthesized and verified)."""
     if not verdict.verified:
         raise ValueError("only a verified plan has a certificate")
     if plan.rules is None:
@@ -112,7 +134,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str])
         evidence = latency_evidence(verdict.evidence)
     else:
         evidence = _plain(verdict.evidence)
-    return {
+    data = {
         "format": FORMAT,
         "tool": "circa-verify",
         "tool_version": __version__,
@@ -127,6 +149,9 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str])
         ],
         "evidence": evidence,
     }
+    if synthesized:
+        data["synthesized"] = controller_data(plan)
+    return data
 
 
 def certificate_text(data: dict[str, Any]) -> str:
@@ -134,10 +159,11 @@ def certificate_text(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=True) + "\n"
 
 
-def write_certificate(plan: Plan, verdict: Verdict, path: str | os.PathLike[str]) -> None:
+def write_certificate(plan: Plan, verdict: Verdict, path: str | os.PathLike[str], *,
+                      synthesized: bool = False) -> None:
     """Write the certificate of a verified plan to ``path`` (byte-identical
     across runs on the same inputs)."""
-    text = certificate_text(certificate_data(plan, verdict, path))
+    text = certificate_text(certificate_data(plan, verdict, path, synthesized=synthesized))
     target = Path(path)
     if target.parent and not target.parent.exists():
         target.parent.mkdir(parents=True, exist_ok=True)

@@ -139,7 +139,17 @@ def _check(data: dict[str, Any], base: Path) -> str:
     if Path(plan.domain.path).resolve() != paths["domain"]:
         _fail(f"the plan's domain is {plan.domain.path}, not the certificate's {files['domain']['path']}")
     if plan.rules is None:
-        _fail("the plan has no controller")
+        synthesized = data.get("synthesized")
+        if not isinstance(synthesized, dict):
+            _fail("the plan has no controller, and the certificate carries no synthesized one")
+        from .plan import plan_from_data
+
+        try:
+            rebuilt = plan_from_data(dict(synthesized), plan.path, domain=plan.domain)
+        except InputError as error:
+            _fail(f"the synthesized controller in the certificate does not load: {error.message}")
+        plan = Plan(path=plan.path, domain=plan.domain, rules=rebuilt.rules, schedule=rebuilt.schedule,
+                    response=(), engine=plan.engine, certificate=plan.certificate, spans=plan.spans)
     engine = data.get("engine")
     if engine == "zone":
         from .zones.certcheck import check_zone_certificate

@@ -192,6 +192,11 @@ def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[s
         raise InputError(f"cannot write {path}: the folder {parent} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=parent)
     try:
+        # mkstemp makes the file private (0600): give it the mode a new file
+        # would have, or keep the mode of the file it replaces
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~umask)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)
         os.replace(tmp, target)
@@ -225,7 +230,7 @@ def _synthesized(plan, args, out: _Output):
     """A plan without a controller is planned first (INTERFACE.md s. 3)."""
     dap = _engine_module("dap", "the planner (a plan without a controller)")
     out.info(f"{plan.path}: no controller: synthesizing one")
-    result = dap.synthesize(plan.domain, backend=args.backend)
+    result = dap.synthesize(plan.domain, backend=args.backend, test_time=plan.schedule.test_time)
     if result.plan is None:
         return None, result
     return dap.with_plan_settings(result.plan, plan), result
@@ -250,15 +255,18 @@ def _cmd_verify(args, out: _Output) -> int:
     for path in args.plans:
         plan = _load_plan(path)
         inputs.append(plan.domain.path)
-        if plan.rules is None:
+        synthesized = plan.rules is None
+        if synthesized:
             planned, synthesis = _synthesized(plan, args, out)
+            dap = _engine_module("dap", "the planner")
             if planned is None:
-                dap = _engine_module("dap", "the planner")
                 reports.append(dap.render_no_plan(synthesis))
                 if streaming:
                     out.result(reports.pop())
                 worst = max(worst, EXIT_VIOLATION)
                 continue
+            if streaming and not args.quiet:
+                out.result(dap.render_synthesis(synthesis))
             plan = planned
         engine = _engine_for(plan, args)
         cert_path = _certificate_path(plan, engine, args, out)
@@ -275,7 +283,7 @@ def _cmd_verify(args, out: _Output) -> int:
         if verdict.verified and cert_path:
             from .certificate import write_certificate
 
-            write_certificate(plan, verdict, cert_path)
+            write_certificate(plan, verdict, cert_path, synthesized=synthesized)
             out.info(f"certificate written to {cert_path}")
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)

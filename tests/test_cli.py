@@ -204,3 +204,20 @@ def test_json_that_is_no_certificate_is_bad_input(work, capsys):
     cert.write_text("[1, 2, 3]")
     assert main(["check", str(cert)]) == 2
     assert "not a JSON certificate" in capsys.readouterr().err
+
+
+def test_a_plan_without_controller_is_synthesized_verified_and_certified(work, capsys):
+    plan = work / "open.yaml"
+    plan.write_text("domain: emergency.circa\nschedule:\n  test-time: 10ms\ncertificate: open.cert.json\n")
+    assert main([str(plan)]) == 0
+    out = capsys.readouterr().out
+    assert "PLAN FOUND" in out and "push-emergency-button" in out and "verified (latency engine)" in out
+    cert = work / "open.cert.json"
+    assert main(["check", str(cert)]) == 0
+    data = json.loads(cert.read_text())
+    assert data["synthesized"]["schedule"]["test-time"] == "10ms"
+    data["synthesized"]["controller"][0]["do"] = "no-such-action"
+    cert.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["check", str(cert)]) == 1
+    assert "synthesized controller" in capsys.readouterr().out
