@@ -327,7 +327,7 @@ def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
 def _plan_certificate_path(plan) -> str | None:
     if not plan.certificate:
         return None
-    return str(Path(plan.path).parent / plan.certificate)
+    return os.path.normpath(Path(plan.path).parent / plan.certificate)
 
 
 def _pictures(plan, verdict, args, out: _Output) -> None:
