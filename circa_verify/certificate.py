@@ -27,7 +27,7 @@ from . import __version__
 from .bounds import rule_timings
 from .model import Plan
 from .plangraph import PlanGraph
-from .results import Verdict
+from .results import Verdict, json_ready
 
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
 
@@ -86,16 +86,6 @@ def latency_evidence(graph: PlanGraph) -> dict[str, Any]:
     }
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Fraction):
-        return str(value)
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
-
-
 def controller_data(plan: Plan) -> dict[str, Any]:
     """The controller and loop of ``plan`` shaped like a plan file's
     ``controller`` and ``schedule`` (for a certificate of a synthesized
@@ -133,7 +123,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
             raise ValueError("latency evidence must be a PlanGraph")
         evidence = latency_evidence(verdict.evidence)
     else:
-        evidence = _plain(verdict.evidence)
+        evidence = json_ready(verdict.evidence)
     data = {
         "format": FORMAT,
         "tool": "circa-verify",

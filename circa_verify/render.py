@@ -18,7 +18,7 @@ from fractions import Fraction
 from typing import Any
 
 from .model import Plan
-from .results import Reason, Trace, TraceStep, Verdict
+from .results import Reason, Trace, TraceStep, Verdict, json_ready
 from .timeq import format_time
 
 __all__ = ["render_verdict", "render_trace", "trace_to_data", "verdict_to_data", "FORMATS"]
@@ -169,23 +169,13 @@ def trace_to_data(trace: Trace) -> dict[str, Any]:
     }
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Fraction):
-        return str(value)
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
-
-
 def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
     """A verdict as JSON-ready data."""
     return {
         "plan": str(plan.path),
         "engine": verdict.engine,
         "verdict": "verified" if verdict.verified else "violation",
-        "stats": _plain(dict(verdict.stats)),
+        "stats": json_ready(dict(verdict.stats)),
         "trace": None if verdict.trace is None else trace_to_data(verdict.trace),
     }
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-__all__ = ["TraceStep", "Reason", "Trace", "Verdict", "REASON_KINDS"]
+__all__ = ["TraceStep", "Reason", "Trace", "Verdict", "REASON_KINDS", "json_ready"]
 
 #: Why a run is a failure.
 REASON_KINDS = (
@@ -102,3 +102,15 @@ class Verdict:
     trace: Trace | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     evidence: Any = None
+
+
+def json_ready(value: Any) -> Any:
+    """``value`` with exact times as strings (``"29999/1000"``), tuples as
+    lists and keys as strings: what JSON output and certificates hold."""
+    if isinstance(value, Fraction):
+        return str(value)
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value

@@ -11,7 +11,7 @@ from dd import autoref as _autoref
 from dd import bdd as _ddbdd
 
 from .encoding import Encoding
-from .space import EncodedSpace
+from .dd_space import DDSpace
 
 __all__ = ["AutorefSpace"]
 
@@ -29,7 +29,7 @@ class _Manager(_ddbdd.BDD):
         pass
 
 
-class AutorefSpace(EncodedSpace):
+class AutorefSpace(DDSpace):
     """A state space whose sets are :class:`dd.autoref.Function` nodes."""
 
     backend = "autoref"
@@ -42,41 +42,7 @@ class AutorefSpace(EncodedSpace):
         manager = _Manager()
         self._bdd._bdd = manager
         self._bdd.vars = manager.vars
-        self._bdd.configure(reordering=False)
-        self._varnames = tuple(f"x{i}" for i in range(nbits))
-        if nbits:
-            self._bdd.declare(*self._varnames)
-        self._vars = tuple(self._bdd.var(n) for n in self._varnames)
-        self._nbits = nbits
-        self._true = self._bdd.true
-        self._false = self._bdd.false
-
-    def _var(self, index: int) -> Any:
-        return self._vars[index]
-
-    def _and(self, a: Any, b: Any) -> Any:
-        return a & b
-
-    def _or(self, a: Any, b: Any) -> Any:
-        return a | b
-
-    def _not(self, a: Any) -> Any:
-        return ~a
-
-    def _eq(self, a: Any, b: Any) -> bool:
-        return a == b
-
-    def _prepare_vars(self, bits: Sequence[int]) -> Any:
-        return [self._varnames[i] for i in bits]
-
-    def _exist(self, prepared: Any, u: Any) -> Any:
-        return self._bdd.exist(prepared, u)
-
-    def _prepare_point(self, point: Mapping[int, bool]) -> Any:
-        return {self._varnames[i]: value for i, value in point.items()}
-
-    def _let(self, prepared: Any, u: Any) -> Any:
-        return self._bdd.let(prepared, u)
+        self._declare(nbits)
 
     def _count(self, u: Any) -> int:
         return int(self._bdd.count(u, nvars=self._nbits))

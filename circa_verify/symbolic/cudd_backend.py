@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 from dd import cudd as _cudd
 
 from .encoding import Encoding
-from .space import EncodedSpace
+from .dd_space import DDSpace
 
 __all__ = ["CuddSpace"]
 
@@ -45,7 +45,7 @@ def _leak_at_exit() -> None:
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(bdd))
 
 
-class CuddSpace(EncodedSpace):
+class CuddSpace(DDSpace):
     """A state space whose sets are :class:`dd.cudd.Function` nodes."""
 
     backend = "cudd"
@@ -56,48 +56,14 @@ class CuddSpace(EncodedSpace):
     def _init_bdd(self, nbits: int) -> None:
         _sweep()
         self._bdd = _cudd.BDD()
-        self._bdd.configure(reordering=False)
         _MANAGERS.append((weakref.ref(self), self._bdd))
-        self._varnames = tuple(f"x{i}" for i in range(nbits))
-        if nbits:
-            self._bdd.declare(*self._varnames)
-        self._vars = tuple(self._bdd.var(n) for n in self._varnames)
-        self._nbits = nbits
-        self._true = self._bdd.true
-        self._false = self._bdd.false
-
-    def _var(self, index: int) -> Any:
-        return self._vars[index]
-
-    def _and(self, a: Any, b: Any) -> Any:
-        return a & b
-
-    def _or(self, a: Any, b: Any) -> Any:
-        return a | b
-
-    def _not(self, a: Any) -> Any:
-        return ~a
-
-    def _eq(self, a: Any, b: Any) -> bool:
-        return a == b
+        self._declare(nbits)
 
     def _is_false(self, a: Any) -> bool:
         return a == self._false
 
-    def _prepare_vars(self, bits: Sequence[int]) -> Any:
-        return [self._varnames[i] for i in bits]
-
-    def _exist(self, prepared: Any, u: Any) -> Any:
-        return self._bdd.exist(prepared, u)
-
     def _and_exist(self, prepared: Any, a: Any, b: Any) -> Any:
         return _cudd.and_exists(a, b, prepared)
-
-    def _prepare_point(self, point: Mapping[int, bool]) -> Any:
-        return {self._varnames[i]: value for i, value in point.items()}
-
-    def _let(self, prepared: Any, u: Any) -> Any:
-        return self._bdd.let(prepared, u)
 
     def _count(self, u: Any) -> int:
         approximate = self._bdd.count(u, nvars=self._nbits)
