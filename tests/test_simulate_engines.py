@@ -45,8 +45,9 @@ def test_simulation_agrees_with_the_exact_engine(name):
 def test_zone_counterexample_replays_to_failure(name):
     plan = load_plan(str(CASES / f"{name}.yaml"))
     verdict = verify_zone(plan)
-    if verdict.verified:
-        pytest.skip("verified: no counterexample")
+    if verdict.verified:  # nothing to replay: a proof carries no counterexample
+        assert verdict.trace is None
+        return
     data = json.loads(render_verdict(plan, verdict, "json"))
     report = replay(plan, data)
     assert report.failed, render_simulation(report)
