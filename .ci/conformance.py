@@ -1,7 +1,7 @@
 """Run every case of ../shared/spec/conformance through the circa-verify command.
 
-Each plan runs with both engines and its exit status must match the verdict
-of expected.json (0 verified, 1 violation); each bad input must exit 2 and
+Each plan runs with both engines (the latency engine on every BDD backend)
+and its exit status must match the verdict of expected.json (0 verified, 1 violation); each bad input must exit 2 and
 name the expected ``file:line`` on standard error. A case whose engine is not
 available (exit 3 saying so) is listed by name as pending, never skipped in
 silence. Exit status: 0 when every case matches (pending ones listed), 1 when
@@ -34,6 +34,9 @@ def main() -> int:
             runs = [("lint", [tool, "lint", name] if name.endswith(".circa") else [tool, name])]
         else:
             runs = [(engine, [tool, name, "--engine", engine]) for engine in ("latency", "zone")]
+            # the latency engine's verdict must not depend on the BDD package
+            runs += [(f"latency/{backend}", [tool, name, "--engine", "latency", "--backend", backend])
+                     for backend in ("cudd", "autoref", "pyeda")]
         for label, command in runs:
             result = run(command, cases)
             case = f"{name} [{label}]"
@@ -46,9 +49,9 @@ def main() -> int:
                 ok = result.returncode == 2 and location + ":" in result.stderr and "Traceback" not in result.stderr
                 detail = f"exit {result.returncode}, wanted 2 naming {location}"
             else:
-                wanted = EXIT_OF[want[label]]
+                wanted = EXIT_OF[want[label.split("/")[0]]]
                 ok = result.returncode == wanted
-                detail = f"exit {result.returncode}, wanted {wanted} ({want[label]}: {want['why']})"
+                detail = f"exit {result.returncode}, wanted {wanted} ({want[label.split('/')[0]]}: {want['why']})"
             if ok:
                 passed += 1
                 print(f"ok      {case}")
