@@ -252,8 +252,16 @@ def _cmd_verify(args, out: _Output) -> int:
     # text goes out plan by plan; JSON, SARIF, JUnit and -o at the end, whole
     streaming = args.format == "text" and not args.output
     inputs = list(args.plans)  # never overwritten: the plans and their domains
+    bad_input = False
     for path in args.plans:
-        plan = _load_plan(path)
+        try:
+            plan = _load_plan(path)
+        except InputError as error:
+            # one bad plan does not stop the others: report it, go on, exit 2
+            sys.stdout.flush()
+            sys.stderr.write(error.render() + "\n")
+            bad_input = True
+            continue
         inputs.append(plan.domain.path)
         synthesized = plan.rules is None
         if synthesized:
@@ -305,7 +313,7 @@ def _cmd_verify(args, out: _Output) -> int:
             out.result(text)
     for plan, verdict in items:
         _pictures(plan, verdict, args, out)
-    return worst
+    return EXIT_BAD_INPUT if bad_input else worst
 
 
 def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
@@ -337,7 +345,15 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
         from .dot import render_dot
         from .plangraph import explicit_plan_graph
 
-        dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
+        if verdict.engine == "latency":
+            dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
+        else:
+            # the picture is the latency plan graph: say so, since its arcs
+            # (to FAILURE, say) need not be runs of the exact semantics
+            caption = (f"latency plan graph (SEMANTICS.md section 4) of {plan.path}; the {verdict.engine} engine "
+                       f"{'verified' if verdict.verified else 'refuted'} this plan: arcs here may be latency pessimism")
+            dot_text = render_dot(explicit_plan_graph(plan), None)
+            dot_text = dot_text.replace("{", "{\n  label=" + json.dumps(caption) + ";\n  labelloc=t;", 1)
         if args.dot:
             _write_file(args.dot, dot_text, protect=[plan.path, plan.domain.path])
             out.info(f"plan graph written to {args.dot}")

@@ -1005,7 +1005,7 @@ def _reason(loop: _Loop, fix: _Fixpoint, node: Mapping[str, str]) -> tuple[Reaso
         if not t.leads_to_failure or not sp.subset(here, loop.allowed(t, fix.reached, fix.unpreempted)):
             continue
         d, source = dwell(loop.world, loop.response, state, ghost)
-        lmin, story = _lmin_at(loop, fix, t, node) if t.dmin > 0 else (Fraction(0), "an event: L_min = 0")
+        lmin, story = _lmin_at(loop, fix, t, node) if t.dmin > 0 else (Fraction(0), ("an event: L_min = 0" if t.kind is Kind.EVENT else "MIN-DELAY 0: L_min = 0"))
         if d is None:
             left_text = "D_max = inf (no rule applies)"
             label = "D_max"

@@ -221,3 +221,20 @@ def test_a_plan_without_controller_is_synthesized_verified_and_certified(work, c
     capsys.readouterr()
     assert main(["check", str(cert)]) == 1
     assert "synthesized controller" in capsys.readouterr().out
+
+
+def test_one_bad_plan_does_not_stop_the_others(work, capsys):
+    status = main([str(work / "emergency-tie.yaml"), str(work / "emergency-typo.yaml"),
+                   str(work / "emergency.yaml"), "--no-cert", "--quiet"])
+    assert status == 2
+    captured = capsys.readouterr()
+    assert "emergency-tie.yaml: VIOLATION" in captured.out
+    assert "emergency.yaml: verified" in captured.out
+    assert "emergency-typo.yaml:3:" in captured.err
+
+
+def test_zone_picture_says_it_is_the_latency_plan_graph(work):
+    dot = work / "graph.dot"
+    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone", "--dot", str(dot)]) == 0
+    text = dot.read_text()
+    assert text.startswith("digraph") and "latency plan graph" in text and "zone engine verified" in text
