@@ -75,9 +75,10 @@ def _engine_module(name: str, feature: str):
 
 # -- shared options --------------------------------------------------------
 
-def _common(parser: argparse.ArgumentParser, *, engine: bool = True, fmt: bool = True) -> None:
+def _common(parser: argparse.ArgumentParser, *, engine: bool = True, fmt: bool = True, backend: bool | None = None) -> None:
     if engine:
         parser.add_argument("--engine", choices=ENGINES, help="latency (the seed's CIRCA model, default) or zone (exact dense time)")
+    if engine if backend is None else backend:
         parser.add_argument("--backend", choices=BACKENDS, default="auto", help="BDD package (auto picks the fastest installed)")
     if fmt:
         parser.add_argument("--format", choices=FORMATS, default="text", help="output format")
@@ -128,7 +129,8 @@ def _build_parser() -> argparse.ArgumentParser:
     taps.add_argument("plan", metavar="PLAN.yaml")
     taps.add_argument("-o", "--output", metavar="OUT.yaml", help="write the compiled TAPs and loop back as a plan")
     taps.add_argument("--force", action="store_true", help="overwrite an existing output file")
-    _common(taps, fmt=False)
+    # Max-per rests on the latency plan graph (SEMANTICS.md section 4): no --engine here
+    _common(taps, engine=False, fmt=False, backend=True)
 
     export = sub.add_parser("export", help="the closed loop as a UPPAAL or TChecker model")
     export.add_argument("plan", metavar="PLAN.yaml")

@@ -77,7 +77,9 @@ def _step_lines(plan: Plan, number: int, step: TraceStep) -> list[str]:
 
 def render_trace(plan: Plan, trace: Trace) -> str:
     """The counterexample as numbered text lines (no trailing newline)."""
-    title = "latency bounds" if trace.engine == "latency" else "exact timed run"
+    title = {"latency": "latency bounds", "zone": "exact timed run"}.get(trace.engine, f"{trace.engine} run")
+    if trace.engine == "simulate":
+        title = "simulated failing run"
     lines = [f"Counterexample ({title}), from an initial state:"]
     initial = ", ".join(f"{f}={v}" for f, v in trace.initial)
     lines.append(f"  0. initial: {initial}  [{_rule_text(plan, trace.initial_rule)}]")
