@@ -183,15 +183,27 @@ def _refuse_inputs(path: str, protect: Sequence[str]) -> None:
             pass
 
 
-def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
-    """Write atomically; never overwrite an input the user wrote."""
+def _check_output(path: str | None, *, force: bool = True, protect: Sequence[str] = ()) -> None:
+    """Refuse an output path before any work is done: an input the user
+    wrote, an existing file without --force, or a folder that is missing."""
+    if path is None:
+        return
     target = Path(path)
     _refuse_inputs(path, protect)
     if target.exists() and not force:
         raise InputError(f"{path} exists already", hint="pass --force to overwrite it, or choose another path")
+    if target.is_dir():
+        raise InputError(f"cannot write {path}: it is a folder")
     parent = target.parent if str(target.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"cannot write {path}: the folder {parent} does not exist")
+
+
+def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
+    """Write atomically; never overwrite an input the user wrote."""
+    _check_output(path, force=force, protect=protect)
+    target = Path(path)
+    parent = target.parent if str(target.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=parent)
     try:
         # mkstemp makes the file private (0600): give it the mode a new file
@@ -246,6 +258,8 @@ def _cmd_verify(args, out: _Output) -> int:
     for option in ("dot", "svg", "timeline"):
         if getattr(args, option) and len(args.plans) > 1:
             raise InputError(f"--{option} draws one plan: give one plan with it")
+    for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
+        _check_output(option, protect=args.plans)
     from .render import render_verdict
 
     items = []
@@ -281,7 +295,7 @@ def _cmd_verify(args, out: _Output) -> int:
         engine = _engine_for(plan, args)
         cert_path = _certificate_path(plan, engine, args, out)
         if cert_path:
-            _refuse_inputs(cert_path, [path, plan.domain.path])
+            _check_output(cert_path, protect=[path, plan.domain.path])
         started = time.perf_counter()
         verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
         verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
@@ -458,8 +472,7 @@ def _cmd_synth(args, out: _Output) -> int:
 
     domain = load_domain(args.domain)
     dap = _engine_module("dap", "the planner (synth)")
-    if Path(args.output).exists() and not args.force:
-        raise InputError(f"{args.output} exists already", hint="pass --force to overwrite it, or choose another path")
+    _check_output(args.output, force=args.force, protect=[args.domain])
     result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     out.result(dap.render_synthesis(result))
     if result.plan is None:
@@ -472,6 +485,7 @@ def _cmd_synth(args, out: _Output) -> int:
 
 def _cmd_taps(args, out: _Output) -> int:
     plan = _load_plan(args.plan)
+    _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     taps = _engine_module("taps", "the TAP compiler")
     report = taps.compile_taps(plan, backend=args.backend)
     out.result(taps.render_taps(report))
@@ -487,6 +501,7 @@ def _cmd_export(args, out: _Output) -> int:
     plan = _load_plan(args.plan)
     if plan.rules is None:
         raise InputError(f"{args.plan} has no controller to export", hint="run 'circa-verify synth' first")
+    _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     if args.to == "tchecker":
         module = _engine_module("export.tchecker", "the TChecker exporter")
         _write_file(args.output, module.export_tchecker(plan), force=args.force, protect=[args.plan, plan.domain.path])

@@ -238,3 +238,17 @@ def test_zone_picture_says_it_is_the_latency_plan_graph(work):
     assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone", "--dot", str(dot)]) == 0
     text = dot.read_text()
     assert text.startswith("digraph") and "latency plan graph" in text and "zone engine verified" in text
+
+
+@pytest.mark.parametrize("argv", [
+    ["synth", "{work}/emergency.circa", "-o", "{work}/missing/plan.yaml"],
+    ["{work}/emergency.yaml", "--cert", "{work}/missing/c.json"],
+    ["taps", "{work}/emergency.yaml", "-o", "{work}/missing/t.yaml"],
+    ["export", "{work}/emergency.yaml", "--to", "tchecker", "-o", "{work}/missing/m.tck"],
+])
+def test_an_unwritable_output_is_refused_before_any_work(work, capsys, argv):
+    assert main([word.format(work=work) for word in argv]) == 2
+    captured = capsys.readouterr()
+    assert "does not exist" in captured.err
+    assert "PLAN FOUND" not in captured.out and "verified" not in captured.out
+    assert not (work / "missing").exists()
