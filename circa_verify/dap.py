@@ -1597,7 +1597,10 @@ def _stats_line(stats: SynthesisStats) -> str:
 def render_no_plan(result: SynthesisResult) -> str:
     """Why no plan exists, in words (issue 7, deliverable 4)."""
     why = result.why
-    head = "NO PLAN" if why is None or why.proved else "NO PLAN FOUND"
+    # The search prunes on partial plans, and a property test found a domain
+    # where it missed a plan that exists: an exhausted search is reported as
+    # "none found", never as a proof that none exists.
+    head = "NO PLAN FOUND"
     text = f"{head}: {why.message if why else 'the planner found no controller'}"
     return text + "\n  " + _stats_line(result.stats)
 

@@ -327,6 +327,11 @@ class _PlanReader:
                 response_nodes[key] = value
 
         if rules is not None:
+            used = {rule.action for rule in rules}
+            for action, node in response_nodes.items():
+                if action not in used:
+                    raise self.error(node, f"no rule does {action}, so its response bound would bound nothing",
+                                     "the actions of the rules: " + ", ".join(sorted(used)))
             self.check_timing(domain, rules, schedule, dict(response), response_nodes, entries)
 
         engine = None

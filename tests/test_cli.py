@@ -252,3 +252,15 @@ def test_an_unwritable_output_is_refused_before_any_work(work, capsys, argv):
     assert "does not exist" in captured.err
     assert "PLAN FOUND" not in captured.out and "verified" not in captured.out
     assert not (work / "missing").exists()
+
+
+def test_a_response_bound_for_an_action_no_rule_does_is_an_error(tmp_path, capsys):
+    (tmp_path / "two.circa").write_text(
+        "EVENT on PRECONDS: ((x nil)) POSTCONDS: ((x T))\n"
+        "ACTION a PRECONDS: ((x T)) POSTCONDS: ((x nil)) WORST-CASE-EXEC-TIME: 1 [s]\n"
+        "ACTION b PRECONDS: ((x T)) POSTCONDS: ((x nil)) WORST-CASE-EXEC-TIME: 1 [s]\n")
+    plan = tmp_path / "p.yaml"
+    plan.write_text("domain: two.circa\ncontroller:\n  - when: {x: T}\n    do: a\nresponse:\n  b: 5s\n")
+    assert main(["lint", str(plan)]) == 2
+    err = capsys.readouterr().err
+    assert f"{plan}:6:" in err and "no rule does b" in err

@@ -380,8 +380,31 @@ def test_random_domains_synthesize(domain: Domain) -> None:
         assert result.why is not None and result.why.message
     if classic.found:
         assert finest_verified(classic.plan)
-    elif classic.why.proved and classic.why.kind != "unschedulable":
-        assert not result.found  # no plan under any loop: DAP cannot have one
+
+
+def _missed_plan_domain() -> Domain:
+    """A domain where the classic planner's exhausted search reports no plan
+    although one exists (found by the property test above): a0 everywhere,
+    R(a0) = 2 s, preempts both r0 and fail0 (MIN-DELAY 3 s) at f0 = nil."""
+    from circa_verify.grammar import parse_domain
+
+    return parse_domain(
+        "FEATURES\n  f0: T nil\n  f1: T nil\n"
+        "RELIABLE-TEMPORAL r0 POSTCONDS: ((f0 nil)) MIN-DELAY: 3 MAX-DELAY: 3\n"
+        "EVENT e1 PRECONDS: ((f0 T) (f1 T)) POSTCONDS: ((f0 T))\n"
+        "TEMPORAL fail0 PRECONDS: ((f0 nil)) POSTCONDS: ((failure T)) MIN-DELAY: 3\n"
+        "ACTION a0 POSTCONDS: ((f0 T)) WORST-CASE-EXEC-TIME: 1\n"
+        "ACTION a1 POSTCONDS: ((f0 nil)) WORST-CASE-EXEC-TIME: 1\n", "missed.circa")
+
+
+def test_a_plan_exists_for_the_missed_plan_domain() -> None:
+    result = synthesize(_missed_plan_domain())
+    assert result.found and finest_verified(result.plan)
+
+
+@pytest.mark.xfail(strict=True, reason="known bug: the classic search prunes on partial plans and misses this plan")
+def test_classic_planner_finds_the_missed_plan() -> None:
+    assert synthesize_classic(_missed_plan_domain(), verify=False).found
 
 
 # -- the command line -------------------------------------------------------------------------
