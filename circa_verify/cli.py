@@ -237,7 +237,15 @@ def _run_engine(plan, engine: str, backend: str, evidence: bool):
         module = _engine_module("latency", "the latency engine")
         return module.verify_latency(plan, backend=backend, evidence=evidence)
     module = _engine_module("zones.engine", "the zone engine (--engine zone)")
-    return module.verify_zone(plan, evidence=evidence)
+    progress = None
+    if sys.stderr.isatty():
+        def progress(explored: int, waiting: int) -> None:
+            sys.stderr.write(f"\r  zone search: {explored} zones explored, {waiting} waiting ")
+            sys.stderr.flush()
+    verdict = module.verify_zone(plan, evidence=evidence, progress=progress)
+    if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
+        sys.stderr.write("\n")
+    return verdict
 
 
 def _synthesized(plan, args, out: _Output):

@@ -57,3 +57,17 @@ def test_exports_are_written(work):
     assert main(["export", str(work / "handover-one-rule.yaml"), "--to", "uppaal", "-o", str(xml_target)]) == 0
     assert "<nta>" in xml_target.read_text()
     assert (work / "out.q").read_text().strip().endswith(")")
+
+
+def test_long_zone_searches_report_progress(tmp_path):
+    from circa_verify.families import alarms, write_family
+    from circa_verify.plan import load_plan
+    from circa_verify.zones.engine import verify_zone
+
+    domain_text, plan_text = alarms(6, 78)  # the smallest deadline that verifies: 2,315 zones
+    _, plan_path = write_family(tmp_path, "alarms-6", domain_text, plan_text)
+    plan = load_plan(str(plan_path))
+    seen = []
+    verdict = verify_zone(plan, progress=lambda explored, waiting: seen.append((explored, waiting)))
+    assert verdict.stats["zones explored"] >= 2000, verdict.stats
+    assert seen and seen[0][0] == 2000 and all(e % 2000 == 0 for e, _ in seen)

@@ -153,7 +153,9 @@ class ZoneSearch:
             return None
         return result if self._abstract(result, target) else None
 
-    def run(self, stop_at_violation: bool = True) -> SearchResult:
+    def run(self, stop_at_violation: bool = True, progress=None, every: int = 2000) -> SearchResult:
+        """Explore the zone graph; ``progress(explored, waiting)`` is called
+        every ``every`` explored zones (for a progress line: engines never print)."""
         loop = self.loop
         out = SearchResult()
         zones: list[np.ndarray] = []
@@ -211,6 +213,8 @@ class ZoneSearch:
             if not alive[node]:
                 continue
             out.explored += 1
+            if progress is not None and out.explored % every == 0:
+                progress(out.explored, len(waiting))
             zone = zones[node]
             for edge in loop.edges(locations[node]):
                 successor = self.post(zone, edge)
@@ -240,13 +244,14 @@ class ZoneSearch:
         return out
 
 
-def verify_zone(plan: Plan, *, evidence: bool = False) -> Verdict:
+def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict:
     """Decide SEMANTICS.md section 3 exactly for ``plan`` (engine ``zone``).
 
     A violation comes with an exact timed counterexample (a
     :class:`~circa_verify.results.Trace` whose steps carry the delay before
     each step); a verified plan, when ``evidence`` is asked for, with the
     reachable symbolic states as an inductive invariant (JSON-ready).
+    ``progress(explored, waiting)`` is called now and then on long searches.
     """
     from .trace import build_trace
     from .replay import replay_run
@@ -254,7 +259,7 @@ def verify_zone(plan: Plan, *, evidence: bool = False) -> Verdict:
     started = time.perf_counter()
     loop = build_closed_loop(plan)
     search = ZoneSearch(loop)
-    result = search.run()
+    result = search.run(progress=progress)
     stats = {
         "locations": result.locations,
         "zones explored": result.explored,
