@@ -327,6 +327,10 @@ class _Graph:
         # provenance, for conflict-directed backjumping
         self.parent: dict[tuple[int, int], tuple[tuple[int, int], int, int] | None] = {}
         self.wsrc: dict[tuple[int, tuple[int, int]], tuple[int, int]] = {}
+        #: the label ``(kind, t)`` of the arc ``wsrc -> node`` that set ``W``: a
+        #: timed nonvolitional arc exists only while ``t`` is not preempted
+        #: at its source, so the explanation must follow ``W(t, source)`` too
+        self.wlabel: dict[tuple[int, tuple[int, int]], tuple[int, int]] = {}
         self.leaf_parent: dict[int, int] = {}
         self.created_by: dict[int, int] = {}
         self.decided_by: dict[int, int] = {}
@@ -487,9 +491,9 @@ class _Graph:
             if kind == _NV and u == t:
                 continue
             if c.meets(cube, c.pre[u]):
-                self.work.append(("relax", u, source, target))
+                self.work.append(("relax", u, source, target, kind, t))
 
-    def _relax(self, u: int, source, target) -> None:
+    def _relax(self, u: int, source, target, kind: int, t: int) -> None:
         c = self.c
         if not self.is_leaf(target[0]) or not c.meets(self.cubes[target[0]], c.pre[u]):
             return
@@ -505,22 +509,26 @@ class _Graph:
             return
         self.W[key] = new
         old_src = self.wsrc.get(key)
+        old_label = self.wlabel.get(key)
         self.wsrc[key] = source
+        self.wlabel[key] = (kind, t)
 
         def undo() -> None:
             if old is None:
                 del self.W[key]
                 del self.wsrc[key]
+                del self.wlabel[key]
             else:
                 self.W[key] = old
                 self.wsrc[key] = old_src
+                self.wlabel[key] = old_label
         self.trail.append(undo)
         if target[0] in self.assign and target in self.reached:
             self.work.append(("check", u, target))
-            for kind, t, nxt in self.out.get(target, ()):
-                if kind == _NV and t == u:
+            for kind2, t2, nxt in self.out.get(target, ()):
+                if kind2 == _NV and t2 == u:
                     continue
-                self.work.append(("relax", u, target, nxt))
+                self.work.append(("relax", u, target, nxt, kind2, t2))
 
     def _check(self, u: int, node) -> None:
         if (node, u) in self.fired:
@@ -572,7 +580,7 @@ class _Graph:
             task = work.pop()
             op = task[0]
             if op == "relax":
-                self._relax(task[1], task[2], task[3])
+                self._relax(task[1], task[2], task[3], task[4], task[5])
             elif op == "check":
                 self._check(task[1], task[2])
             else:
@@ -657,7 +665,9 @@ class _Graph:
     def culprits(self, conflict: "_Conflict") -> set[int]:
         """The decisions (stack depths) a conflict rests on: the leaves on the
         path that reached its node, the enabling predecessors that lowered
-        ``L_min``, recursively, and the splits that created those leaves.
+        ``L_min``, recursively (with, for an arc of a timed transition, what
+        kept it unpreempted at its source), and the splits that created
+        those leaves.
         Keeping these decisions keeps the conflict (the graph is monotone)."""
         leaves: set[int] = set()
         seen: set = set()
@@ -685,6 +695,9 @@ class _Graph:
                 if src is not None:
                     stack.append(("node", src))
                     stack.append(("w", u, src))
+                    kind, t = self.wlabel[(u, node)]
+                    if kind == _NV and t in timed:
+                        stack.append(("w", t, src))
         out: set[int] = set()
         for leaf in leaves:
             if leaf in self.assign:

@@ -383,9 +383,11 @@ def test_random_domains_synthesize(domain: Domain) -> None:
 
 
 def _missed_plan_domain() -> Domain:
-    """A domain where the classic planner's exhausted search reports no plan
-    although one exists (found by the property test above): a0 everywhere,
-    R(a0) = 2 s, preempts both r0 and fail0 (MIN-DELAY 3 s) at f0 = nil."""
+    """A domain where the classic planner's search once reported no plan
+    although one exists (found by the property test above: conflict
+    explanations missed why a timed arc was unpreempted, so backjumping
+    skipped a needed alternative): a0 everywhere, R(a0) = 2 s, preempts
+    both r0 and fail0 (MIN-DELAY 3 s) at f0 = nil."""
     from circa_verify.grammar import parse_domain
 
     return parse_domain(
@@ -402,7 +404,6 @@ def test_a_plan_exists_for_the_missed_plan_domain() -> None:
     assert result.found and finest_verified(result.plan)
 
 
-@pytest.mark.xfail(strict=True, reason="known bug: the classic search prunes on partial plans and misses this plan")
 def test_classic_planner_finds_the_missed_plan() -> None:
     assert synthesize_classic(_missed_plan_domain(), verify=False).found
 
