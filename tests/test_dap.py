@@ -27,9 +27,9 @@ from circa_verify.plangraph import explicit_plan_graph
 from circa_verify.world import World
 
 ROOT = Path(__file__).resolve().parent.parent
-CONFORMANCE = Path("/work/shared/spec/conformance")
-if not CONFORMANCE.exists():  # the specs beside the checkout
-    CONFORMANCE = ROOT.parent / "shared" / "spec" / "conformance"
+# the small hand-derived cases, kept with the tests (the suite needs nothing
+# outside the checkout; .ci/run runs ../shared's own copies through the CLI)
+CONFORMANCE = Path(__file__).parent / "data" / "latency"
 
 EMERGENCY = """
 FEATURES

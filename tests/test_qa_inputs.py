@@ -1,4 +1,4 @@
-"""Regressions from adversarial QA of the inputs (see /work/notes/qa.md).
+"""Regressions found by adversarial QA of the inputs (hostile numbers, files and options).
 
 Absurd numbers are bad input (exit 2, located), never a hang or an
 internal error: ``1e99999999`` used to hang Fraction(), and ``1e5000`` to

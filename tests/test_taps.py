@@ -30,9 +30,9 @@ from circa_verify.taps import GRID, compile_taps, espresso_cubes, minimize, rend
 from circa_verify.world import World
 
 HERE = Path(__file__).parent / "taps_data"
-CONFORMANCE = Path("/work/shared/spec/conformance")
-if not CONFORMANCE.exists():  # pragma: no cover - the spec lives beside the checkout elsewhere
-    CONFORMANCE = Path(__file__).parents[1] / "spec" / "conformance"
+# the small hand-derived cases, kept with the tests (the suite needs nothing
+# outside the checkout; .ci/run runs ../shared's own copies through the CLI)
+CONFORMANCE = Path(__file__).parent / "data" / "latency"
 
 
 @pytest.fixture(scope="module")
