@@ -6,6 +6,12 @@ per violation, located at the domain line of the transition at fault or the
 plan line of the rule at fault, with the counterexample trace (as the text
 renderer prints it) in its message and as a code flow; one JUnit test case
 per plan, a violation being a ``<failure>`` that carries the trace.
+
+A merge gate must not lose a plan: a plan that could not be read (bad input,
+exit 2) and a plan without a controller for which the planner found none
+(exit 1) are reported too, as :class:`Problem` entries: a SARIF result
+located at the error (or at the domain line of the transition nothing could
+preempt), a JUnit ``<error>`` or ``<failure>``.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ import json
 import os
 import re
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -23,7 +30,8 @@ from .model import Plan, Span
 from .results import REASON_KINDS, Trace, TraceStep, Verdict
 from .timeq import format_time
 
-__all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text"]
+__all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
+           "input_problem", "no_plan_problem"]
 
 SARIF_SCHEMA_URI = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
 TOOL_NAME = "circa-verify"
@@ -62,7 +70,62 @@ SARIF_RULES: dict[str, tuple[str, str, str]] = {
     ),
 }
 
-_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS}
+#: SARIF rules for plans that give no verdict (:class:`Problem`).
+PROBLEM_RULES: dict[str, tuple[str, str, str]] = {
+    "input-error": (
+        "BadInput",
+        "A domain or plan file could not be read",
+        "The file has a syntax or semantic error (INTERFACE.md sections 1 and 2): nothing was verified.",
+    ),
+    "no-plan": (
+        "NoPlanFound",
+        "The planner found no controller",
+        "The plan has no controller and the planner found none (seed, 'Dynamic Abstraction Planning'): "
+        "the reason names the state and the transition to failure that nothing could preempt.",
+    ),
+}
+
+PROBLEM_KINDS = tuple(PROBLEM_RULES)
+_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A plan that gave no verdict: ``kind`` is ``input-error`` (exit 2) or
+    ``no-plan`` (exit 1); ``span`` locates it when known; ``text`` is what
+    the command printed for it."""
+
+    path: str
+    kind: str
+    message: str
+    text: str
+    span: Span | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in PROBLEM_RULES:
+            raise ValueError(f"unknown problem kind {self.kind!r}")
+
+
+def input_problem(path: str, error: Exception) -> Problem:
+    """A plan (or its domain) that could not be read: located where the
+    :class:`~circa_verify.errors.InputError` says."""
+    location = getattr(error, "location", None)
+    span = None if location is None else Span(location.path, location.line, location.column)
+    render = getattr(error, "render", None)
+    text = render() if callable(render) else str(error)
+    return Problem(path, "input-error", getattr(error, "message", str(error)), text, span)
+
+
+def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None) -> Problem:
+    """A plan without a controller for which none was found: located at the
+    domain line of the transition nothing could preempt, else at the plan."""
+    span = None
+    if transition:
+        try:
+            span = plan.domain.transition(transition).span
+        except KeyError:
+            span = None
+    return Problem(plan.path, "no-plan", message, text, span or plan.span_of("domain"))
 
 
 # -- shared pieces ------------------------------------------------------------------
@@ -180,15 +243,18 @@ def _code_flow(plan: Plan, trace: Trace, base: str) -> dict[str, Any]:
 
 # -- SARIF -----------------------------------------------------------------------------
 
-def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = None) -> str:
+def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = None,
+                 problems: Sequence[Problem] = ()) -> str:
     """One SARIF 2.1.0 log with one run: the tool, its rules (one per reason
-    kind), and one result per violation. Paths are relative to ``base``
-    (default: the current directory, the repository root in CI)."""
+    kind, and one per kind of :class:`Problem`), one result per violation and
+    one per problem. Paths are relative to ``base`` (default: the current
+    directory, the repository root in CI)."""
     root = os.path.abspath(base or os.getcwd())
-    kinds = list(REASON_KINDS)
+    kinds = list(REASON_KINDS + PROBLEM_KINDS)
+    descriptions = {**SARIF_RULES, **PROBLEM_RULES}
     rules = []
     for kind in kinds:
-        name, short, full = SARIF_RULES[kind]
+        name, short, full = descriptions[kind]
         rules.append({
             "id": _RULE_IDS[kind],
             "name": name,
@@ -237,6 +303,28 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
         if trace is not None and trace.steps:
             result["codeFlows"] = [_code_flow(plan, trace, root)]
         results.append(result)
+    for problem in problems:
+        artifact_index(problem.path)
+        if problem.span is not None and problem.span.path != problem.path:
+            artifact_index(problem.span.path)
+        results.append({
+            "ruleId": _RULE_IDS[problem.kind],
+            "ruleIndex": kinds.index(problem.kind),
+            "level": "error",
+            "message": {"text": f"{problem.path}: {problem.message}\n\n{problem.text}"},
+            "locations": [{"physicalLocation": _physical(problem.span, problem.path, root)}],
+            "partialFingerprints": {
+                "circaProblem/v1": hashlib.sha256(
+                    "\0".join([_uri(problem.path, root), problem.kind, problem.message]).encode()).hexdigest(),
+            },
+            "properties": {"plan": _uri(problem.path, root)},
+        })
+    unread = [p for p in problems if p.kind == "input-error"]
+    invocation: dict[str, Any] = {"executionSuccessful": not unread}
+    if unread:
+        invocation["toolExecutionNotifications"] = [
+            {"level": "error", "message": {"text": p.text},
+             "locations": [{"physicalLocation": _physical(p.span, p.path, root)}]} for p in unread]
     log = {
         "$schema": SARIF_SCHEMA_URI,
         "version": "2.1.0",
@@ -250,7 +338,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             }},
             "originalUriBaseIds": {"SRCROOT": {"uri": Path(root).as_uri() + "/"}},
             "artifacts": artifact_list,
-            "invocations": [{"executionSuccessful": True}],
+            "invocations": [invocation],
             "columnKind": "unicodeCodePoints",
             "results": results,
         }],
@@ -274,16 +362,22 @@ def _xml_text(text: str) -> str:
     return _XML_ILLEGAL.sub("?", text)
 
 
-def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-verify") -> str:
+def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-verify",
+                 problems: Sequence[Problem] = ()) -> str:
     """One ``<testsuites>`` holding one ``<testsuite>`` with one
     ``<testcase>`` per plan; a violation is a ``<failure>`` whose ``message``
-    is the reason and whose text is the trace."""
+    is the reason and whose text is the trace; a plan that could not be read
+    is an ``<error>``, a plan for which no controller was found a
+    ``<failure>``."""
     failures = sum(1 for _, verdict in items if not verdict.verified)
+    failures += sum(1 for p in problems if p.kind == "no-plan")
+    errors = sum(1 for p in problems if p.kind == "input-error")
+    tests = len(items) + len(problems)
     total = sum(float(_seconds(verdict)) for _, verdict in items)
-    root = ET.Element("testsuites", name=suite, tests=str(len(items)), failures=str(failures), errors="0",
+    root = ET.Element("testsuites", name=suite, tests=str(tests), failures=str(failures), errors=str(errors),
                       time=f"{total:.3f}")
-    testsuite = ET.SubElement(root, "testsuite", name=suite, tests=str(len(items)), failures=str(failures),
-                              errors="0", skipped="0", time=f"{total:.3f}")
+    testsuite = ET.SubElement(root, "testsuite", name=suite, tests=str(tests), failures=str(failures),
+                              errors=str(errors), skipped="0", time=f"{total:.3f}")
     properties = ET.SubElement(testsuite, "properties")
     ET.SubElement(properties, "property", name="tool", value=f"{TOOL_NAME} {__version__}")
     for plan, verdict in items:
@@ -299,5 +393,13 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
         else:
             out = ET.SubElement(case, "system-out")
             out.text = _xml_text(text) + "\n"
+    for problem in problems:
+        case = ET.SubElement(testsuite, "testcase", name=problem.path, classname=f"{suite}.{problem.kind}",
+                             file=problem.path, time="0")
+        if problem.span is not None:
+            case.set("line", str(problem.span.line))
+        tag = "error" if problem.kind == "input-error" else "failure"
+        element = ET.SubElement(case, tag, message=_xml_text(problem.message), type=problem.kind)
+        element.text = _xml_text(problem.text) + "\n"
     ET.indent(root, space="  ")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

@@ -276,7 +276,8 @@ def _cmd_verify(args, out: _Output) -> int:
     # text goes out plan by plan; JSON, SARIF, JUnit and -o at the end, whole
     streaming = args.format == "text" and not args.output
     inputs = list(args.plans)  # never overwritten: the plans and their domains
-    bad_input = False
+    # plans that gave no verdict still reach every report (a gate loses none)
+    problems = []
     for path in args.plans:
         try:
             plan = _load_plan(path)
@@ -284,7 +285,11 @@ def _cmd_verify(args, out: _Output) -> int:
             # one bad plan does not stop the others: report it, go on, exit 2
             sys.stdout.flush()
             sys.stderr.write(error.render() + "\n")
-            bad_input = True
+            from .ci_formats import input_problem
+
+            problems.append(input_problem(path, error))
+            if args.format == "json":
+                reports.append(json.dumps(_problem_data(problems[-1]), indent=2, sort_keys=True))
             continue
         inputs.append(plan.domain.path)
         synthesized = plan.rules is None
@@ -292,7 +297,18 @@ def _cmd_verify(args, out: _Output) -> int:
             planned, synthesis = _synthesized(plan, args, out)
             dap = _engine_module("dap", "the planner")
             if planned is None:
-                reports.append(dap.render_no_plan(synthesis))
+                from .ci_formats import no_plan_problem
+
+                why = synthesis.why
+                text = dap.render_no_plan(synthesis)
+                problems.append(no_plan_problem(plan, why.message if why else "no controller found", text,
+                                                why.transition if why else None))
+                if args.format == "json":
+                    data = _problem_data(problems[-1])
+                    data["why"] = dap.no_plan_data(synthesis)
+                    reports.append(json.dumps(data, indent=2, sort_keys=True))
+                elif args.format == "text":
+                    reports.append(text)
                 if streaming:
                     out.result(reports.pop())
                 worst = max(worst, EXIT_VIOLATION)
@@ -322,11 +338,11 @@ def _cmd_verify(args, out: _Output) -> int:
     if args.format == "sarif":
         from .ci_formats import render_sarif
 
-        reports = [render_sarif(items)]
+        reports = [render_sarif(items, problems=problems)]
     elif args.format == "junit":
         from .ci_formats import render_junit
 
-        reports = [render_junit(items)]
+        reports = [render_junit(items, problems=problems)]
     elif args.format == "json" and len(args.plans) > 1:
         reports = ["[\n" + ",\n".join(r.rstrip("\n") for r in reports) + "\n]"]
     if not streaming:
@@ -337,7 +353,17 @@ def _cmd_verify(args, out: _Output) -> int:
             out.result(text)
     for plan, verdict in items:
         _pictures(plan, verdict, args, out)
+    bad_input = any(problem.kind == "input-error" for problem in problems)
     return EXIT_BAD_INPUT if bad_input else worst
+
+
+def _problem_data(problem) -> dict:
+    """A plan that gave no verdict, as JSON beside the verdicts of the others."""
+    verdict = "bad input" if problem.kind == "input-error" else "no plan found"
+    span = problem.span
+    where = None if span is None else {"file": span.path, "line": span.line, "column": span.column}
+    return {"plan": problem.path, "verdict": verdict, "message": problem.message, "location": where,
+            "text": problem.text}
 
 
 def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:

@@ -1618,6 +1618,25 @@ def render_no_plan(result: SynthesisResult) -> str:
     return text + "\n  " + _stats_line(result.stats)
 
 
+def no_plan_data(result: SynthesisResult) -> dict[str, Any]:
+    """Why no plan was found, as JSON-ready data (``--format json``)."""
+    why = result.why
+    data: dict[str, Any] = {"stats": {k: (str(v) if isinstance(v, Fraction) else v)
+                                      for k, v in result.stats.as_dict().items()}}
+    if why is not None:
+        data.update({
+            "kind": why.kind,
+            "message": why.message,
+            "transition": why.transition,
+            "state": {feature: list(values) for feature, values in why.cube},
+            "needed": None if why.needed is None else str(why.needed),
+            "best": None if why.best is None else str(why.best),
+            "best_action": why.best_action,
+            "proved": why.proved,
+        })
+    return data
+
+
 #: Plan nodes :func:`render_synthesis` lists before it abbreviates.
 _SHOWN_NODES = 40
 

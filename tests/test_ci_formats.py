@@ -166,6 +166,86 @@ def test_cli_sarif_and_junit(capsys):
     assert [c.get("name") for c in root.iter("testcase")] == plans
 
 
+UNPLANNABLE = """FEATURES
+  emergency: T nil
+INITIAL ((emergency nil))
+EVENT emergency-alert
+  PRECONDS: ((emergency nil))
+  POSTCONDS: ((emergency T))
+TEMPORAL emergency-failure
+  PRECONDS: ((emergency T))
+  POSTCONDS: ((failure T))
+  MIN-DELAY: 3 [seconds]
+ACTION push-emergency-button
+  PRECONDS: ((emergency T))
+  POSTCONDS: ((emergency nil))
+  WORST-CASE-EXEC-TIME: 2 [seconds]
+"""
+
+
+@pytest.fixture
+def gate(tmp_path, monkeypatch):
+    """Three plans a merge gate meets in one call: one with a typo (exit 2),
+    one with no controller and none possible (R = 4 s is not < 3 s), one that
+    verifies. Every report must show all three."""
+    (tmp_path / "tight.circa").write_text(UNPLANNABLE)
+    (tmp_path / "ok.circa").write_text(UNPLANNABLE.replace("3 [seconds]", "30 [seconds]"))
+    (tmp_path / "noplan.yaml").write_text("domain: tight.circa\n")
+    (tmp_path / "typo.yaml").write_text("domain: ok.circa\ncontroller:\n  - when: {emergncy: T}\n"
+                                        "    do: push-emergency-button\n")
+    (tmp_path / "ok.yaml").write_text("domain: ok.circa\ncontroller:\n  - when: {emergency: T}\n"
+                                      "    do: push-emergency-button\n")
+    monkeypatch.chdir(tmp_path)
+    return ["noplan.yaml", "typo.yaml", "ok.yaml"]
+
+
+def test_sarif_reports_unreadable_and_unplannable_plans(gate, capsys):
+    from circa_verify.cli import main
+
+    assert main(gate + ["--no-cert", "--format", "sarif"]) == 2
+    run = validate(capsys.readouterr().out)["runs"][0]
+    by_rule = {r["ruleId"]: r for r in run["results"]}
+    assert set(by_rule) == {"circa/no-plan", "circa/input-error"}
+    typo = by_rule["circa/input-error"]["locations"][0]["physicalLocation"]
+    assert (typo["artifactLocation"]["uri"], typo["region"]) == ("typo.yaml", {"startLine": 3, "startColumn": 12})
+    assert "did you mean emergency?" in by_rule["circa/input-error"]["message"]["text"]
+    # the unplannable plan points at the transition nothing can preempt
+    where = by_rule["circa/no-plan"]["locations"][0]["physicalLocation"]
+    assert line_at(where["artifactLocation"]["uri"], where["region"]["startLine"], Path.cwd()) == \
+        "TEMPORAL emergency-failure"
+    assert "R(push-emergency-button) = 4 s" in by_rule["circa/no-plan"]["message"]["text"]
+    assert run["invocations"][0]["executionSuccessful"] is False
+
+
+def test_junit_reports_unreadable_and_unplannable_plans(gate, capsys):
+    from circa_verify.cli import main
+
+    assert main(gate + ["--no-cert", "--format", "junit"]) == 2
+    root = ET.fromstring(capsys.readouterr().out.encode("utf-8"))
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    assert set(cases) == set(gate)
+    assert cases["typo.yaml"].find("error") is not None
+    assert cases["noplan.yaml"].find("failure").get("type") == "no-plan"
+    assert cases["ok.yaml"].find("failure") is None and cases["ok.yaml"].find("error") is None
+    suite = root.find("testsuite")
+    assert (suite.get("tests"), suite.get("failures"), suite.get("errors")) == ("3", "1", "1")
+
+
+def test_json_reports_unreadable_and_unplannable_plans(gate, capsys):
+    from circa_verify.cli import main
+
+    assert main(gate + ["--no-cert", "--format", "json"]) == 2
+    data = json.loads(capsys.readouterr().out)
+    assert [d["plan"] for d in data] == gate
+    assert [d["verdict"] for d in data] == ["no plan found", "bad input", "verified"]
+    assert data[1]["location"] == {"file": "typo.yaml", "line": 3, "column": 12}
+    why = data[0]["why"]
+    assert (why["kind"], why["transition"], why["needed"], why["best"]) == ("deadline", "emergency-failure", "3", "4")
+    # a single unplannable plan is one JSON object, like a single verdict
+    assert main(["noplan.yaml", "--format", "json"]) == 1
+    assert json.loads(capsys.readouterr().out)["verdict"] == "no plan found"
+
+
 @pytest.mark.parametrize("engine", ["latency", "zone"])
 def test_sarif_and_junit_for_every_case_and_engine(engine):
     items = []
