@@ -664,7 +664,6 @@ def _schedule_and_check(plan: Plan, verdict: Verdict, compiled: Plan, groups, ba
     for q in inequalities:
         if not q.holds(floors, runtimes):
             raise RuntimeError(f"a preemption the verdict relied on fails at its own bounds: {q}")
-    actions = [rule.action for rule in rules]
     attempts = [(None, "max-min fairness"), (floors, "max-min fairness above the original loop's separations")]
     result: ScheduleResult | None = None
     max_pers: tuple[Fraction | None, ...] = ()

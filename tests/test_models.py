@@ -9,7 +9,6 @@ certificate in ``proofs/``.
 
 from __future__ import annotations
 
-import itertools
 from fractions import Fraction
 from pathlib import Path
 

@@ -20,81 +20,23 @@ from math import lcm
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 from circa_verify.bounds import response_bounds
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
+from circa_verify.model import Plan
 from circa_verify.world import World
 from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone
 from circa_verify.zones.replay import replay_run
 
+import random_plans
+
 TIMES = [Fraction(1, 2), Fraction(1), Fraction(3, 2), Fraction(2), Fraction(3)]
 WCETS = [Fraction(1, 2), Fraction(1)]
 
 
-@st.composite
-def literals(draw, features, max_size=2):
-    chosen = draw(st.lists(st.sampled_from(features), max_size=max_size, unique_by=lambda f: f.name))
-    out = []
-    for f in chosen:
-        allowed = draw(st.lists(st.sampled_from(f.values), min_size=1, max_size=len(f.values) - 1, unique=True))
-        out.append(Literal(f.name, frozenset(allowed)))
-    return tuple(out)
-
-
-@st.composite
-def outcomes(draw, features, may_fail):
-    if may_fail and draw(st.integers(0, 3)) == 0:
-        return (Outcome(failure=True),)
-    result = []
-    for _ in range(draw(st.integers(1, 2))):
-        chosen = draw(st.lists(st.sampled_from(features), min_size=1, max_size=2, unique_by=lambda f: f.name))
-        result.append(Outcome(tuple((f.name, draw(st.sampled_from(f.values))) for f in chosen)))
-    return tuple(result)
-
-
-@st.composite
-def plans(draw):
-    features = [Feature(f"f{k}", tuple(f"v{j}" for j in range(draw(st.integers(2, 3)))))
-                for k in range(draw(st.integers(1, 2)))]
-    kinds = draw(st.lists(st.sampled_from([Kind.EVENT, Kind.TEMPORAL, Kind.RELIABLE, Kind.ACTION]),
-                          min_size=1, max_size=4))
-    kinds.append(Kind.ACTION)
-    if Kind.TEMPORAL not in kinds:
-        kinds.append(Kind.TEMPORAL)
-    transitions = []
-    for k, kind in enumerate(kinds):
-        pre = draw(literals(features))
-        outs = draw(outcomes(features, may_fail=kind is not Kind.ACTION))
-        if kind is Kind.EVENT:
-            transitions.append(Transition(f"e{k}", kind, pre, outs))
-        elif kind is Kind.TEMPORAL:
-            transitions.append(Transition(f"t{k}", kind, pre, outs, min_delay=draw(st.sampled_from(TIMES))))
-        elif kind is Kind.RELIABLE:
-            low = draw(st.sampled_from(TIMES))
-            high = draw(st.sampled_from([t for t in TIMES if t >= low]))
-            transitions.append(Transition(f"r{k}", kind, pre, outs, min_delay=low, max_delay=high))
-        else:
-            transitions.append(Transition(f"a{k}", kind, pre, outs, wcet=draw(st.sampled_from(WCETS))))
-    initial = draw(literals(features, max_size=1))
-    domain = Domain("random", "random.circa", tuple(features), initial, (), tuple(transitions), has_initial=True)
-    actions = [t.name for t in transitions if t.kind is Kind.ACTION]
-    rules = []
-    for i in range(draw(st.integers(0, 3))):
-        action = draw(st.sampled_from(actions))
-        if draw(st.booleans()):
-            # a TAP whose test is its action's precondition: ghosts then land inappropriately
-            test = domain.transition(action).pre
-        else:
-            test = draw(literals(features))
-        rules.append(Rule(i, (test,), action))
-    rules = tuple(rules)
-    response = ()
-    if rules and draw(st.booleans()):
-        action = rules[0].action
-        response = ((action, domain.transition(action).wcet * draw(st.sampled_from([1, 2, 3]))),)
-    return Plan("random.yaml", domain, rules, Schedule(), response)
+def plans():
+    return random_plans.plans(times=TIMES, wcets=WCETS, max_features=2, max_transitions=4, failure_one_in=4,
+                              need_temporal=True, precondition_tests=True, max_cubes=1)
 
 
 # -- the oracle: section 3 with integer clocks, from SEMANTICS.md alone ------------

@@ -5,7 +5,7 @@ Only adapts the package; the meaning of every operation is in :mod:`.space`.
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 from dd import autoref as _autoref
 from dd import bdd as _ddbdd

@@ -10,7 +10,7 @@ from __future__ import annotations
 import atexit
 import ctypes
 import weakref
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 from dd import cudd as _cudd
 
