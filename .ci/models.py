@@ -1,8 +1,9 @@
 """Every plan in models/ has the verdict it promises, and proofs/ is fresh.
 
-A plan promises a violation with a comment line ``# expect: violation``;
-every other plan must verify with both engines, and must name a certificate
-in proofs/. Every certificate in proofs/ must pass ``circa-verify check``
+A plan promises a violation with a comment line ``# expect: violation``
+(and ``# expect: zone verified`` where only the latency bounds fail it);
+every other plan must verify with both engines. Every plan that verifies
+with its own engine must name a certificate in proofs/. Every certificate in proofs/ must pass ``circa-verify check``
 (a model change that breaks a proof, or a stale proof, fails here).
 """
 
@@ -41,7 +42,8 @@ def main() -> int:
             if result.returncode != wanted:
                 failures.append(f"{plan.name} [{engine}]")
                 print(result.stdout[-3000:], result.stderr[-3000:])
-        if not wants_violation:
+        zone_verified = wants_violation and "# expect: zone verified" in text
+        if not wants_violation or zone_verified:
             cert = data.get("certificate")
             if not cert:
                 failures.append(f"{plan.name}: a verified plan names no certificate in proofs/")

@@ -152,12 +152,12 @@ def _check(data: dict[str, Any], base: Path) -> str:
                     response=(), engine=plan.engine, certificate=plan.certificate, spans=plan.spans)
     engine = data.get("engine")
     if engine == "zone":
-        from .zones.certcheck import check_zone_certificate
+        from .zones.certcheck import zone_certificate_summary
 
-        problem = check_zone_certificate(data, plan)
+        problem, summary = zone_certificate_summary(data, plan)
         if problem is not None:
             _fail(problem)
-        return "zone invariant checked"
+        return f"zone invariant: {summary}"
     if engine != "latency":
         _fail(f"unknown engine {engine!r}")
     responses = _responses(plan)

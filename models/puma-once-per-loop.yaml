@@ -12,7 +12,9 @@
 # The exact semantics sees that the arrival does not start a new episode of
 # the button rule (the same rule applies before and after it): the button is
 # pushed at most 7.56 + 8.06 + 8.56 = 24.18 s after the light went on, within
-# 30 s. The zone engine verifies the plan; the latency engine cannot.
+# 30 s. The zone engine verifies the plan; the latency engine cannot, so the
+# plan asks for the exact engine, and proofs/ holds its certificate (the
+# reachable zones as an inductive invariant).
 domain: puma.circa
 controller:
   - when: {emergency: T, part-in-gripper: nil}
@@ -28,3 +30,5 @@ controller:
 schedule:
   test-time: 10ms
   loop: [0, 1, 2, 3, 4]
+engine: zone
+certificate: ../proofs/puma-once-per-loop.zone.cert.json

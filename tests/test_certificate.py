@@ -9,7 +9,6 @@ import hashlib
 import json
 import shutil
 import sys
-import types
 from pathlib import Path
 
 import pytest
@@ -218,25 +217,14 @@ def test_check_command_exit_codes(work, capsys):
     assert main(["check", str(work / "garbage.json")]) == 2
 
 
-def test_zone_certificates_go_to_the_zone_checker(work, monkeypatch):
+def test_zone_certificates_go_to_the_zone_checker(work):
+    """A latency proof relabelled as a zone proof is judged by the zone
+    checker (SEMANTICS.md section 5, zone engine), which finds no invariant."""
     path = certify(work, "emergency")
-    seen = {}
-
-    def fake(cert, plan):
-        seen["engine"] = cert["engine"]
-        seen["rules"] = len(plan.rules)
-        return "zone 3 is not closed under delay"
-
-    module = types.ModuleType("circa_verify.zones.certcheck")
-    module.check_zone_certificate = fake
-    monkeypatch.setitem(sys.modules, "circa_verify.zones.certcheck", module)
-    import circa_verify.zones as zones
-
-    monkeypatch.setattr(zones, "certcheck", module, raising=False)
     edit(path, lambda data: data.update(engine="zone"))
     result = check_certificate(str(path))
-    assert not result.ok and result.message == "zone 3 is not closed under delay"
-    assert seen == {"engine": "zone", "rules": 1}
+    assert not result.ok
+    assert result.message.startswith("the evidence is not a zone invariant")
 
 
 def test_violations_have_no_certificate(work):

@@ -3,12 +3,14 @@ response bounds their comments derive, and every plan has the verdict its
 name promises with both engines.
 
 A plan promises a violation with the line ``# expect: violation`` (the
-convention of ``.ci/models.py``); every other plan must verify and name a
-certificate in ``proofs/``.
+convention of ``.ci/models.py``), and ``# expect: zone verified`` where only
+the latency bounds fail it; every plan that verifies must name a
+certificate in ``proofs/``, written by the engine the plan asks for.
 """
 
 from __future__ import annotations
 
+import json
 from fractions import Fraction
 from pathlib import Path
 
@@ -90,9 +92,32 @@ def test_plan_loads_and_keeps_its_promise_in_the_file(name):
     assert ("# expect: zone verified" in lines) == (zone and not latency)
     assert latency <= zone, "latency-verified implies exact-verified (SEMANTICS.md section 5)"
     assert plan.rules, "every shipped plan has a controller"
-    if latency:
+    if zone:
+        # a plan that verifies asks for the engine that proves it, and names its proof
+        assert (plan.engine or "latency") == ("latency" if latency else "zone")
         assert plan.certificate is not None
         assert (MODELS / plan.certificate).resolve().parent == (MODELS.parent / "proofs").resolve()
+
+
+@pytest.mark.parametrize("name", sorted(name for name, (_, zone, _, _) in PLANS.items() if zone))
+def test_shipped_proofs_are_fresh(name, tmp_path, capsys):
+    """What CI checks in proofs/: the certificate a run writes today is the
+    one that ships, byte for byte, and the checker accepts it."""
+    from circa_verify.cli import main
+
+    plan = load_plan(str(MODELS / name))
+    shipped = (MODELS / plan.certificate).resolve()
+    fresh = tmp_path / "fresh.cert.json"
+    assert main([str(MODELS / name), "--cert", str(fresh), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["check", str(shipped)]) == 0
+    assert "valid" in capsys.readouterr().out
+    fresh_data = json.loads(fresh.read_text())
+    shipped_data = json.loads(shipped.read_text())
+    # the file paths are relative to each certificate; everything else is the same
+    for data in (fresh_data, shipped_data):
+        data.pop("files", None)
+    assert fresh_data == shipped_data
 
 
 @pytest.mark.parametrize("name", sorted(PLANS))

@@ -75,7 +75,17 @@ def check_zone_certificate(cert: dict, plan: Plan) -> str | None:
     return None
 
 
-def _check(cert: dict, plan: Plan) -> None:
+def zone_certificate_summary(cert: dict, plan: Plan) -> tuple[str | None, str]:
+    """As :func:`check_zone_certificate`, with what was checked, in words."""
+    try:
+        counts = _check(cert, plan)
+    except _Invalid as failure:
+        return str(failure), ""
+    return None, (f"{counts['zones']} symbolic states at {counts['locations']} locations, "
+                  f"{counts['initial']} initial states and {counts['successors']} successors checked")
+
+
+def _check(cert: dict, plan: Plan) -> dict[str, int]:
     evidence = _evidence(cert)
     if plan.rules is None:
         raise _Invalid("the plan has no controller")
@@ -129,8 +139,10 @@ def _check(cert: dict, plan: Plan) -> None:
     def covered(key, zone: QZone) -> bool:
         return any(candidate.includes(zone) for candidate in stated.get(key, ()))
 
+    counts = {"zones": len(states), "locations": len(stated), "initial": 0, "successors": 0}
     # 1. initial states
     for state in world.initial_states():
+        counts["initial"] += 1
         if world.ambiguity(state) is not None:
             a, b = world.ambiguity(state)
             raise _Invalid(f"the initial state {world.describe(state)} is ambiguous (rules {a} and {b})")
@@ -167,7 +179,9 @@ def _check(cert: dict, plan: Plan) -> None:
                     raise _Invalid(f"{where} reaches the ambiguous state {world.describe(step.target)}")
                 zone.up()
                 _apply_invariant(zone, index, target_bounds)
+                counts["successors"] += 1
                 if not covered((step.target, step.ghost), zone):
                     raise _Invalid(f"{where} to {world.describe(step.target)}"
                                    + (f" (ghost of rule {step.ghost})" if step.ghost is not None else "")
                                    + " leaves the stated zones")
+    return counts
