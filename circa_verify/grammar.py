@@ -269,6 +269,17 @@ def _syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path:
     token = error.token if isinstance(error, UnexpectedToken) else None
     history = getattr(error, "token_history", None) or []
     previous = history[-1] if history else None
+    nested = re.search(r"\(\s*(ONE[-_]OF)\s*\(\s*$", text[:offset], re.IGNORECASE) \
+        if token is not None and token.type == "_LPAR" else None
+    if nested is not None:
+        # ``((ONE-OF ((f v)) ((f w))))``: the outcomes' ONE-OF read as a literal's feature
+        start = nested.start(1)
+        at_line = text.count("\n", 0, start) + 1
+        at_column = start - (text.rfind("\n", 0, start) + 1) + 1
+        return InputError("ONE-OF of outcomes inside a list of literals", SourceLocation(path, at_line, at_column),
+                          hint="several outcomes replace the whole list: POSTCONDS: (ONE-OF ((f v)) ((f w))), "
+                          "with one parenthesis before ONE-OF", source_line=_line(lines, at_line),
+                          width=len(nested.group(1)))
     if token is not None and previous is not None and previous.type == "_LPAR" \
             and token.type in ("NAME", "NOT", "ONE_OF", "ONE_OF_") and {"_LPAR", "_RPAR"} <= expected:
         # ``(NOT (x T))`` or ``(x T)`` where a list of literals was expected

@@ -75,16 +75,65 @@ def _step_lines(plan: Plan, number: int, step: TraceStep) -> list[str]:
     return lines
 
 
-def render_trace(plan: Plan, trace: Trace) -> str:
-    """The counterexample as numbered text lines (no trailing newline)."""
+#: the longest run of steps that :func:`render_trace` folds when it repeats
+FOLD_PERIOD = 6
+#: a block is folded when it occurs at least this many times in a row
+FOLD_REPEATS = 3
+
+
+def _repeats(texts: list[str], start: int, period: int) -> int:
+    """How many times the block ``texts[start:start + period]`` occurs in a
+    row from ``start``."""
+    count = 1
+    while start + (count + 1) * period <= len(texts) and \
+            texts[start + count * period:start + (count + 1) * period] == texts[start:start + period]:
+        count += 1
+    return count
+
+
+def render_trace(plan: Plan, trace: Trace, *, fold: bool = True) -> str:
+    """The counterexample as numbered text lines (no trailing newline).
+
+    A run that must go round a cycle many times (an event switching rules
+    until a deadline passes, say) would print thousands of identical steps:
+    with ``fold``, a block of up to :data:`FOLD_PERIOD` steps printed
+    identically :data:`FOLD_REPEATS` or more times in a row is printed once,
+    followed by a line saying which steps repeat it and how much time they
+    take. Nothing is lost: the numbering stays that of the whole run, and
+    JSON (``--format json``) lists every step."""
     title = {"latency": "latency bounds", "zone": "exact timed run"}.get(trace.engine, f"{trace.engine} run")
     if trace.engine == "simulate":
         title = "simulated failing run"
     lines = [f"Counterexample ({title}), from an initial state:"]
     initial = ", ".join(f"{f}={v}" for f, v in trace.initial)
     lines.append(f"  0. initial: {initial}  [{_rule_text(plan, trace.initial_rule)}]")
-    for number, step in enumerate(trace.steps, start=1):
-        lines.extend(_step_lines(plan, number, step))
+    steps = trace.steps
+    # each step as printed, but for its number: equal texts read the same
+    texts = ["\n".join(_step_lines(plan, 0, step)) for step in steps]
+    index = 0
+    while index < len(steps):
+        best_period, best_count = 1, 1
+        if fold:
+            for period in range(1, FOLD_PERIOD + 1):
+                count = _repeats(texts, index, period)
+                if count >= FOLD_REPEATS and count * period > best_count * best_period:
+                    best_period, best_count = period, count
+        if best_count < FOLD_REPEATS:
+            lines.extend(_step_lines(plan, index + 1, steps[index]))
+            index += 1
+            continue
+        block = steps[index:index + best_period]
+        for offset, step in enumerate(block):
+            lines.extend(_step_lines(plan, index + offset + 1, step))
+        first = index + best_period + 1
+        last = index + best_count * best_period
+        what = "step" if best_period == 1 else f"{best_period} steps"
+        summary = f"  {first}-{last}. the {what} above, {best_count - 1} more times"
+        delays = [step.delay for step in steps[first - 1:last]]
+        if all(delay is not None for delay in delays):
+            summary += f" ({format_time(sum(delays, Fraction(0)))} in all)"
+        lines.append(summary)
+        index = last
     lines.append(f"Why: {_REASON_TITLES.get(trace.reason.kind, trace.reason.kind)}: {trace.reason.message}")
     return "\n".join(lines)
 

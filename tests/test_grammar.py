@@ -420,6 +420,11 @@ def test_syntax_hints_for_common_slips():
                 "hint: a feature is declared as  name: value value")
     parse_error("EVENT a PRECONDS: ((x ONE-OF a b)) POSTCONDS: ((x T))", 1, 23,
                 "found ONE-OF where a name was expected")
+    # nondeterministic outcomes wrapped in one parenthesis too many
+    parse_error("EVENT flip\n  POSTCONDS: ((ONE-OF ((mode a)) ((mode b))))", 2, 16,
+                "ONE-OF of outcomes inside a list of literals", "hint: several outcomes replace the whole list",
+                "POSTCONDS: (ONE-OF ((f v)) ((f w)))")
+    parse_error("EVENT flip POSTCONDS: (( one_of ((m a))))", 1, 26, "ONE-OF of outcomes inside a list")
 
 
 def test_keywords_may_name_things_where_no_keyword_fits():

@@ -126,6 +126,45 @@ def test_zone_steps_print_their_delay(in_data):
     assert [s["delay"] for s in data["trace"]["steps"]] == ["0", "30"]
 
 
+def test_a_long_cycle_prints_once_and_folds(monkeypatch):
+    """A run that must go round a cycle (tests/data/cycle/flicker.yaml: a mode
+    switch restarting episodes until the light burns out) prints the cycle
+    once and says how often and how long it repeats; JSON keeps every step."""
+    from circa_verify.render import render_trace
+    from circa_verify.zones.engine import verify_zone
+
+    monkeypatch.chdir(Path(__file__).parent / "data" / "cycle")
+    plan = load_plan("flicker.yaml")
+    verdict = verify_zone(plan)
+    assert not verdict.verified and len(verdict.trace.steps) == 21
+    text = render_verdict(plan, verdict, "text")
+    assert "  4-19. the 2 steps above, 8 more times (240 ms in all)" in text
+    assert "  20. after 12 ms: flip" in text and "  21. after 18 ms: burn-out" in text
+    assert len(text.splitlines()) < 12
+    # the delays printed and folded add up to the deadline crossed
+    assert sum(step.delay for step in verdict.trace.steps) == Fraction(3, 10)
+    data = json.loads(render_verdict(plan, verdict, "json"))
+    assert [s["step"] for s in data["trace"]["steps"]] == list(range(1, 22))
+    unfolded = render_trace(plan, verdict.trace, fold=False)
+    assert all(f"  {n}. " in unfolded for n in range(1, 22))
+
+
+def test_folding_needs_three_identical_blocks(in_data):
+    from circa_verify.render import render_trace
+
+    plan = load_plan("emergency-tie.yaml")
+    state = (("emergency", "T"), ("part-in-gripper", "nil"), ("robot-position", "over-button"))
+    same = TraceStep("emergency-alert", "event", Fraction(0), None, state, (), rule=0)
+    end = TraceStep("emergency-failure", "temporal", Fraction(30), None, None)
+    reason = Reason("missed-preemption", "R = 30 s is not < 30 s")
+    twice = render_trace(plan, Trace("latency", state, (same, same, end), reason))
+    assert "  1. " in twice and "  2. " in twice and "more times" not in twice
+    thrice = render_trace(plan, Trace("latency", state, (same, same, same, same, end), reason))
+    # latency steps have no delay: the fold says nothing of time
+    assert "  2-4. the step above, 3 more times\n" in thrice + "\n"
+    assert "  5. emergency-failure" in thrice
+
+
 def test_dot_highlights_the_trace(in_data):
     plan = load_plan("ghost.yaml")
     verdict = verify_latency(plan)
