@@ -82,12 +82,14 @@ def _responses(plan: Plan) -> list[Fraction]:
 
 
 def _load(path: Path) -> dict[str, Any]:
+    from .errors import SourceLocation, read_user_file
+
+    text = read_user_file(str(path), "certificate")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"no such certificate: {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise InputError(f"{path}: not a JSON certificate ({error})") from None
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(f"not a JSON certificate: {error.msg}", SourceLocation(str(path), error.lineno, error.colno),
+                         hint="a certificate is the JSON file 'circa-verify PLAN.yaml --cert FILE' writes") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
     return data
@@ -109,7 +111,10 @@ def check_certificate_data(data: dict[str, Any], base: Path) -> CheckResult:
     except (TypeError, KeyError, AttributeError, ValueError, IndexError, ZeroDivisionError) as error:
         # A field of the wrong shape: the certificate proves nothing (the safe
         # answer), and saying which field is more use than a traceback.
-        return CheckResult(False, f"malformed certificate: {type(error).__name__}: {error}")
+        detail = {KeyError: "a field is missing", TypeError: "a field has the wrong type",
+                  AttributeError: "a field has the wrong type", ValueError: "a value is malformed",
+                  IndexError: "an index is out of range", ZeroDivisionError: "a time is malformed"}[type(error)]
+        return CheckResult(False, f"malformed certificate: {detail} ({error})")
     return CheckResult(True, message)
 
 

@@ -123,7 +123,8 @@ def _build_parser() -> argparse.ArgumentParser:
     synth.add_argument("-o", "--output", required=True, metavar="PLAN.yaml", help="the plan file to write")
     synth.add_argument("--no-abstraction", action="store_true", help="classic CIRCA planner over concrete states (baseline)")
     synth.add_argument("--force", action="store_true", help="overwrite an existing output file")
-    _common(synth, fmt=False)
+    # the planner plans against the latency bounds (SEMANTICS.md section 4): no --engine here
+    _common(synth, engine=False, fmt=False, backend=True)
 
     taps = sub.add_parser("taps", help="TAPs with minimized tests, Max-per and Runtime (seed Fig. 3), and the loop")
     taps.add_argument("plan", metavar="PLAN.yaml")
@@ -141,8 +142,9 @@ def _build_parser() -> argparse.ArgumentParser:
 
     simulate = sub.add_parser("simulate", help="run the TAP loop against a randomized world")
     simulate.add_argument("plan", metavar="PLAN.yaml")
-    simulate.add_argument("--runs", type=int, default=1000)
-    simulate.add_argument("--seed", type=int, default=0)
+    simulate.add_argument("--runs", type=int, default=1000, metavar="N", help="independent runs (default: 1000)")
+    simulate.add_argument("--seed", type=int, default=0, metavar="S",
+                          help="random seed: the same seed gives the same runs (default: 0)")
     simulate.add_argument("--horizon", metavar="TIME", help="simulated time per run, e.g. 120s (default: 3x the largest finite bound)")
     simulate.add_argument("--replay", metavar="TRACE.json", help="drive the world along a zone-engine counterexample")
     simulate.add_argument("--event-mean", metavar="TIME", help="mean time between an event's enabling and its firing")
@@ -292,6 +294,9 @@ def _cmd_verify(args, out: _Output) -> int:
                 reports.append(json.dumps(_problem_data(problems[-1]), indent=2, sort_keys=True))
             continue
         inputs.append(plan.domain.path)
+        for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
+            if option:
+                _refuse_inputs(option, [plan.domain.path])  # before the search, not after it
         synthesized = plan.rules is None
         if synthesized:
             planned, synthesis = _synthesized(plan, args, out)
@@ -525,7 +530,9 @@ def _cmd_taps(args, out: _Output) -> int:
     out.result(taps.render_taps(report))
     if args.output:
         if not report.schedulable:
-            raise InputError("no loop meets every Max-per: nothing to write", hint="see the report above")
+            # not schedulable is a verdict (exit 1), not bad input
+            out.info(f"no loop meets every Max-per: nothing written to {args.output}")
+            return EXIT_VIOLATION
         _write_file(args.output, taps.tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
         out.info(f"plan written to {args.output}")
     return EXIT_OK if report.schedulable else EXIT_VIOLATION
@@ -536,6 +543,13 @@ def _cmd_export(args, out: _Output) -> int:
     if plan.rules is None:
         raise InputError(f"{args.plan} has no controller to export", hint="run 'circa-verify synth' first")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
+    query_path = str(Path(args.output).with_suffix(".q"))
+    if args.to == "uppaal":
+        # the query goes beside the model: both paths are checked before either is written
+        if os.path.abspath(query_path) == os.path.abspath(args.output):
+            raise InputError(f"the UPPAAL model and its query file would both be {args.output}",
+                             hint="name the model NAME.xml: the query is written to NAME.q beside it")
+        _check_output(query_path, force=args.force, protect=[args.plan, plan.domain.path])
     if args.to == "tchecker":
         module = _engine_module("export.tchecker", "the TChecker exporter")
         _write_file(args.output, module.export_tchecker(plan), force=args.force, protect=[args.plan, plan.domain.path])
@@ -543,7 +557,6 @@ def _cmd_export(args, out: _Output) -> int:
         module = _engine_module("export.uppaal", "the UPPAAL exporter")
         xml_text, query_text = module.export_uppaal(plan)
         _write_file(args.output, xml_text, force=args.force, protect=[args.plan, plan.domain.path])
-        query_path = str(Path(args.output).with_suffix(".q"))
         _write_file(query_path, query_text, force=args.force, protect=[args.plan, plan.domain.path])
         out.info(f"query written to {query_path}")
     out.info(f"model written to {args.output}")
@@ -557,8 +570,8 @@ def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
 
     try:
         value = parse_time_text(text)
-    except ValueError:
-        raise InputError(f"{option} {text!r} is not a time", hint="write e.g. 120s, 500ms or 30") from None
+    except ValueError as error:
+        raise InputError(f"{option} {text!r} is not a time: {error}", hint="write e.g. 120s, 500ms or 30") from None
     if value <= 0:
         raise InputError(f"{option} must be positive, not {text}")
     return value
@@ -620,13 +633,39 @@ _HANDLERS = {
 }
 
 
+def _unrecognized(parser: argparse.ArgumentParser, args, extra: list[str]) -> None:
+    """An option the command does not take: say so with that command's usage
+    and the closest options it has."""
+    command = None
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction) and args.command in action.choices:
+            command = action.choices[args.command]
+    target = command or parser
+    options = [o for a in target._actions for o in a.option_strings]
+    hints = []
+    for word in extra:
+        if word.startswith("-"):
+            name = word.split("=", 1)[0]
+            close = difflib.get_close_matches(name, options, n=2, cutoff=0.6)
+            if close:
+                hints.append(f"{name}: did you mean {' or '.join(close)}?")
+            elif args.command:
+                hints.append(f"{name}: '{args.command}' has no such option (see circa-verify {args.command} --help)")
+    message = "unrecognized arguments: " + " ".join(extra)
+    if hints:
+        message += "\n  hint: " + "; ".join(hints)
+    target.error(message)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (never raises)."""
     words = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in words
     parser = _build_parser()
     try:
-        args = parser.parse_args(_normalize_argv(words))
+        args, extra = parser.parse_known_args(_normalize_argv(words))
+        if extra:
+            _unrecognized(parser, args, extra)
     except _UsageError as error:
         sys.stderr.write(str(error) + "\n")
         return EXIT_BAD_INPUT

@@ -1615,7 +1615,16 @@ def render_no_plan(result: SynthesisResult) -> str:
     # "none found", never as a proof that none exists.
     head = "NO PLAN FOUND"
     text = f"{head}: {why.message if why else 'the planner found no controller'}"
-    return text + "\n  " + _stats_line(result.stats)
+    text += "\n  " + _stats_line(result.stats)
+    if why is None or why.kind in LATENCY_BOUND_REASONS:
+        text += ("\n  note: the planner plans against the seed's latency bounds (SEMANTICS.md section 4); "
+                 "a controller that only the exact zone engine proves safe is beyond it")
+    return text
+
+
+#: reasons for "no plan" that rest on the latency bounds' pessimism, so a
+#: controller the exact semantics proves safe may still exist
+LATENCY_BOUND_REASONS = ("deadline", "unschedulable", "budget")
 
 
 def no_plan_data(result: SynthesisResult) -> dict[str, Any]:

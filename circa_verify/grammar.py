@@ -230,6 +230,15 @@ def _open_paren(text: str, offset: int) -> tuple[int, int] | None:
     return stack[-1] if stack else None
 
 
+def _close_keyword(token, expected) -> str:
+    """``did you mean TEMPORAL?`` when ``token`` is one edit or so from a
+    keyword that may stand where it does, else ``""``."""
+    word = canon_name(str(token).rstrip(":")).upper()
+    keywords = sorted({_WORDS[e] for e in expected if e in _WORDS and _WORDS[e].isupper()})
+    close = did_you_mean(word, keywords, "keywords") if keywords else ""
+    return close if close.startswith("did you mean") else ""
+
+
 def _syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path: str) -> InputError:
     hint = None
     width = 1
@@ -290,6 +299,12 @@ def _syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path:
         before = re.search(r"\(\s*([^\s()\[\];]+)\s*$", text[: previous.start_pos or 0])
         feature = before.group(1) if before else "f"
         hint = f"a literal names one value; for several write ({feature} (ONE-OF {previous} {token}))"
+    elif token is not None and token.type in ("NAME", "FEATURE_HEAD") and _close_keyword(token, expected) \
+            and not (previous is not None and previous.type == "NUMBER"):
+        # a misspelt keyword (``TEMPORL``) where a keyword may stand
+        hint = _close_keyword(token, expected)
+        if "_RPAR" in expected:  # "where a closing parenthesis was expected" would mislead
+            message = f"'{str(token).rstrip(':').strip()}' is not a keyword"
     elif "_RPAR" in expected:
         opened = _open_paren(text, offset)
         others = sorted({_expected_text([e]) for e in expected if e != "_RPAR"})

@@ -10,7 +10,9 @@ from :func:`circa_verify.bounds.rule_timings`). :func:`lint_file` computes,
 
 from __future__ import annotations
 
+import difflib
 import os
+import re
 from dataclasses import dataclass
 
 from .bounds import RuleTiming, default_loop, rule_timings
@@ -21,7 +23,7 @@ from .plan import load_plan
 from .timeq import format_time
 
 __all__ = ["LintReport", "lint_file", "lint_domain", "lint_plan", "render_lint", "count_initial_states",
-           "unused_features",
+           "unused_features", "feature_warnings",
            "DOMAIN_SUFFIXES", "PLAN_SUFFIXES"]
 
 DOMAIN_SUFFIXES = (".circa",)
@@ -56,6 +58,8 @@ class LintReport:
     loop: tuple[int, ...] = ()
     unused_features: tuple[str, ...] = ()
     idle_actions: tuple[str, ...] = ()
+    #: likely typos among inferred features: ``file:line:col: warning: ...``
+    warnings: tuple[str, ...] = ()
 
 
 def count_initial_states(domain: Domain) -> int:
@@ -81,9 +85,29 @@ def unused_features(domain: Domain) -> tuple[str, ...]:
     return tuple(f.name for f in domain.features if f.name not in used)
 
 
+def feature_warnings(domain: Domain) -> tuple[str, ...]:
+    """Likely typos a domain without FEATURES cannot reject: an inferred
+    feature whose name is close to an earlier feature's (``emergncy`` after
+    ``emergency``). A misspelt name in an outcome, INITIAL or GOALS makes a
+    new feature instead of an error (INTERFACE.md section 1, inference)."""
+    warnings = []
+    for position, feature in enumerate(domain.features):
+        if feature.declared:
+            continue
+        # numbered families (valve-1, valve-2) differ on purpose
+        shape = re.sub(r"\d+", "#", feature.name)
+        earlier = [f.name for f in domain.features[:position] if re.sub(r"\d+", "#", f.name) != shape]
+        close = difflib.get_close_matches(feature.name, earlier, n=1, cutoff=0.8)
+        if close:
+            where = f"{feature.span}: warning: " if feature.span else f"{domain.path}: warning: "
+            warnings.append(f"{where}feature {feature.name} is inferred and close to {close[0]}: a typo? "
+                            f"(declare FEATURES to make unknown names errors)")
+    return tuple(warnings)
+
+
 def lint_domain(domain: Domain, path: str | None = None) -> LintReport:
     return LintReport(path or domain.path, domain, domain.state_count(), count_initial_states(domain),
-                      unused_features=unused_features(domain))
+                      unused_features=unused_features(domain), warnings=feature_warnings(domain))
 
 
 def lint_plan(plan: Plan) -> LintReport:
@@ -98,7 +122,7 @@ def lint_plan(plan: Plan) -> LintReport:
         done = {rule.action for rule in plan.rules}
         idle = tuple(t.name for t in domain.actions if t.name not in done)
     return LintReport(plan.path, domain, domain.state_count(), count_initial_states(domain), plan, timings, loop,
-                      unused_features(domain), idle)
+                      unused_features(domain), idle, feature_warnings(domain))
 
 
 def lint_file(path: str) -> LintReport:
@@ -214,4 +238,5 @@ def render_lint(report: LintReport) -> str:
                        + ", ".join(f"{a} {format_time(r)}" for a, r in plan.response))
         out.append(f"  engine: {plan.engine or 'latency (default)'}")
         out.append(f"  certificate: {plan.certificate or 'none named'}")
+    out.extend(report.warnings)
     return "\n".join(out)

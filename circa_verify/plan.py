@@ -364,9 +364,16 @@ class _PlanReader:
     def domain(self, node: Node) -> Domain:
         written = self.scalar(node, "domain")
         resolved = os.path.join(os.path.dirname(self.path), written)
+        if os.path.isdir(resolved):
+            raise self.error(node, f"the domain {written} is a folder, not a domain file",
+                             "name the .circa file, relative to the plan file")
         if not os.path.isfile(resolved):
+            circas = sorted(f for f in os.listdir(os.path.dirname(resolved) or ".") if f.endswith(".circa")) \
+                if os.path.isdir(os.path.dirname(resolved) or ".") else []
+            close = did_you_mean(os.path.basename(written), circas, "domain files beside it")
             raise self.error(node, f"no such domain file: {written}",
-                             f"looked for {resolved}; the domain is relative to the plan file")
+                             f"looked for {resolved}; the domain is relative to the plan file"
+                             + (f"; {close}" if circas else ""))
         return load_domain(resolved)
 
     def action(self, node: Node, name: str, domain: Domain, role: str) -> None:

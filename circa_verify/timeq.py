@@ -88,7 +88,10 @@ def parse_time_text(text: str) -> Fraction:
     if not match:
         raise ValueError(f"not a time: {text!r}")
     number, unit = match.groups()
-    factor = unit_factor(unit) if unit else Fraction(1)
+    try:
+        factor = unit_factor(unit) if unit else Fraction(1)
+    except KeyError:
+        raise ValueError(f"unknown time unit {unit!r} (units: s, ms, us)") from None
     check_decimal_size(number)
     return Fraction(number) * factor
 

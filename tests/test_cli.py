@@ -264,3 +264,66 @@ def test_a_response_bound_for_an_action_no_rule_does_is_an_error(tmp_path, capsy
     assert main(["lint", str(plan)]) == 2
     err = capsys.readouterr().err
     assert f"{plan}:6:" in err and "no rule does b" in err
+
+
+# -- found by adversarial QA: outputs are refused before any work, verdicts are not bad input
+
+def test_an_option_the_command_lacks_is_named_with_that_commands_usage(work, capsys):
+    assert main(["synth", str(work / "emergency.circa"), "--engine", "zone", "-o", str(work / "p.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "'synth' has no such option" in err and "usage: circa-verify synth" in err
+    assert not (work / "p.yaml").exists()
+    assert main([str(work / "emergency.yaml"), "--no-crt"]) == 2
+    assert "did you mean --no-cert" in capsys.readouterr().err
+
+
+def test_simulate_rejects_an_unknown_time_unit(work, capsys):
+    for option in ("--horizon", "--event-mean", "--temporal-mean"):
+        assert main(["simulate", str(work / "emergency.yaml"), "--runs", "2", option, "5min"]) == 2
+        err = capsys.readouterr().err
+        assert f"{option} '5min' is not a time: unknown time unit 'min'" in err and "Traceback" not in err
+
+
+def test_uppaal_model_and_query_paths_are_checked_before_writing(work, capsys):
+    plan = str(work / "emergency.yaml")
+    # -o NAME.q would put the model where its query goes
+    assert main(["export", plan, "--to", "uppaal", "-o", str(work / "m.q")]) == 2
+    assert "would both be" in capsys.readouterr().err
+    assert not (work / "m.q").exists()
+    # an existing query file stops the export before the model is written
+    (work / "m.q").write_text("mine\n")
+    assert main(["export", plan, "--to", "uppaal", "-o", str(work / "m.xml")]) == 2
+    assert "m.q exists already" in capsys.readouterr().err
+    assert not (work / "m.xml").exists() and (work / "m.q").read_text() == "mine\n"
+    assert main(["export", plan, "--to", "uppaal", "-o", str(work / "m.xml"), "--force"]) == 0
+    assert (work / "m.xml").exists() and "A[]" in (work / "m.q").read_text()
+
+
+def test_pictures_onto_the_domain_are_refused_before_the_search(work, capsys):
+    domain = work / "emergency.circa"
+    before = domain.read_text()
+    assert main([str(work / "emergency.yaml"), "--dot", str(domain), "--no-cert"]) == 2
+    captured = capsys.readouterr()
+    assert "refusing to overwrite the input file" in captured.err
+    assert "verified" not in captured.out
+    assert domain.read_text() == before
+
+
+def test_taps_output_of_an_unschedulable_plan_is_a_verdict_not_bad_input(work, capsys, tmp_path):
+    taps_data = Path(__file__).parent / "taps_data"
+    shutil.copy(taps_data / "puma-tight.yaml", work / "puma-tight.yaml")
+    shutil.copy(taps_data / "puma-tight.circa", work / "puma-tight.circa")
+    out = work / "out.yaml"
+    assert main(["taps", str(work / "puma-tight.yaml"), "-o", str(out)]) == 1
+    assert "nothing written" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_check_locates_a_broken_certificate(work, capsys):
+    broken = work / "broken.cert.json"
+    broken.write_text('{"engine": "latency",\n  oops}\n')
+    assert main(["check", str(broken)]) == 2
+    err = capsys.readouterr().err
+    assert f"{broken}:2:3: error:" in err and "Traceback" not in err
+    assert main(["check", str(work)]) == 2
+    assert "is a directory" in capsys.readouterr().err

@@ -412,6 +412,9 @@ def test_errors_render_from_load_domain_with_caret(tmp_path):
 def test_syntax_hints_for_common_slips():
     parse_error("EVNT a POSTCONDS: ((x T))", 1, 1, "found 'EVNT' where a new block", "hint: did you mean EVENT?")
     parse_error("EVENT a PRECONDITIONS: ((x T)) POSTCONDS: ((x T))", 1, 9, "hint: did you mean PRECONDS?")
+    # after a complete transition a typo is a keyword, not a missing ')'
+    parse_error("EVENT a POSTCONDS: ((x T))\nTEMPORL b POSTCONDS: ((failure T)) MIN-DELAY: 3", 2, 1,
+                "'TEMPORL' is not a keyword", "hint: did you mean TEMPORAL?")
     parse_error("TEMPORAL a POSTCONDS: ((x T))\n MIN-DELAY: 30 seconds", 2, 16,
                 "hint: write the unit in brackets: 30 [seconds]")
     parse_error("EVENT a PRECONDS: (NOT (x T)) POSTCONDS: ((x T))", 1, 20,

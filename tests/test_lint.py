@@ -119,3 +119,21 @@ def test_unused_features_and_idle_actions_are_pointed_out():
     report = lint_domain(domain)
     assert report.unused_features == ("spare",) and report.states == 6
     assert "spare : x y z  (unused: no transition mentions it)" in render_lint(report)
+
+
+def test_inferred_feature_close_to_another_is_a_warning(tmp_path, capsys):
+    """Without FEATURES a misspelt name makes a new feature, not an error:
+    lint says so, located, and still exits 0 (the file is valid)."""
+    from circa_verify.cli import main
+
+    domain = tmp_path / "typo.circa"
+    domain.write_text("EVENT alert\n  PRECONDS: ((emergency nil))\n  POSTCONDS: ((emergncy T))\n"
+                      "EVENT valve-2-opens\n  PRECONDS: ((valve-1 T))\n  POSTCONDS: ((valve-2 T))\n")
+    assert main(["lint", str(domain)]) == 0
+    out = capsys.readouterr().out
+    assert f"{domain}:3:16: warning: feature emergncy is inferred and close to emergency" in out
+    assert "valve-2 is inferred" not in out           # numbered features differ on purpose
+    declared = tmp_path / "declared.circa"
+    declared.write_text("FEATURES\n  emergency: T nil\n" + domain.read_text().split("EVENT valve")[0])
+    assert main(["lint", str(declared)]) == 2         # declared features make it an error
+    assert "did you mean emergency?" in capsys.readouterr().err

@@ -274,5 +274,5 @@ def test_no_loop_is_reported_with_what_would_have_to_give(tmp_path):
     assert "all Max-pers times" in text
     assert report.schedule.exists is False and report.schedule.core
     assert main(["taps", str(HERE / "puma-tight.yaml")]) == 1
-    assert main(["taps", str(HERE / "puma-tight.yaml"), "-o", str(tmp_path / "x.yaml")]) == 2
+    assert main(["taps", str(HERE / "puma-tight.yaml"), "-o", str(tmp_path / "x.yaml")]) == 1   # not schedulable: a verdict, nothing written
     assert not (tmp_path / "x.yaml").exists()

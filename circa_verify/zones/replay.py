@@ -71,8 +71,8 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
         now += step.delay
         for name, limit in invariant_bounds(world, response, state, ghost):
             if clocks[name] > limit:
-                return _bad(f"{where}: waiting {format_time(step.delay)} breaks the invariant {name} <= {limit} "
-                            f"({name} = {clocks[name]})")
+                return _bad(f"{where}: waiting {format_time(step.delay)} breaks the invariant {name} <= {format_time(limit)} "
+                            f"({name} = {format_time(clocks[name])})")
         candidates = [s for s in successors(world, state, ghost)
                       if s.transition == step.transition and _kind_matches(s.kind, step.kind)]
         if not candidates:
@@ -99,7 +99,7 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
         if chosen.guard is not None:
             name, low = chosen.guard
             if clocks[name] < low:
-                return _bad(f"{where}: guard {name} >= {low} fails ({name} = {clocks[name]})")
+                return _bad(f"{where}: guard {name} >= {format_time(low)} fails ({name} = {format_time(clocks[name])})")
         if chosen.copy_z:
             clocks["z"] = clocks["y"]
         for name in chosen.resets:
@@ -108,7 +108,8 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
         if state is not None:
             for name, limit in invariant_bounds(world, response, state, ghost):
                 if clocks[name] > limit:
-                    return _bad(f"{where}: enters {world.describe(state)} with {name} = {clocks[name]} > {limit}")
+                    return _bad(f"{where}: enters {world.describe(state)} with {name} = {format_time(clocks[name])} > "
+                                f"{format_time(limit)}")
             if world.ambiguity(state) is not None:
                 if number != len(trace.steps):
                     return _bad(f"{where}: the run continues from an ambiguous state")

@@ -213,7 +213,7 @@ def _ambiguous_reason(loop: ClosedLoop, location: Location, rules: Sequence[int]
     a, b = rules
     message = (
         f"rules {a} ({loop.rules[a].action}) and {b} ({loop.rules[b].action}) both hold in "
-        f"{loop.world.describe(location[0])}: the controller is ambiguous"
+        f"{loop.world.describe(location[0])}"
     )
     return Reason("ambiguous", message, rules=(a, b))
 
