@@ -360,6 +360,8 @@ def test_empty_file_and_missing_domain(tmp_path):
     plan_error(tmp_path, "# only a comment\n", 1, 1, "the plan file is empty")
     plan_error(tmp_path, "engine: zone\n", 1, 1, "the plan names no domain")
     plan_error(tmp_path, "domain: nowhere.circa\n", 1, 9, "no such domain file: nowhere.circa")
+    plan_error(tmp_path, "domain: lamb.circa\n", 1, 9, "no such domain file: lamb.circa", "did you mean lamp.circa?")
+    plan_error(tmp_path, "domain: .\n", 1, 9, "the domain . is a folder, not a domain file")
 
 
 def test_yaml_syntax_errors_are_located(tmp_path):
