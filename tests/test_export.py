@@ -397,6 +397,62 @@ def test_ambiguous_locations_are_failure_labelled(tmp_path):
     assert all(f"P.{n}" in query for n in ambiguous)
 
 
+KEYWORD_DOMAIN = """FEATURES
+  alarm: T nil
+INITIAL ((alarm nil))
+EVENT sync
+  PRECONDS: ((alarm nil))
+  POSTCONDS: ((alarm T))
+TEMPORAL int
+  PRECONDS: ((alarm T))
+  POSTCONDS: ((failure T))
+  MIN-DELAY: {deadline} [seconds]
+ACTION event
+  PRECONDS: ((alarm T))
+  POSTCONDS: ((alarm nil))
+  WORST-CASE-EXEC-TIME: {wcet}
+"""
+
+
+def _keyword_plan(tmp_path, deadline: str, wcet: str):
+    (tmp_path / "kw.circa").write_text(KEYWORD_DOMAIN.format(deadline=deadline, wcet=wcet))
+    (tmp_path / "kw.yaml").write_text("domain: kw.circa\ncontroller:\n  - when: {alarm: T}\n    do: event\n")
+    return load_plan(tmp_path / "kw.yaml")
+
+
+def test_transitions_named_like_keywords_get_legal_names(tmp_path):
+    """``sync``, ``int`` and ``event`` are TChecker keywords (and ``int`` is
+    UPPAAL's): the exports rename them, and still mean the zone verdict."""
+    plan = _keyword_plan(tmp_path, "36", "1 [seconds]")
+    text = export_tchecker(plan)
+    declared = re.findall(r"^event:(\S+)$", text, re.MULTILINE)
+    assert set(declared) == {"id_sync", "id_int", "id_event"}
+    assert not re.search(r"^edge:[^#]*:(sync|int|event)\{", text, re.MULTILINE)
+    auto = read_tchecker(text)
+    assert failure_reachable(auto) is (not verify_zone(plan).verified)
+    from circa_verify.export.common import RESERVED
+
+    xml_text, query = export_uppaal(plan)
+    uppaal = read_uppaal(xml_text, query)
+    names = set(uppaal.locations) | set(re.findall(r"\b(x_\w+|e[01])\b", xml_text))
+    assert names and not names & RESERVED
+
+
+def test_constants_beyond_the_tools_dbms_are_refused(tmp_path):
+    """A 1 us WCET beside a 3600 s deadline puts 1.8e9 ticks in a guard:
+    past the 2^30 - 1 both tools' DBMs hold, so no model is written."""
+    from circa_verify.cli import main
+    from circa_verify.errors import InputError
+
+    plan = _keyword_plan(tmp_path, "3600", "1 [us]")
+    with pytest.raises(InputError, match="beyond the 1073741823"):
+        export_tchecker(plan)
+    out = tmp_path / "kw.tck"
+    assert main(["export", str(tmp_path / "kw.yaml"), "--to", "tchecker", "-o", str(out)]) == 2
+    assert not out.exists()
+    assert verify_zone(plan).verified is not None      # the zone engine has no such limit
+
+
 GOLDEN_CASES = ["ghost.yaml", "fig2.yaml", "iru-margin.yaml", "handover-split.yaml"]
 
 

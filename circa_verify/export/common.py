@@ -14,18 +14,42 @@ import re
 from pathlib import Path
 from dataclasses import dataclass
 
+from ..errors import InputError
 from ..closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
 from ..model import Plan
 
-__all__ = ["Layout", "layout", "identifier"]
+__all__ = ["Layout", "layout", "identifier", "RESERVED", "MAX_CONSTANT"]
+
+
+#: Words neither tool accepts as a name: TChecker's reserved keywords
+#: (doc/file-format.md) and UPPAAL's (the keywords of its declaration
+#: language and of its query and template syntax).
+RESERVED = frozenset({
+    # TChecker
+    "clock", "edge", "event", "int", "location", "process", "sync", "system",
+    # UPPAAL
+    "chan", "urgent", "broadcast", "const", "bool", "void", "return", "if", "else", "while", "for", "do",
+    "true", "false", "commit", "committed", "select", "guard", "assign", "state", "init", "typedef",
+    "struct", "meta", "priority", "default", "switch", "case", "break", "continue", "forall", "exists",
+    "imply", "and", "or", "not", "sum", "scalar", "double", "string", "deadlock", "trans", "progress",
+    "before_update", "after_update", "hybrid", "inline", "A", "E", "M", "Pr",
+})
+
+#: The largest time constant both tools' DBMs hold: a bound and its
+#: strictness share one 32-bit integer (TChecker's dbm/db.hh; UPPAAL's DBM
+#: library packs them the same way).
+MAX_CONSTANT = 2**30 - 1
 
 
 def identifier(text: str) -> str:
     """``text`` with every character outside ``[A-Za-z0-9_]`` made ``_``,
-    prefixed so it starts with a letter."""
+    prefixed so it starts with a letter and is no reserved word of either
+    tool (:data:`RESERVED`)."""
     name = re.sub(r"[^A-Za-z0-9_]", "_", text)
     if not name or not name[0].isalpha():
         name = "v" + name
+    if name in RESERVED or name.lower() in RESERVED:
+        name = "id_" + name
     return name
 
 
@@ -111,6 +135,16 @@ def layout(plan: Plan) -> Layout:
     invariants = {
         names[loc]: tuple((clock_ids[c], ticks) for c, ticks in loop.invariant(loc)) for loc in locations
     }
+    constants = [ticks for edge in edges for _, ticks in edge.guard]
+    constants += [ticks for bounds in invariants.values() for _, ticks in bounds]
+    largest = max(constants, default=0)
+    if largest > MAX_CONSTANT:
+        raise InputError(
+            f"cannot export {plan.path}: with times in ticks of 1/{loop.scale} s (the finest time in the domain "
+            f"and plan sets the tick) the largest constant is {largest}, beyond the {MAX_CONSTANT} that "
+            f"TChecker's and UPPAAL's DBMs hold",
+            hint="write times on a coarser grid (e.g. whole milliseconds), or verify with --engine zone, "
+                 "which has no such limit")
     ambiguous = tuple(names[loc] for loc in locations if loc[0] is not None and loop.ambiguity(loc) is not None)
     violating = tuple(names[loc] for loc in locations if loop.is_violation(loc))
     base = plan.domain.name or Path(str(plan.path)).stem
