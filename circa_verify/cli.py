@@ -608,7 +608,7 @@ def _cmd_simulate(args, out: _Output) -> int:
                               horizon=_parse_cli_time(args.horizon, "--horizon"), progress=progress, **options)
         if progress is not None:
             sys.stderr.write("\n")
-    out.result(sim.render_simulation(report))
+    out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
     return EXIT_VIOLATION if report.failures else EXIT_OK
 
 

@@ -682,7 +682,7 @@ def _solve(r: tuple[Fraction, ...], m: tuple[Fraction, ...], exact_limit: int):
     if _density(r, m) > 1:
         return None, "density", False, 0
     if n == 1:
-        return (0,), "single", True, 0
+        return (0,), "one TAP alone in the loop", True, 0
     scale = _scale(r + m)
     ri = [int(x * scale) for x in r]
     mi = [int(x * scale) for x in m]

@@ -473,7 +473,7 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
         successor = rng.choice(ctx.outcomes(t, state))
         if successor is None:
             run.steps.append((now, t.name, t.kind.value, None, ("clock", clock, None), None))
-            return fail(_failure_reason(ctx, t, clock, region))
+            return fail(_failure_reason(ctx, t, clock, region, state))
         new_info = ctx.info(successor)
         new_region = new_info.region
         ghost_label = None
@@ -541,10 +541,20 @@ def _inappropriate_reason(ctx: _Context, action: Transition, state: State, ghost
                   transition=action.name, rules=(rule,), precondition=pre)
 
 
-def _failure_reason(ctx: _Context, t: Transition, clock: int, region: int | None) -> Reason:
+def _failure_reason(ctx: _Context, t: Transition, clock: int, region: int | None, state: State) -> Reason:
     clock_s = ctx.seconds(clock)
     if t.dmin > 0:
-        who = "no rule applies" if region is None else f"rule {region} ({ctx.rules[region].action}) had not acted"
+        if region is None:
+            who = "no rule applies"
+        else:
+            action = ctx.rules[region].action
+            after = [s for s in ctx.world.outcomes(action, state) if s is not None]
+            if after and all(ctx.world.enabled(t, s) for s in after):
+                # acting would not have helped: SEMANTICS.md section 3, self-loops keep the clock
+                who = (f"rule {region} ({action}) leaves {t.name} enabled, so its clock keeps running "
+                       f"across the action")
+            else:
+                who = f"rule {region} ({action}) had not acted"
         return Reason("deadline",
                       f"{t.name} fired {format_time(clock_s)} after it became enabled, at or past its MIN-DELAY "
                       f"{format_time(t.dmin)}: {who}",
@@ -964,6 +974,18 @@ def _table(rows: Sequence[Sequence[str]]) -> list[str]:
         if k == 0:
             lines.append(("  " + "  ".join("-" * w for w in widths)).rstrip())
     return lines
+
+
+def render_simulation_line(report: SimulationReport) -> str:
+    """The outcome in one line (``--quiet``)."""
+    if report.replay is not None:
+        return (f"{report.plan_path}: replay: failure reached at {format_time(report.simulated_time)}"
+                if report.failed else f"{report.plan_path}: replay: the failure did NOT happen")
+    if not report.failures:
+        return f"{report.plan_path}: no failure seen in {report.runs} runs (seed {report.seed})"
+    first = report.failing_runs[0] if report.failing_runs else "?"
+    return (f"{report.plan_path}: FAILURE seen in {report.failures} of {report.runs} runs "
+            f"(seed {report.seed}, first in run {first})")
 
 
 def render_simulation(report: SimulationReport, *, plan: Plan | None = None, traces: bool = True,

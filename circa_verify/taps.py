@@ -165,6 +165,8 @@ class TapReport:
 
     @property
     def schedulable(self) -> bool:
+        if self.compiled is not None and self.compiled.rules == () and self.compiled_verdict is not None:
+            return self.compiled_verdict.verified      # no TAP: the empty loop, trivially
         return (self.compiled is not None and self.compiled_verdict is not None
                 and self.compiled_verdict.verified and self.schedule is not None and self.schedule.schedulable)
 
@@ -609,8 +611,13 @@ def compile_taps(plan: Plan, *, backend: str = "auto") -> TapReport:
         if not regions[i]:
             notes.append(f"rule {i} (do {plan.rules[i].action}) applies in no reachable state: no TAP")
     if not groups:
-        return TapReport(plan, verdict, notes=tuple(notes), reachable_states=len(reachable),
-                         problem="no rule applies in any reachable state: there is nothing to schedule")
+        # the controller never acts on a reachable state: the empty controller
+        # is the same controller there, and it verifies (checked, not assumed)
+        empty = replace(plan, rules=(), schedule=Schedule(plan.schedule.test_time, ()), response=())
+        empty_verdict = _verify(empty, backend)
+        return TapReport(plan, verdict, compiled=empty, compiled_verdict=empty_verdict, notes=tuple(notes),
+                         reachable_states=len(reachable),
+                         problem="no rule applies in any reachable state: no TAP, nothing to schedule")
 
     def build(groups_now: list[tuple[int, ...]]) -> tuple[Plan, list[tuple[tuple[Literal, ...], ...]]]:
         """The compiled controller, with the original loop (relabelled) and
@@ -772,7 +779,8 @@ def render_taps(report: TapReport) -> str:
     if result is not None and result.schedulable:
         total = sum(report.taps[j].runtime for j in result.loop)
         lines.append(f"Loop : {' '.join(str(j) for j in result.loop)}")
-        lines.append(f"  {len(result.loop)} positions, {format_time(total)} per turn, density "
+        positions = f"{len(result.loop)} position" + ("" if len(result.loop) == 1 else "s")
+        lines.append(f"  {positions}, {format_time(total)} per turn, density "
                      f"{float(result.density):.4f}, found by {result.method}")
         for tap in report.taps:
             bound = "no Max-per" if tap.max_per is None else f"Max-per {format_time(tap.max_per)}"

@@ -255,3 +255,22 @@ def test_ghosts_arise_from_the_timing_alone():
     fatal = simulate(plan_of("ghost"), runs=200, seed=8, keep_traces=50)
     assert fatal.failures > 0
     assert all(t.steps[-1].kind == "ghost" for t in fatal.traces)
+
+
+def test_quiet_prints_one_line(capsys):
+    from circa_verify.cli import main
+
+    assert main(["simulate", str(CASES / "iru.yaml"), "--runs", "5", "--seed", "1", "--quiet"]) == 0
+    assert capsys.readouterr().out.strip().endswith("no failure seen in 5 runs (seed 1)")
+    assert main(["simulate", str(CASES / "ghost.yaml"), "--runs", "50", "--seed", "1", "--quiet"]) == 1
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and "FAILURE seen in" in out[0] and "of 50 runs" in out[0]
+
+
+def test_a_self_loop_action_is_named_as_what_keeps_the_clock_running():
+    """selfloop: log acts again and again but never disables burn-out; the
+    reason says so, not that the rule 'had not acted'."""
+    report = simulate(plan_of("selfloop"), runs=50, seed=7, stop_at_first=True)
+    message = report.traces[0].reason.message
+    assert "rule 0 (log) leaves burn-out enabled, so its clock keeps running" in message
+    assert "had not acted" not in message

@@ -276,3 +276,20 @@ def test_no_loop_is_reported_with_what_would_have_to_give(tmp_path):
     assert main(["taps", str(HERE / "puma-tight.yaml")]) == 1
     assert main(["taps", str(HERE / "puma-tight.yaml"), "-o", str(tmp_path / "x.yaml")]) == 1   # not schedulable: a verdict, nothing written
     assert not (tmp_path / "x.yaml").exists()
+
+
+def test_a_controller_that_never_acts_compiles_to_no_tap(tmp_path, capsys):
+    """A verified plan whose only rule applies in no reachable state: the
+    empty controller is the same controller there; taps says so, exits 0,
+    and -o writes a plan with no rule that verifies."""
+    (tmp_path / "idle.circa").write_text(
+        "FEATURES\n  light: T nil\nINITIAL ((light nil))\n"
+        "ACTION switch-on\n  PRECONDS: ((light nil))\n  POSTCONDS: ((light T))\n  WORST-CASE-EXEC-TIME: 1 [seconds]\n"
+        "TEMPORAL burn-out\n  PRECONDS: ((light T))\n  POSTCONDS: ((failure T))\n  MIN-DELAY: 10 [seconds]\n")
+    (tmp_path / "idle.yaml").write_text("domain: idle.circa\ncontroller:\n  - when: {light: T}\n    do: switch-on\n")
+    out = tmp_path / "none.yaml"
+    assert main(["taps", str(tmp_path / "idle.yaml"), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "no rule applies in any reachable state" in text and "applies in no reachable state: no TAP" in text
+    assert load_plan(str(out)).rules == ()
+    assert main([str(out), "--no-cert"]) == 0
