@@ -513,7 +513,10 @@ def _cmd_synth(args, out: _Output) -> int:
     dap = _engine_module("dap", "the planner (synth)")
     _check_output(args.output, force=args.force, protect=[args.domain])
     result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
-    out.result(dap.render_synthesis(result))
+    if args.quiet:
+        out.result(dap.render_synthesis(result).splitlines()[0])
+    else:
+        out.result(dap.render_synthesis(result))
     if result.plan is None:
         return EXIT_VIOLATION
     text = dap.synthesized_plan_text(result, args.output, args.domain)
@@ -527,7 +530,12 @@ def _cmd_taps(args, out: _Output) -> int:
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     taps = _engine_module("taps", "the TAP compiler")
     report = taps.compile_taps(plan, backend=args.backend)
-    out.result(taps.render_taps(report))
+    if args.quiet:
+        loop = " ".join(map(str, report.schedule.loop)) if report.schedulable and report.schedule else "none"
+        out.result(f"{args.plan}: {len(report.taps)} TAPs, loop {loop}: "
+                   + ("schedulable" if report.schedulable else f"not schedulable ({report.problem or 'no loop'})"))
+    else:
+        out.result(taps.render_taps(report))
     if args.output:
         if not report.schedulable:
             # not schedulable is a verdict (exit 1), not bad input

@@ -327,3 +327,12 @@ def test_check_locates_a_broken_certificate(work, capsys):
     assert f"{broken}:2:3: error:" in err and "Traceback" not in err
     assert main(["check", str(work)]) == 2
     assert "is a directory" in capsys.readouterr().err
+
+
+def test_quiet_is_one_line_for_taps_and_synth(work, capsys):
+    assert main(["taps", str(work / "emergency.yaml"), "--quiet"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines == [f"{work / 'emergency.yaml'}: 1 TAPs, loop 0: schedulable"]
+    assert main(["synth", str(work / "emergency.circa"), "-o", str(work / "s.yaml"), "--quiet"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("PLAN FOUND: 1 TAPs")
