@@ -116,6 +116,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                        "against the exact semantics instead (valid: it reaches failure).")
     check.add_argument("certs", nargs="+", metavar="CERT.json")
     check.add_argument("--plan", metavar="PLAN.yaml", help="the plan a counterexample belongs to (default: the one it names)")
+    check.add_argument("--format", choices=("text", "json"), default="text",
+                       help="text, or json: one entry per file (file, kind, valid, message)")
     _common(check, engine=False, fmt=False)
 
     synth = sub.add_parser("synth", help="synthesize a controller (DAP planning, TAP compilation, scheduling)")
@@ -459,8 +461,8 @@ def _is_counterexample(data) -> bool:
     return isinstance(data, dict) and "evidence" not in data and ("trace" in data or "steps" in data)
 
 
-def _check_counterexample(path: str, data, args, out: _Output) -> bool:
-    """Replay a zone counterexample against SEMANTICS.md section 3."""
+def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
+    """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
     from .simulate import trace_from_json
     from .zones.replay import replay_run
 
@@ -479,31 +481,44 @@ def _check_counterexample(path: str, data, args, out: _Output) -> bool:
         raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
                          hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
     result = replay_run(plan, trace)
-    if result.ok and result.reaches_failure:
-        out.result(f"{path}: valid counterexample: {result.message}")
-        return True
-    out.result(f"{path}: INVALID counterexample: {result.message}")
-    return False
+    return result.ok and result.reaches_failure, result.message
 
 
 def _cmd_check(args, out: _Output) -> int:
+    """Each file on its own: one unreadable file does not stop the others
+    (it is reported, and the exit status is then 2)."""
     from .checker import check_certificate
 
     worst = EXIT_OK
+    bad_input = False
+    entries = []
     for path in args.certs:
-        if path.endswith(".json"):
-            data = _read_json(path)
-            if _is_counterexample(data):
-                if not _check_counterexample(path, data, args, out):
-                    worst = EXIT_VIOLATION
-                continue
-        result = check_certificate(path)
-        if result.ok:
-            out.result(f"{path}: valid: {result.message}" if result.message else f"{path}: valid")
-        else:
-            out.result(f"{path}: INVALID: {result.message}")
+        try:
+            kind = "certificate"
+            data = _read_json(path) if path.endswith(".json") else None
+            if data is not None and _is_counterexample(data):
+                kind = "counterexample"
+                valid, message = _check_counterexample(path, data, args)
+            else:
+                result = check_certificate(path)
+                valid, message = result.ok, result.message
+        except InputError as error:
+            sys.stdout.flush()
+            sys.stderr.write(error.render() + "\n")
+            bad_input = True
+            entries.append({"file": path, "kind": "bad input", "valid": False, "message": error.message})
+            continue
+        entries.append({"file": path, "kind": kind, "valid": valid, "message": message})
+        if not valid:
             worst = EXIT_VIOLATION
-    return worst
+        if args.format == "text":
+            label = "valid" if valid else "INVALID"
+            if kind == "counterexample":
+                label += " counterexample"
+            out.result(f"{path}: {label}: {message}" if message else f"{path}: {label}")
+    if args.format == "json":
+        out.result(json.dumps(entries, indent=2))
+    return EXIT_BAD_INPUT if bad_input else worst
 
 
 def _cmd_synth(args, out: _Output) -> int:

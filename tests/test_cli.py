@@ -336,3 +336,16 @@ def test_quiet_is_one_line_for_taps_and_synth(work, capsys):
     assert main(["synth", str(work / "emergency.circa"), "-o", str(work / "s.yaml"), "--quiet"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("PLAN FOUND: 1 TAPs")
+
+
+def test_check_goes_on_after_a_bad_file_and_speaks_json(work, capsys):
+    cert = work / "emergency.cert.json"
+    assert main([str(work / "emergency.yaml"), "--cert", str(cert)]) == 0
+    capsys.readouterr()
+    missing = work / "missing.cert.json"
+    assert main(["check", str(missing), str(cert), "--format", "json"]) == 2
+    captured = capsys.readouterr()
+    entries = json.loads(captured.out)
+    assert [(e["file"], e["kind"], e["valid"]) for e in entries] == \
+        [(str(missing), "bad input", False), (str(cert), "certificate", True)]
+    assert "missing.cert.json" in captured.err
