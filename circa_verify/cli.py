@@ -108,6 +108,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     lint = sub.add_parser("lint", help="parse and check domain and plan files; print a summary")
     lint.add_argument("files", nargs="+", metavar="FILE")
+    lint.add_argument("--format", choices=("text", "json"), default="text", help="text, or json: the same summary as data")
     _common(lint, engine=False, fmt=False)
 
     check = sub.add_parser("check", help="re-check certificates (or replay zone counterexamples), without search",
@@ -435,12 +436,27 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
 
 
 def _cmd_lint(args, out: _Output) -> int:
-    from .lint import lint_file, render_lint
+    """Each file on its own: a bad one is reported (exit 2), the rest summarized."""
+    from .lint import lint_data, lint_file, render_lint
 
-    texts = [render_lint(lint_file(path)) for path in args.files]
-    if not args.quiet:
-        out.result("\n\n".join(texts))
-    return EXIT_OK
+    bad_input = False
+    summaries = []
+    for path in args.files:
+        try:
+            report = lint_file(path)
+        except InputError as error:
+            sys.stdout.flush()
+            sys.stderr.write(error.render() + "\n")
+            bad_input = True
+            continue
+        if args.format == "json":
+            summaries.append(lint_data(report))
+        elif not args.quiet:
+            out.result(("\n" if summaries else "") + render_lint(report))
+            summaries.append(report)
+    if args.format == "json":
+        out.result(json.dumps(summaries[0] if len(args.files) == 1 and summaries else summaries, indent=2))
+    return EXIT_BAD_INPUT if bad_input else EXIT_OK
 
 
 def _read_json(path: str):

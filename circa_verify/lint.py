@@ -22,7 +22,7 @@ from .model import Domain, Kind, Literal, Plan
 from .plan import load_plan
 from .timeq import format_time
 
-__all__ = ["LintReport", "lint_file", "lint_domain", "lint_plan", "render_lint", "count_initial_states",
+__all__ = ["LintReport", "lint_file", "lint_domain", "lint_plan", "render_lint", "lint_data", "count_initial_states",
            "unused_features", "feature_warnings",
            "DOMAIN_SUFFIXES", "PLAN_SUFFIXES"]
 
@@ -240,3 +240,45 @@ def render_lint(report: LintReport) -> str:
         out.append(f"  certificate: {plan.certificate or 'none named'}")
     out.extend(report.warnings)
     return "\n".join(out)
+
+
+def _time_data(value) -> str | None:
+    return None if value is None else str(value)
+
+
+def lint_data(report: LintReport) -> dict:
+    """The lint summary as JSON-ready data (``--format json``): the same
+    facts as :func:`render_lint`, times as exact strings."""
+    domain = report.domain
+    data: dict = {
+        "file": report.path,
+        "domain": {"name": domain.name, "path": domain.path},
+        "features": [{"name": f.name, "values": list(f.values), "declared": f.declared,
+                      "unused": f.name in report.unused_features} for f in domain.features],
+        "states": report.states,
+        "initial_states": report.initial_states,
+        "initial": _conjunction(domain.initial) if domain.has_initial else None,
+        "transitions": [{"name": t.name, "kind": t.kind.value, "min_delay": _time_data(t.min_delay),
+                         "max_delay": _time_data(t.max_delay), "wcet": _time_data(t.wcet),
+                         "pre": _conjunction(t.pre), "post": _outcomes(t),
+                         "line": t.span.line if t.span else None} for t in domain.transitions],
+        "goals": _conjunction(domain.goals) if domain.goals else None,
+        "warnings": list(report.warnings),
+    }
+    plan = report.plan
+    if plan is not None:
+        by_rule = {t.rule: t for t in report.timings}
+        data["plan"] = {
+            "rules": None if plan.rules is None else [
+                {"index": r.index, "test": r.describe_test(), "action": r.action,
+                 **({"runtime": str(by_rule[r.index].runtime), "max_separation": str(by_rule[r.index].max_separation),
+                     "response": str(by_rule[r.index].response), "stated": by_rule[r.index].stated}
+                    if r.index in by_rule else {})}
+                for r in plan.rules],
+            "loop": list(report.loop),
+            "test_time": str(plan.schedule.test_time),
+            "idle_actions": list(report.idle_actions),
+            "engine": plan.engine or "latency",
+            "certificate": plan.certificate,
+        }
+    return data

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from fractions import Fraction
 from pathlib import Path
 
@@ -137,3 +138,21 @@ def test_inferred_feature_close_to_another_is_a_warning(tmp_path, capsys):
     declared.write_text("FEATURES\n  emergency: T nil\n" + domain.read_text().split("EVENT valve")[0])
     assert main(["lint", str(declared)]) == 2         # declared features make it an error
     assert "did you mean emergency?" in capsys.readouterr().err
+
+
+def test_lint_json_and_one_bad_file_among_several(tmp_path, capsys):
+    from fractions import Fraction
+
+    from circa_verify.cli import main
+
+    models = Path(__file__).resolve().parent.parent / "models"
+    assert main(["lint", str(models / "cassini.yaml"), "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["states"] == 144 and len(data["transitions"]) == 12
+    rules = data["plan"]["rules"]
+    assert [Fraction(r["response"]) for r in rules] == [Fraction("7.55"), Fraction("7.55"), Fraction("6.05"),
+                                                        Fraction("6.55")]
+    # a bad file is reported and the others still summarized; exit 2
+    assert main(["lint", str(tmp_path / "missing.circa"), str(models / "puma.circa")]) == 2
+    captured = capsys.readouterr()
+    assert "missing.circa" in captured.err and "domain puma" in captured.out
