@@ -61,8 +61,11 @@ stays safe; the latency engine re-verifies it). When planning fails at a
 loop's bounds because one action is too slow, the scheduler
 (:func:`circa_verify.schedule.find_loop`) is asked for a loop giving that
 action the bound the preemption needs (the others kept, else allowed twice
-their bound) and planning is redone. If the best bounds admit no plan, no
-loop can, and the reason says why (:class:`NoPlanReason`).
+their bound) and planning is redone. When that does not help either, loops
+that run some TAPs twice per turn and the others once are tried, shortest
+turn first (:func:`_loop_shapes`; Fig. 3's loop is uneven for the same
+reason). If the best bounds admit no plan, no loop can, and the reason says
+why (:class:`NoPlanReason`).
 """
 
 from __future__ import annotations
@@ -72,7 +75,7 @@ import os
 import time
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
 from .bounds import max_separations
 from .model import Domain, Kind, Literal, Plan, Rule, Schedule
@@ -1320,6 +1323,39 @@ def _loop_for(c: _Compiled, used: Sequence[int], test_time: Fraction, bounds: di
     return tuple(result.loop) if result.exists else None
 
 
+#: The most TAPs whose loop shapes :func:`_loop_shapes` enumerates (2^k - 1 shapes).
+_SHAPE_TAPS = 6
+
+
+def _loop_shapes(c: _Compiled, used: Sequence[int], test_time: Fraction) -> list[dict[int, Fraction]]:
+    """Response bounds of loops in which each TAP of ``used`` appears once
+    or twice per turn, its occurrences spread evenly; shortest turn first,
+    round robin (all once) left out: the planner has tried it. The seed's
+    Fig. 3 loop runs a TAP twice for the same reason (a tight deadline).
+    Empty beyond :data:`_SHAPE_TAPS` TAPs."""
+    if not 1 < len(used) <= _SHAPE_TAPS:
+        return []
+    runtimes = [test_time + c.trans[a].wcet for a in used]
+    shapes = []
+    for mask in range(1, 2 ** len(used)):
+        counts = [2 if mask >> k & 1 else 1 for k in range(len(used))]
+        if all(n == 2 for n in counts):
+            continue  # the same separations as round robin
+        # staggered phases: the twice-run TAPs spread over each half turn,
+        # the once-run ones over the whole turn, so both halves weigh alike
+        doubles = [k for k, n in enumerate(counts) if n == 2]
+        singles = [k for k, n in enumerate(counts) if n == 1]
+        slots = [(Fraction(2 * i + 1, 4 * len(doubles)) + half, 0, k)
+                 for i, k in enumerate(doubles) for half in (Fraction(0), Fraction(1, 2))]
+        slots += [(Fraction(2 * j + 1, 2 * len(singles)), 1, k) for j, k in enumerate(singles)]
+        loop = tuple(k for _, _, k in sorted(slots))
+        seps = max_separations(loop, runtimes)
+        turn = sum(runtimes[k] for k in loop)
+        shapes.append((turn, mask, {a: sep + r for a, sep, r in zip(used, seps, runtimes)}))
+    shapes.sort(key=lambda shape: (shape[0], shape[1]))
+    return [bounds for _, _, bounds in shapes]
+
+
 # -- entry points ------------------------------------------------------------------------
 
 def _verify(plan: Plan, backend: str):
@@ -1352,6 +1388,8 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
     assumed: set[int] = set()
     seen: list[frozenset[int]] = []
     tightened = 0
+    shapes_for: frozenset[int] | None = None
+    shapes: Iterator[dict[int, Fraction]] = iter(())
     while True:
         stats.rounds += 1
         response: list[Fraction | None] = [None] * len(c.trans)
@@ -1391,6 +1429,16 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
                             hypothesis[a] = sep + r
                         stats.schedule_revisions += 1
                         continue
+                # the loop shapes the two revisions above do not reach: some
+                # TAPs twice per turn (Puma's button rule), the others once
+                key = frozenset(assumed)
+                if shapes_for != key:
+                    shapes_for, shapes = key, iter(_loop_shapes(c, sorted(assumed), test_time))
+                shape = next(shapes, None)
+                if shape is not None:
+                    hypothesis.update(shape)
+                    stats.schedule_revisions += 1
+                    continue
                 bounds = ", ".join(f"R({c.trans[a].name}) = {format_time(hypothesis[a])}" for a in sorted(assumed))
                 why = NoPlanReason(
                     "unschedulable",

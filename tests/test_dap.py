@@ -447,3 +447,20 @@ def test_synthesized_puma_certificate_checks(tmp_path: Path, capsys) -> None:
     assert main([str(out), "--cert", str(cert)]) == 0
     assert main(["check", str(cert)]) == 0
     capsys.readouterr()
+
+
+def test_a_tight_deadline_gets_a_loop_that_runs_some_taps_twice():
+    """Puma with a button that needs the light on (no pre-emptive push): no
+    round-robin loop of the five TAPs meets the 30 s emergency chain, and
+    tightening the button's bound alone does not either; a loop that runs
+    some TAPs twice per turn does (seed, Fig. 3 runs its TAPs unevenly)."""
+    text = (ROOT / "models" / "puma.circa").read_text()
+    old = "ACTION push-emergency-button             ;; Fig. 2, plus the latch\n  PRECONDS: ((part-in-gripper nil))"
+    assert old in text
+    text = text.replace(old, old.replace("((part-in-gripper nil))", "((part-in-gripper nil) (emergency T))"))
+    result = synthesize(domain_of(text, "puma-light-needed.circa"))
+    assert result.found, result.why
+    assert result.verdict.verified and finest_verified(result.plan)
+    loop = result.plan.schedule.loop
+    assert len(loop) > len(set(loop)), loop          # some TAP twice per turn
+    assert result.stats.schedule_revisions >= 1
