@@ -891,6 +891,35 @@ class _Search:
             out |= c.post_features[conflict.transition]
         return {k for k in out if cube[k] & (cube[k] - 1)}
 
+    def spurious_arcs(self, conflict: _Conflict) -> list[tuple[int, set[int], int]]:
+        """Arcs on the chain of enabling predecessors that lowered the
+        conflict's ``L_min`` which are only *possibly* enabled at their
+        source (seed, "Dynamic Abstraction Planning": an abstract arc that
+        some states of the node do not have). Splitting the source on the
+        arc's precondition features may cut the chain, for instance a cycle
+        of abstract nodes that no concrete run can go round (Puma: the light
+        cannot come on again once the button is latched). Each is
+        ``(source leaf, features free there, transition)``, read off the
+        graph before the conflict is undone."""
+        if conflict.kind != "missed-preemption" or conflict.transition is None:
+            return []
+        c, g = self.c, self.g
+        u = conflict.transition
+        out = []
+        node = conflict.node
+        seen = set()
+        while (u, node) in g.wsrc and node not in seen:
+            seen.add(node)
+            src = g.wsrc[(u, node)]
+            kind, t = g.wlabel[(u, node)]
+            cube = g.cubes[src[0]]
+            if kind == _NV and not c.within(cube, c.pre[t]):
+                free = {k for k in c.pre_features[t] if cube[k] & (cube[k] - 1)}
+                if free:
+                    out.append((src[0], free, t))
+            node = src
+        return out
+
     def detail(self, conflict: _Conflict) -> str:
         """How the conflict came about, read off the graph before it is
         undone: the transition that made a ghost, or the enabling
@@ -1000,6 +1029,23 @@ class _Search:
                         cube = g.cubes[conflict.node[0]]
                         conflict.detail = self.detail(conflict)
                         conflicts.append((value if kind == "act" else None, conflict, cube))
+                        # arcs of the L_min chain that hold in part of their source only
+                        chain_new: set[int] = set()
+                        if not self.concrete:
+                            for source, feats, t in self.spurious_arcs(conflict):
+                                if source == leaf:
+                                    chain_new |= feats
+                                elif source in g.assign:
+                                    dv = g.decided_by.get(source, -1)
+                                    if 0 <= dv < depth and stack[dv][0] == source:
+                                        requests.append((dv, feats, t))
+                        chain_new -= named
+                        if chain_new:
+                            named |= chain_new
+                            tried = set(alts[:entry[2]])
+                            first = [alt for alt in self.split_options(g.cubes[leaf], sorted(chain_new))
+                                     if alt not in tried]
+                            alts[entry[2]:] = first + [alt for alt in alts[entry[2]:] if alt not in first]
                         at = conflict.node[0]
                         if at != leaf and not self.concrete and at in g.assign:
                             # the counterexample lies in an earlier node: refine
@@ -1325,6 +1371,11 @@ def _loop_for(c: _Compiled, used: Sequence[int], test_time: Fraction, bounds: di
 
 #: The most TAPs whose loop shapes :func:`_loop_shapes` enumerates (2^k - 1 shapes).
 _SHAPE_TAPS = 6
+#: An abstract round that ran out of budget at a loop's bounds moves on to the
+#: next loop shape with ``budget // _SHAPE_BUDGET_SHARE`` decisions (at least
+#: ``_SHAPE_BUDGET_MIN``).
+_SHAPE_BUDGET_SHARE = 16
+_SHAPE_BUDGET_MIN = 2_000
 
 
 def _loop_shapes(c: _Compiled, used: Sequence[int], test_time: Fraction) -> list[dict[int, Fraction]]:
@@ -1390,12 +1441,13 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
     tightened = 0
     shapes_for: frozenset[int] | None = None
     shapes: Iterator[dict[int, Fraction]] = iter(())
+    round_budget = budget
     while True:
         stats.rounds += 1
         response: list[Fraction | None] = [None] * len(c.trans)
         for a in c.actions:
             response[a] = hypothesis[a]
-        search = _Search(c, response, concrete=concrete, budget=budget, deadline=deadline, eager=eager)
+        search = _Search(c, response, concrete=concrete, budget=round_budget, deadline=deadline, eager=eager)
         ok = search.run()
         stats.nodes_created += search.g.created
         stats.leaves_created += len(search.g.cubes)
@@ -1407,12 +1459,16 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
             proved = not search.exhausted
             stats.dap_exhausted = search.exhausted
             why = _reason(search, response, proved)
-            if assumed and proved:
+            timed_out = deadline is not None and time.perf_counter() > deadline
+            # an abstract round that ran out moves on to other loop shapes only
+            # within this call's budget (the portfolio counts on it)
+            budget_left = budget - stats.decisions
+            if assumed and (proved or (not concrete and budget_left >= _SHAPE_BUDGET_MIN)) and not timed_out:
                 # planner and scheduler in step: ask the scheduler for a loop
                 # that gives the action at fault the bound the plan needs
                 names = {c.trans[a].name: a for a in c.actions}
                 fault = names.get(why.best_action) if why.kind == "deadline" else None
-                if fault in assumed and why.needed is not None and tightened < _TIGHTEN:
+                if proved and fault in assumed and why.needed is not None and tightened < _TIGHTEN:
                     tightened += 1
                     wanted = dict(hypothesis)
                     wanted[fault] = why.needed - _GRID
@@ -1434,10 +1490,21 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
                 key = frozenset(assumed)
                 if shapes_for != key:
                     shapes_for, shapes = key, iter(_loop_shapes(c, sorted(assumed), test_time))
+                fault = names.get(why.best_action)
+                if fault in assumed and why.needed is not None:
+                    # the shapes that give the action at fault the bound it needs first
+                    pending = list(shapes)
+                    pending.sort(key=lambda shape: not shape[fault] < why.needed)
+                    shapes = iter(pending)
                 shape = next(shapes, None)
                 if shape is not None:
                     hypothesis.update(shape)
                     stats.schedule_revisions += 1
+                    if not proved:
+                        # abstract search that ran out at these bounds (it
+                        # proves infeasibility slowly): try the next shape
+                        # with a share of what is left
+                        round_budget = min(budget_left, max(_SHAPE_BUDGET_MIN, budget // _SHAPE_BUDGET_SHARE))
                     continue
                 bounds = ", ".join(f"R({c.trans[a].name}) = {format_time(hypothesis[a])}" for a in sorted(assumed))
                 why = NoPlanReason(
