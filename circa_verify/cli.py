@@ -50,6 +50,11 @@ class _Output:
             sys.stdout.flush()
             sys.stderr.write(text + "\n")
 
+    def error(self, error: InputError) -> None:
+        """A located error for one input among several (the run goes on)."""
+        sys.stdout.flush()
+        sys.stderr.write(error.render() + "\n")
+
 
 class _ArgumentParser(argparse.ArgumentParser):
     """argparse that raises instead of exiting, so usage errors exit 2 via
@@ -288,8 +293,7 @@ def _cmd_verify(args, out: _Output) -> int:
             plan = _load_plan(path)
         except InputError as error:
             # one bad plan does not stop the others: report it, go on, exit 2
-            sys.stdout.flush()
-            sys.stderr.write(error.render() + "\n")
+            out.error(error)
             from .ci_formats import input_problem
 
             problems.append(input_problem(path, error))
@@ -445,8 +449,7 @@ def _cmd_lint(args, out: _Output) -> int:
         try:
             report = lint_file(path)
         except InputError as error:
-            sys.stdout.flush()
-            sys.stderr.write(error.render() + "\n")
+            out.error(error)
             bad_input = True
             continue
         if args.format == "json":
@@ -519,8 +522,7 @@ def _cmd_check(args, out: _Output) -> int:
                 result = check_certificate(path)
                 valid, message = result.ok, result.message
         except InputError as error:
-            sys.stdout.flush()
-            sys.stderr.write(error.render() + "\n")
+            out.error(error)
             bad_input = True
             entries.append({"file": path, "kind": "bad input", "valid": False, "message": error.message})
             continue
