@@ -161,6 +161,8 @@ def _build_parser() -> argparse.ArgumentParser:
                           help="distribution of a temporal's extra delay after its minimum")
     simulate.add_argument("--bound-probability", type=float, default=0.05, metavar="P",
                           help="chance that a drawn delay lies exactly at one of its bounds (ties are real)")
+    simulate.add_argument("--format", choices=("text", "json"), default="text",
+                          help="text, or json: the summary, worst responses and failing runs as data")
     _common(simulate, engine=False, fmt=False)
     return parser
 
@@ -649,7 +651,10 @@ def _cmd_simulate(args, out: _Output) -> int:
                               horizon=_parse_cli_time(args.horizon, "--horizon"), progress=progress, **options)
         if progress is not None:
             sys.stderr.write("\n")
-    out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
+    if args.format == "json":
+        out.result(json.dumps(sim.simulation_data(report), indent=2))
+    else:
+        out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
     return EXIT_VIOLATION if report.failures else EXIT_OK
 
 

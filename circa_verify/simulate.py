@@ -976,6 +976,34 @@ def _table(rows: Sequence[Sequence[str]]) -> list[str]:
     return lines
 
 
+def simulation_data(report: SimulationReport) -> dict:
+    """The report as JSON-ready data (``--format json``): the summary, the
+    worst response per TAP, and each kept failing run as the verifier's
+    trace JSON (times exact strings)."""
+    from .render import trace_to_data
+
+    data = {
+        "plan": report.plan_path,
+        "runs": report.runs,
+        "seed": report.seed,
+        "horizon": str(report.horizon),
+        "simulated_time": str(report.simulated_time),
+        "tests": report.tests,
+        "transitions": dict(report.transitions),
+        "failures": report.failures,
+        "failing_runs": list(report.failing_runs),
+        "reasons": dict(report.reasons),
+        "responses": [{"rule": r.rule, "action": r.action, "bound": str(r.bound),
+                       "worst": None if r.worst is None else str(r.worst), "count": r.count,
+                       "exceeded": r.exceeded} for r in report.responses],
+        "traces": [trace_to_data(trace) for trace in report.traces],
+    }
+    if report.replay is not None:
+        data["replay"] = [{"step": c.step, "transition": c.transition, "time": str(c.time), "ok": c.ok,
+                           "message": c.message} for c in report.replay]
+    return data
+
+
 def render_simulation_line(report: SimulationReport) -> str:
     """The outcome in one line (``--quiet``)."""
     if report.replay is not None:

@@ -274,3 +274,19 @@ def test_a_self_loop_action_is_named_as_what_keeps_the_clock_running():
     message = report.traces[0].reason.message
     assert "rule 0 (log) leaves burn-out enabled, so its clock keeps running" in message
     assert "had not acted" not in message
+
+
+def test_json_report_carries_the_summary_and_the_failing_runs(capsys):
+    import json
+
+    from circa_verify.cli import main
+
+    assert main(["simulate", str(CASES / "ghost.yaml"), "--runs", "20", "--seed", "1", "--format", "json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["runs"] == 20 and data["failures"] == len(data["failing_runs"]) > 0
+    assert data["reasons"] == {"inappropriate-action": data["failures"]}
+    assert data["traces"] and data["traces"][0]["reason"]["kind"] == "inappropriate-action"
+    assert all(Fraction(r["worst"]) <= Fraction(r["bound"]) for r in data["responses"] if r["worst"])
+    # the same runs as the text report (same seed)
+    assert main(["simulate", str(CASES / "ghost.yaml"), "--runs", "20", "--seed", "1", "--quiet"]) == 1
+    assert f"FAILURE seen in {data['failures']} of 20 runs" in capsys.readouterr().out
