@@ -156,15 +156,9 @@ def _check(data: dict[str, Any], base: Path) -> str:
         plan = Plan(path=plan.path, domain=plan.domain, rules=rebuilt.rules, schedule=rebuilt.schedule,
                     response=(), engine=plan.engine, certificate=plan.certificate, spans=plan.spans)
     engine = data.get("engine")
-    if engine == "zone":
-        from .zones.certcheck import zone_certificate_summary
-
-        problem, summary = zone_certificate_summary(data, plan)
-        if problem is not None:
-            _fail(problem)
-        return f"zone invariant: {summary}"
-    if engine != "latency":
+    if engine not in ("zone", "latency"):
         _fail(f"unknown engine {engine!r}")
+    # the response bounds the certificate states are the plan's, for either engine
     responses = _responses(plan)
     stated = data.get("response_bounds", [])
     if len(stated) != len(responses):
@@ -172,6 +166,13 @@ def _check(data: dict[str, Any], base: Path) -> str:
     for i, (entry, value) in enumerate(zip(stated, responses)):
         if _time(entry.get("R"), f"R of rule {i}") != value:
             _fail(f"response bound of rule {i}: the certificate says {entry.get('R')}, the plan gives {value}")
+    if engine == "zone":
+        from .zones.certcheck import zone_certificate_summary
+
+        problem, summary = zone_certificate_summary(data, plan)
+        if problem is not None:
+            _fail(problem)
+        return f"zone invariant: {summary}"
     return _check_plan_graph(plan, data.get("evidence") or {}, responses)
 
 

@@ -280,6 +280,10 @@ def _cmd_verify(args, out: _Output) -> int:
             raise InputError(f"--{option} draws one plan: give one plan with it")
     for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
         _check_output(option, protect=args.plans)
+        if option and Path(option).suffix.lower() in (".circa", ".yaml", ".yml") and Path(option).exists():
+            # reports, pictures and certificates are rewritten freely; a domain or plan never is
+            raise InputError(f"refusing to write over {option}: it looks like a domain or plan file",
+                             hint="name the report .txt, .json, .sarif or .xml, and the certificate .cert.json")
     from .render import render_verdict
 
     items = []
@@ -301,6 +305,8 @@ def _cmd_verify(args, out: _Output) -> int:
             problems.append(input_problem(path, error))
             if args.format == "json":
                 reports.append(json.dumps(_problem_data(problems[-1]), indent=2, sort_keys=True))
+            elif args.format == "text" and not streaming:
+                reports.append(f"{path}: BAD INPUT\n{error.render()}")   # -o keeps every plan
             continue
         inputs.append(plan.domain.path)
         for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
@@ -314,7 +320,7 @@ def _cmd_verify(args, out: _Output) -> int:
                 from .ci_formats import no_plan_problem
 
                 why = synthesis.why
-                text = dap.render_no_plan(synthesis)
+                text = f"{plan.path}: " + dap.render_no_plan(synthesis)
                 problems.append(no_plan_problem(plan, why.message if why else "no controller found", text,
                                                 why.transition if why else None))
                 if args.format == "json":
@@ -453,6 +459,11 @@ def _cmd_lint(args, out: _Output) -> int:
         except InputError as error:
             out.error(error)
             bad_input = True
+            if args.format == "json":
+                where = error.location
+                summaries.append({"file": path, "error": error.message, "hint": error.hint,
+                                  "location": None if where is None else
+                                  {"file": where.path, "line": where.line, "column": where.column}})
             continue
         if args.format == "json":
             summaries.append(lint_data(report))
@@ -562,6 +573,9 @@ def _cmd_synth(args, out: _Output) -> int:
 
 def _cmd_taps(args, out: _Output) -> int:
     plan = _load_plan(args.plan)
+    if plan.rules is None:
+        raise InputError(f"{args.plan} has no controller to compile into TAPs",
+                         hint=f"run 'circa-verify synth {plan.domain.path} -o PLAN.yaml' first (synth compiles its TAPs)")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     taps = _engine_module("taps", "the TAP compiler")
     report = taps.compile_taps(plan, backend=args.backend)
@@ -655,6 +669,12 @@ def _cmd_simulate(args, out: _Output) -> int:
         out.result(json.dumps(sim.simulation_data(report), indent=2))
     else:
         out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
+    if report.replay is not None and not report.failed and not all(check.ok for check in report.replay):
+        # the run is not one the simulated world can take: the file is bad input, not a pass
+        first = next(check for check in report.replay if not check.ok)
+        raise InputError(f"{args.replay} does not replay on {args.plan}: step {first.step} ({first.transition}): "
+                         f"{first.message}", hint="replay a counterexample the zone engine wrote for this plan: "
+                         "circa-verify PLAN.yaml --engine zone --format json -o TRACE.json")
     return EXIT_VIOLATION if report.failures else EXIT_OK
 
 

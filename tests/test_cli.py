@@ -304,7 +304,7 @@ def test_pictures_onto_the_domain_are_refused_before_the_search(work, capsys):
     before = domain.read_text()
     assert main([str(work / "emergency.yaml"), "--dot", str(domain), "--no-cert"]) == 2
     captured = capsys.readouterr()
-    assert "refusing to overwrite the input file" in captured.err
+    assert "refusing to" in captured.err and "emergency.circa" in captured.err
     assert "verified" not in captured.out
     assert domain.read_text() == before
 
@@ -349,3 +349,49 @@ def test_check_goes_on_after_a_bad_file_and_speaks_json(work, capsys):
     assert [(e["file"], e["kind"], e["valid"]) for e in entries] == \
         [(str(missing), "bad input", False), (str(cert), "certificate", True)]
     assert "missing.cert.json" in captured.err
+
+
+# -- found by QA of this release's own features
+
+def test_taps_of_a_plan_without_controller_is_bad_input(work, capsys):
+    (work / "open.yaml").write_text("domain: emergency.circa\n")
+    assert main(["taps", str(work / "open.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "has no controller to compile" in err and "synth" in err and "Traceback" not in err
+
+
+def test_a_text_report_file_keeps_every_plan(work, capsys):
+    (work / "open.yaml").write_text("domain: emergency.circa\n")
+    (work / "tight.circa").write_text((work / "emergency.circa").read_text().replace("30 [seconds]", "1 [seconds]"))
+    (work / "hopeless.yaml").write_text("domain: tight.circa\n")
+    report = work / "report.txt"
+    plans = [str(work / n) for n in ("emergency.yaml", "emergency-typo.yaml", "hopeless.yaml")]
+    assert main(plans + ["--no-cert", "-o", str(report)]) == 2
+    capsys.readouterr()
+    text = report.read_text()
+    assert f"{work / 'emergency.yaml'}: verified" in text
+    assert f"{work / 'emergency-typo.yaml'}: BAD INPUT" in text and "did you mean" in text
+    assert f"{work / 'hopeless.yaml'}: NO PLAN FOUND" in text
+
+
+def test_verify_never_writes_over_a_domain_or_plan(work, capsys):
+    keep = work / "keep.yaml"
+    keep.write_text("domain: emergency.circa\n")
+    for option in ("-o", "--cert", "--dot"):
+        assert main([str(work / "emergency.yaml"), option, str(keep)]) == 2
+        assert "refusing to write over" in capsys.readouterr().err
+    assert keep.read_text() == "domain: emergency.circa\n"
+
+
+def test_a_replay_that_does_not_fit_is_bad_input_not_a_pass(work, capsys):
+    trace = work / "cex.json"
+    assert main([str(work / "emergency-tie.yaml"), "--engine", "zone", "--format", "json", "-o", str(trace),
+                 "--no-cert"]) == 1
+    assert main(["simulate", str(work / "emergency-tie.yaml"), "--replay", str(trace)]) == 1   # it replays
+    data = json.loads(trace.read_text())
+    for step in data["trace"]["steps"]:
+        step["delay"] = None                          # a run without its delays: no exact timed run
+    trace.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["simulate", str(work / "emergency-tie.yaml"), "--replay", str(trace)]) == 2
+    assert "does not replay" in capsys.readouterr().err

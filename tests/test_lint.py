@@ -152,6 +152,13 @@ def test_lint_json_and_one_bad_file_among_several(tmp_path, capsys):
     rules = data["plan"]["rules"]
     assert [Fraction(r["response"]) for r in rules] == [Fraction("7.55"), Fraction("7.55"), Fraction("6.05"),
                                                         Fraction("6.55")]
+    # in JSON a bad file is an entry too, located
+    bad = tmp_path / "bad.circa"
+    bad.write_text("EVENT e\n  POSTCONDS: ((x T)\n")
+    assert main(["lint", str(bad), str(models / "puma.circa"), "--format", "json"]) == 2
+    entries = json.loads(capsys.readouterr().out)
+    assert [e["file"] for e in entries] == [str(bad), str(models / "puma.circa")]
+    assert entries[0]["location"]["file"] == str(bad) and "error" in entries[0]
     # a bad file is reported and the others still summarized; exit 2
     assert main(["lint", str(tmp_path / "missing.circa"), str(models / "puma.circa")]) == 2
     captured = capsys.readouterr()

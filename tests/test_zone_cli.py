@@ -47,6 +47,14 @@ def test_zone_certificate_round_trip_and_tampering(work, capsys):
     capsys.readouterr()
     assert main(["check", str(cert)]) == 1
     assert "INVALID" in capsys.readouterr().out
+    # the response bounds a zone proof states are checked against the plan too
+    assert main([str(work / "iru-margin.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
+    data = json.loads(cert.read_text())
+    data["response_bounds"][0]["R"] = "40"
+    cert.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["check", str(cert)]) == 1
+    assert "response bound of rule 0: the certificate says 40" in capsys.readouterr().out
 
 
 def test_exports_are_written(work):
