@@ -521,6 +521,8 @@ def _cmd_check(args, out: _Output) -> int:
     (it is reported, and the exit status is then 2)."""
     from .checker import check_certificate
 
+    if args.plan is not None and not Path(args.plan).is_file():
+        raise InputError(f"no such plan file: {args.plan}", hint="--plan names the plan a counterexample belongs to")
     worst = EXIT_OK
     bad_input = False
     entries = []

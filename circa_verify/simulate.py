@@ -826,7 +826,10 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
             values = {name: value for name, value in pairs}
             return world.encode({name: values[name] for name in world.names})
         except KeyError as error:
-            raise InputError(f"the trace's state {dict(pairs)} does not fit {plan.domain.path}: {error}") from None
+            missing = error.args[0] if error.args else "?"
+            raise InputError(f"the trace's state {dict(pairs)} does not fit {plan.domain.path}: {missing} is missing "
+                             f"from it or unknown to the domain",
+                             hint="replay a counterexample of this plan's domain (check --plan names the plan)") from None
 
     state: State | None = state_of(trace.initial)
     now = Fraction(0)

@@ -50,7 +50,8 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
     try:
         state = world.encode(dict(trace.initial))
     except KeyError as error:
-        return _bad(f"the initial state names an unknown feature or value: {error}")
+        missing = error.args[0] if error.args else "?"
+        return _bad(f"the initial state does not fit the domain: {missing} is missing from it or unknown to the domain")
     if not world.satisfies(state, world.compile(plan.domain.initial)):
         return _bad(f"{world.describe(state)} is not an initial state")
     clocks = {name: Fraction(0) for name in logical_clocks(plan.domain, bool(plan.rules))}
