@@ -66,7 +66,8 @@ def test_report_output_never_overwrites_the_domain(work, capsys):
     plan.write_text(PLAN)
     domain_text = (work / "emergency.circa").read_text()
     assert main([str(plan), "--no-cert", "-o", str(work / "emergency.circa")]) == 2
-    assert "refusing to overwrite the input file" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "refusing to" in err and "emergency.circa" in err
     assert (work / "emergency.circa").read_text() == domain_text
 
 
