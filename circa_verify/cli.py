@@ -328,7 +328,7 @@ def _cmd_verify(args, out: _Output) -> int:
                     data["why"] = dap.no_plan_data(synthesis)
                     reports.append(json.dumps(data, indent=2, sort_keys=True))
                 elif args.format == "text":
-                    reports.append(text)
+                    reports.append(text.splitlines()[0] if args.quiet else text)
                 if streaming:
                     out.result(reports.pop())
                 worst = max(worst, EXIT_VIOLATION)

@@ -395,3 +395,11 @@ def test_a_replay_that_does_not_fit_is_bad_input_not_a_pass(work, capsys):
     capsys.readouterr()
     assert main(["simulate", str(work / "emergency-tie.yaml"), "--replay", str(trace)]) == 2
     assert "does not replay" in capsys.readouterr().err
+
+
+def test_quiet_no_plan_is_one_line(work, capsys):
+    (work / "tight.circa").write_text((work / "emergency.circa").read_text().replace("30 [seconds]", "1 [seconds]"))
+    (work / "hopeless.yaml").write_text("domain: tight.circa\n")
+    assert main([str(work / "hopeless.yaml"), "--quiet"]) == 1
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{work / 'hopeless.yaml'}: NO PLAN FOUND")
