@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from . import __version__
+from .errors import InputError
 from .model import Plan, Span
 from .results import REASON_KINDS, Trace, TraceStep, Verdict
 from .timeq import format_time
@@ -106,14 +107,12 @@ class Problem:
             raise ValueError(f"unknown problem kind {self.kind!r}")
 
 
-def input_problem(path: str, error: Exception) -> Problem:
+def input_problem(path: str, error: InputError) -> Problem:
     """A plan (or its domain) that could not be read: located where the
-    :class:`~circa_verify.errors.InputError` says."""
-    location = getattr(error, "location", None)
+    error says."""
+    location = error.location
     span = None if location is None else Span(location.path, location.line, location.column)
-    render = getattr(error, "render", None)
-    text = render() if callable(render) else str(error)
-    return Problem(path, "input-error", getattr(error, "message", str(error)), text, span)
+    return Problem(path, "input-error", error.message, error.render(), span)
 
 
 def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None) -> Problem:

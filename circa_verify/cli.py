@@ -377,13 +377,17 @@ def _cmd_verify(args, out: _Output) -> int:
     return EXIT_BAD_INPUT if bad_input else worst
 
 
+def _location_data(where) -> dict | None:
+    """A :class:`~circa_verify.model.Span` or
+    :class:`~circa_verify.errors.SourceLocation` as JSON."""
+    return None if where is None else {"file": where.path, "line": where.line, "column": where.column}
+
+
 def _problem_data(problem) -> dict:
     """A plan that gave no verdict, as JSON beside the verdicts of the others."""
     verdict = "bad input" if problem.kind == "input-error" else "no plan found"
-    span = problem.span
-    where = None if span is None else {"file": span.path, "line": span.line, "column": span.column}
-    return {"plan": problem.path, "verdict": verdict, "message": problem.message, "location": where,
-            "text": problem.text}
+    return {"plan": problem.path, "verdict": verdict, "message": problem.message,
+            "location": _location_data(problem.span), "text": problem.text}
 
 
 def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
@@ -460,10 +464,8 @@ def _cmd_lint(args, out: _Output) -> int:
             out.error(error)
             bad_input = True
             if args.format == "json":
-                where = error.location
                 summaries.append({"file": path, "error": error.message, "hint": error.hint,
-                                  "location": None if where is None else
-                                  {"file": where.path, "line": where.line, "column": where.column}})
+                                  "location": _location_data(error.location)})
             continue
         if args.format == "json":
             summaries.append(lint_data(report))
@@ -519,7 +521,7 @@ def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
 def _cmd_check(args, out: _Output) -> int:
     """Each file on its own: one unreadable file does not stop the others
     (it is reported, and the exit status is then 2)."""
-    from .checker import check_certificate
+    from .checker import check_certificate, check_certificate_data
 
     if args.plan is not None and not Path(args.plan).is_file():
         raise InputError(f"no such plan file: {args.plan}", hint="--plan names the plan a counterexample belongs to")
@@ -534,7 +536,10 @@ def _cmd_check(args, out: _Output) -> int:
                 kind = "counterexample"
                 valid, message = _check_counterexample(path, data, args)
             else:
-                result = check_certificate(path)
+                if data is not None and not isinstance(data, dict):
+                    raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
+                # a .json file is read once: the certificate already loaded is checked
+                result = check_certificate(path) if data is None else check_certificate_data(data, Path(path).parent)
                 valid, message = result.ok, result.message
         except InputError as error:
             out.error(error)

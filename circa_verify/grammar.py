@@ -299,10 +299,11 @@ def _syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path:
         before = re.search(r"\(\s*([^\s()\[\];]+)\s*$", text[: previous.start_pos or 0])
         feature = before.group(1) if before else "f"
         hint = f"a literal names one value; for several write ({feature} (ONE-OF {previous} {token}))"
-    elif token is not None and token.type in ("NAME", "FEATURE_HEAD") and _close_keyword(token, expected) \
-            and not (previous is not None and previous.type == "NUMBER"):
+    elif token is not None and token.type in ("NAME", "FEATURE_HEAD") \
+            and not (previous is not None and previous.type == "NUMBER") \
+            and (keyword_hint := _close_keyword(token, expected)):
         # a misspelt keyword (``TEMPORL``) where a keyword may stand
-        hint = _close_keyword(token, expected)
+        hint = keyword_hint
         if "_RPAR" in expected:  # "where a closing parenthesis was expected" would mislead
             message = f"'{str(token).rstrip(':').strip()}' is not a keyword"
     elif "_RPAR" in expected:

@@ -29,7 +29,7 @@ from ..world import World
 from .qdbm import QZone
 from .reference import invariant_bounds, logical_clocks, successors
 
-__all__ = ["check_zone_certificate", "FORMAT"]
+__all__ = ["check_zone_certificate", "zone_certificate_summary", "FORMAT"]
 
 FORMAT = "circa-verify zone invariant 1"
 
@@ -68,11 +68,7 @@ def _apply_invariant(zone: QZone, index: dict[str, int], bounds) -> bool:
 def check_zone_certificate(cert: dict, plan: Plan) -> str | None:
     """None if ``cert`` proves ``plan`` safe under section 3, else the first
     failing condition, in words."""
-    try:
-        _check(cert, plan)
-    except _Invalid as failure:
-        return str(failure)
-    return None
+    return zone_certificate_summary(cert, plan)[0]
 
 
 def zone_certificate_summary(cert: dict, plan: Plan) -> tuple[str | None, str]:
