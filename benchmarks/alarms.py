@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from circa_verify.grammar import parse_domain
+from circa_verify.language.grammar import parse_domain
 from circa_verify.model import Plan
-from circa_verify.plan import plan_from_data
+from circa_verify.language.plan import plan_from_data
 
 
 def alarms_text(n: int, deadline: Fraction | int, wcet: str = "1") -> str:

@@ -1,6 +1,6 @@
 """Dynamic Abstraction Planning against the classic CIRCA planner (issue 7).
 
-For growing members of a family (``circa_verify.families``), runs
+For growing members of a family (``circa_verify.language.families``), runs
 ``synthesize(domain)`` (DAP, with its portfolio) and
 ``synthesize(domain, abstraction=False)`` (the classic planner over concrete
 states), each with a time limit, and prints one markdown row per size:
@@ -19,10 +19,10 @@ from __future__ import annotations
 import argparse
 import time
 
-from circa_verify import families
-from circa_verify.dap import synthesize
-from circa_verify.grammar import load_domain, parse_domain
-from circa_verify.latency import verify_latency
+from circa_verify.language import families
+from circa_verify.synthesis.dap import synthesize
+from circa_verify.language.grammar import load_domain, parse_domain
+from circa_verify.latency.engine import verify_latency
 
 DEFAULT_SIZES = {
     "puma": [2, 4, 6, 8, 12, 16, 24, 32],

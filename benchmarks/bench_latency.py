@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from alarms import alarms_plan  # noqa: E402
 
-from circa_verify.latency import verify_latency  # noqa: E402
+from circa_verify.latency.engine import verify_latency  # noqa: E402
 
 
 def run(n: int, deadline: int, backend: str):

@@ -1,4 +1,4 @@
-"""Benchmark of the TAP scheduler (circa_verify.schedule): success rates and
+"""Benchmark of the TAP scheduler (circa_verify.synthesis.schedule): success rates and
 times by density band on random unit-runtime pinwheel instances, and the
 largest instance solved within 10 s.
 
@@ -16,7 +16,7 @@ import statistics
 import time
 from fractions import Fraction as F
 
-from circa_verify.schedule import find_unit_loop
+from circa_verify.synthesis.schedule import find_unit_loop
 
 BANDS = [(F(0), F(1, 2)), (F(1, 2), F(2, 3)), (F(2, 3), F(3, 4)), (F(3, 4), F(5, 6)),
          (F(5, 6), F(9, 10)), (F(9, 10), F(1))]
@@ -92,9 +92,9 @@ def taps_table() -> str:
     """The TAP compiler on the verified plans of models/ and tests/taps_data/."""
     from pathlib import Path
 
-    from circa_verify.latency import verify_latency
-    from circa_verify.plan import load_plan
-    from circa_verify.taps import compile_taps
+    from circa_verify.latency.engine import verify_latency
+    from circa_verify.language.plan import load_plan
+    from circa_verify.synthesis.taps import compile_taps
 
     root = Path(__file__).parents[1]
     rows = ["| plan | rules -> TAPs | reachable states | path inequalities | loop | density | compile s | loop found, plan re-verified |",

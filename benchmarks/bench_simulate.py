@@ -25,10 +25,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from circa_verify.errors import InputError  # noqa: E402
-from circa_verify.plan import load_plan  # noqa: E402
-from circa_verify.simulate import simulate  # noqa: E402
-from circa_verify.timeq import format_time  # noqa: E402
+from circa_verify.language.errors import InputError  # noqa: E402
+from circa_verify.language.plan import load_plan  # noqa: E402
+from circa_verify.simulate.engine import simulate  # noqa: E402
+from circa_verify.language.times import format_time  # noqa: E402
 
 MUST_FAIL = {"ghost", "fig2"}
 
@@ -45,8 +45,8 @@ def exact_verdict(plan) -> tuple[str, str]:
         return "verified", "-"
     import json
 
-    from circa_verify.render import render_verdict
-    from circa_verify.simulate import replay
+    from circa_verify.reports.text import render_verdict
+    from circa_verify.simulate.engine import replay
 
     replayed = replay(plan, json.loads(render_verdict(plan, verdict, "json")))
     return "violation", "yes" if replayed.failed else "NO"

@@ -29,7 +29,7 @@ from alarms import alarms_plan  # noqa: E402
 
 from circa_verify.zones.engine import verify_zone  # noqa: E402
 
-HAVE_LATENCY = importlib.util.find_spec("circa_verify.latency") is not None
+HAVE_LATENCY = importlib.util.find_spec("circa_verify.latency.engine") is not None
 
 
 @functools.lru_cache(maxsize=None)
@@ -42,7 +42,7 @@ def zone(n: int, deadline: int):
 
 @functools.lru_cache(maxsize=None)
 def latency(n: int, deadline: int):
-    from circa_verify.latency import verify_latency
+    from circa_verify.latency.engine import verify_latency
 
     started = time.perf_counter()
     verdict = verify_latency(alarms_plan(n, deadline), backend="cudd")

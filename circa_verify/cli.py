@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import CircaError, EngineUnavailable, InputError, did_you_mean
+from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
@@ -235,7 +235,7 @@ def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[s
 # -- commands --------------------------------------------------------------
 
 def _load_plan(path: str):
-    from .plan import load_plan
+    from .language.plan import load_plan
 
     return load_plan(path)
 
@@ -246,7 +246,7 @@ def _engine_for(plan, args) -> str:
 
 def _run_engine(plan, engine: str, backend: str, evidence: bool):
     if engine == "latency":
-        module = _engine_module("latency", "the latency engine")
+        module = _engine_module("latency.engine", "the latency engine")
         return module.verify_latency(plan, backend=backend, evidence=evidence)
     module = _engine_module("zones.engine", "the zone engine (--engine zone)")
     progress = None
@@ -262,7 +262,7 @@ def _run_engine(plan, engine: str, backend: str, evidence: bool):
 
 def _synthesized(plan, args, out: _Output):
     """A plan without a controller is planned first (INTERFACE.md s. 3)."""
-    dap = _engine_module("dap", "the planner (a plan without a controller)")
+    dap = _engine_module("synthesis.dap", "the planner (a plan without a controller)")
     out.info(f"{plan.path}: no controller: synthesizing one")
     result = dap.synthesize(plan.domain, backend=args.backend, test_time=plan.schedule.test_time)
     if result.plan is None:
@@ -284,7 +284,7 @@ def _cmd_verify(args, out: _Output) -> int:
             # reports, pictures and certificates are rewritten freely; a domain or plan never is
             raise InputError(f"refusing to write over {option}: it looks like a domain or plan file",
                              hint="name the report .txt, .json, .sarif or .xml, and the certificate .cert.json")
-    from .render import render_verdict
+    from .reports.text import render_verdict
 
     items = []
     worst = EXIT_OK
@@ -300,7 +300,7 @@ def _cmd_verify(args, out: _Output) -> int:
         except InputError as error:
             # one bad plan does not stop the others: report it, go on, exit 2
             out.error(error)
-            from .ci_formats import input_problem
+            from .reports.ci_formats import input_problem
 
             problems.append(input_problem(path, error))
             if args.format == "json":
@@ -315,9 +315,9 @@ def _cmd_verify(args, out: _Output) -> int:
         synthesized = plan.rules is None
         if synthesized:
             planned, synthesis = _synthesized(plan, args, out)
-            dap = _engine_module("dap", "the planner")
+            dap = _engine_module("synthesis.dap", "the planner")
             if planned is None:
-                from .ci_formats import no_plan_problem
+                from .reports.ci_formats import no_plan_problem
 
                 why = synthesis.why
                 text = f"{plan.path}: " + dap.render_no_plan(synthesis)
@@ -349,18 +349,18 @@ def _cmd_verify(args, out: _Output) -> int:
             if streaming:
                 out.result(reports.pop())
         if verdict.verified and cert_path:
-            from .certificate import write_certificate
+            from .certify.certificate import write_certificate
 
             write_certificate(plan, verdict, cert_path, synthesized=synthesized)
             out.info(f"certificate written to {cert_path}")
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)
     if args.format == "sarif":
-        from .ci_formats import render_sarif
+        from .reports.ci_formats import render_sarif
 
         reports = [render_sarif(items, problems=problems)]
     elif args.format == "junit":
-        from .ci_formats import render_junit
+        from .reports.ci_formats import render_junit
 
         reports = [render_junit(items, problems=problems)]
     elif args.format == "json" and len(args.plans) > 1:
@@ -379,7 +379,7 @@ def _cmd_verify(args, out: _Output) -> int:
 
 def _location_data(where) -> dict | None:
     """A :class:`~circa_verify.model.Span` or
-    :class:`~circa_verify.errors.SourceLocation` as JSON."""
+    :class:`~circa_verify.language.errors.SourceLocation` as JSON."""
     return None if where is None else {"file": where.path, "line": where.line, "column": where.column}
 
 
@@ -416,8 +416,8 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
     if not (args.dot or args.svg or args.timeline):
         return
     if args.dot or args.svg:
-        from .dot import render_dot
-        from .plangraph import explicit_plan_graph
+        from .reports.dot import render_dot
+        from .semantics.plangraph import explicit_plan_graph
 
         if verdict.engine == "latency":
             dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
@@ -432,7 +432,7 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
             _write_file(args.dot, dot_text, protect=[plan.path, plan.domain.path])
             out.info(f"plan graph written to {args.dot}")
         if args.svg:
-            from .pictures import dot_to_svg
+            from .reports.pictures import dot_to_svg
 
             try:
                 svg_text = dot_to_svg(dot_text)
@@ -445,7 +445,7 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
         if verdict.trace is None:
             out.info("no counterexample: no timeline to draw")
         else:
-            from .timeline import render_timeline_svg
+            from .reports.timeline import render_timeline_svg
 
             _write_file(args.timeline, render_timeline_svg(verdict.trace, plan), protect=[plan.path, plan.domain.path])
             out.info(f"timeline written to {args.timeline}")
@@ -453,7 +453,7 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
 
 def _cmd_lint(args, out: _Output) -> int:
     """Each file on its own: a bad one is reported (exit 2), the rest summarized."""
-    from .lint import lint_data, lint_file, render_lint
+    from .language.lint import lint_data, lint_file, render_lint
 
     bad_input = False
     summaries = []
@@ -486,7 +486,7 @@ def _read_json(path: str):
     except UnicodeDecodeError:
         raise InputError(f"{path} is not UTF-8 text") from None
     except json.JSONDecodeError as error:
-        from .errors import SourceLocation
+        from .language.errors import SourceLocation
 
         raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
 
@@ -497,7 +497,7 @@ def _is_counterexample(data) -> bool:
 
 def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
     """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
-    from .simulate import trace_from_json
+    from .simulate.engine import trace_from_json
     from .zones.replay import replay_run
 
     plan_path = args.plan
@@ -521,7 +521,7 @@ def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
 def _cmd_check(args, out: _Output) -> int:
     """Each file on its own: one unreadable file does not stop the others
     (it is reported, and the exit status is then 2)."""
-    from .checker import check_certificate, check_certificate_data
+    from .certify.checker import check_certificate, check_certificate_data
 
     if args.plan is not None and not Path(args.plan).is_file():
         raise InputError(f"no such plan file: {args.plan}", hint="--plan names the plan a counterexample belongs to")
@@ -560,10 +560,10 @@ def _cmd_check(args, out: _Output) -> int:
 
 
 def _cmd_synth(args, out: _Output) -> int:
-    from .grammar import load_domain
+    from .language.grammar import load_domain
 
     domain = load_domain(args.domain)
-    dap = _engine_module("dap", "the planner (synth)")
+    dap = _engine_module("synthesis.dap", "the planner (synth)")
     _check_output(args.output, force=args.force, protect=[args.domain])
     result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     if args.quiet:
@@ -584,7 +584,7 @@ def _cmd_taps(args, out: _Output) -> int:
         raise InputError(f"{args.plan} has no controller to compile into TAPs",
                          hint=f"run 'circa-verify synth {plan.domain.path} -o PLAN.yaml' first (synth compiles its TAPs)")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
-    taps = _engine_module("taps", "the TAP compiler")
+    taps = _engine_module("synthesis.taps", "the TAP compiler")
     report = taps.compile_taps(plan, backend=args.backend)
     if args.quiet:
         loop = " ".join(map(str, report.schedule.loop)) if report.schedulable and report.schedule else "none"
@@ -630,7 +630,7 @@ def _cmd_export(args, out: _Output) -> int:
 def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
     if text is None:
         return None
-    from .timeq import parse_time_text
+    from .language.times import parse_time_text
 
     try:
         value = parse_time_text(text)
@@ -645,7 +645,7 @@ def _cmd_simulate(args, out: _Output) -> int:
     plan = _load_plan(args.plan)
     if plan.rules is None:
         raise InputError(f"{args.plan} has no controller to simulate", hint="run 'circa-verify synth' first")
-    sim = _engine_module("simulate", "the simulator")
+    sim = _engine_module("simulate.engine", "the simulator")
     if args.runs <= 0:
         raise InputError(f"--runs must be positive, not {args.runs}")
     if args.replay:

@@ -3,8 +3,8 @@
 States are enumerated; nodes are ``(state, ghost)``; ``L_min`` is the seed's
 depth-first search over enabling predecessors with its path-cost
 termination ("Algorithm"), written out literally. Nothing here is shared
-with the engine except :class:`circa_verify.world.World` (the explicit
-world) and :func:`circa_verify.bounds.response_bounds` (the one ``R``).
+with the engine except :class:`circa_verify.semantics.world.World` (the explicit
+world) and :func:`circa_verify.semantics.bounds.response_bounds` (the one ``R``).
 Use on tiny domains only.
 """
 
@@ -13,9 +13,9 @@ from __future__ import annotations
 from fractions import Fraction
 from functools import lru_cache
 
-from circa_verify.bounds import response_bounds
+from circa_verify.semantics.bounds import response_bounds
 from circa_verify.model import Kind, Plan
-from circa_verify.world import World
+from circa_verify.semantics.world import World
 
 INF = None
 

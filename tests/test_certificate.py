@@ -13,12 +13,12 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.certificate import write_certificate
-from circa_verify.checker import check_certificate
+from circa_verify.certify.certificate import write_certificate
+from circa_verify.certify.checker import check_certificate
 from circa_verify.cli import main
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.results import Verdict
 
 DATA = Path(__file__).parent / "data" / "latency"

@@ -15,11 +15,11 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from circa_verify.ci_formats import render_junit, render_sarif
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
+from circa_verify.reports.ci_formats import render_junit, render_sarif
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
 from circa_verify.results import Verdict
-from circa_verify.simulate import simulate
+from circa_verify.simulate.engine import simulate
 
 HERE = Path(__file__).parent
 CASES = HERE / "sim_cases"

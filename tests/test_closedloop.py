@@ -1,4 +1,4 @@
-"""The closed loop (circa_verify.closedloop) against SEMANTICS.md section 3.
+"""The closed loop (circa_verify.semantics.closedloop) against SEMANTICS.md section 3.
 
 The construction is checked edge by edge against the plain re-derivation in
 circa_verify.zones.reference (logical clocks y and z with the copy z := y),
@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.closedloop import FAILURE_LOCATION, build_closed_loop
-from circa_verify.plan import load_plan
+from circa_verify.semantics.closedloop import FAILURE_LOCATION, build_closed_loop
+from circa_verify.language.plan import load_plan
 from circa_verify.zones.reference import successors
 
 CASES = Path(__file__).parent / "zone_cases"

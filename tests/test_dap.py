@@ -16,15 +16,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from circa_verify import dap
-from circa_verify.classic import synthesize_classic
-from circa_verify.dap import render_no_plan, render_synthesis, synthesize, write_synthesized_plan
-from circa_verify.grammar import load_domain, parse_domain
-from circa_verify.latency import verify_latency
+from circa_verify.synthesis import dap
+from circa_verify.synthesis.classic import synthesize_classic
+from circa_verify.synthesis.dap import render_no_plan, render_synthesis, synthesize, write_synthesized_plan
+from circa_verify.language.grammar import load_domain, parse_domain
+from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.world import World
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.semantics.world import World
 
 ROOT = Path(__file__).resolve().parent.parent
 # the small hand-derived cases, kept with the tests (the suite needs nothing
@@ -190,7 +190,7 @@ def test_puma_is_verified_by_the_latency_engine() -> None:
 
 
 def test_puma_family_dap_stays_small() -> None:
-    from circa_verify.families import puma_domain_only
+    from circa_verify.language.families import puma_domain_only
 
     sizes = []
     for k in (2, 6):
@@ -203,7 +203,7 @@ def test_puma_family_dap_stays_small() -> None:
 
 
 def test_alarms_family_plans_and_verifies() -> None:
-    from circa_verify.families import alarms_domain_only, alarms_min_whole_deadline
+    from circa_verify.language.families import alarms_domain_only, alarms_min_whole_deadline
 
     n = 3
     domain = domain_of(alarms_domain_only(n, alarms_min_whole_deadline(n))[0], "alarms-3.circa")
@@ -231,7 +231,7 @@ TEMPORAL b-fails PRECONDS: ((b on)) POSTCONDS: ((failure T)) MIN-DELAY: 40
 ACTION fix-a PRECONDS: ((a on)) POSTCONDS: ((a done)) WORST-CASE-EXEC-TIME: 2
 ACTION fix-b PRECONDS: ((b on)) POSTCONDS: ((b done)) WORST-CASE-EXEC-TIME: 3
 """
-    from circa_verify.bounds import response_bounds
+    from circa_verify.semantics.bounds import response_bounds
 
     result = synthesize(domain_of(text))
     assert result.found and result.verdict.verified
@@ -388,7 +388,7 @@ def _missed_plan_domain() -> Domain:
     explanations missed why a timed arc was unpreempted, so backjumping
     skipped a needed alternative): a0 everywhere, R(a0) = 2 s, preempts
     both r0 and fail0 (MIN-DELAY 3 s) at f0 = nil."""
-    from circa_verify.grammar import parse_domain
+    from circa_verify.language.grammar import parse_domain
 
     return parse_domain(
         "FEATURES\n  f0: T nil\n  f1: T nil\n"

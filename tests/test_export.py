@@ -34,7 +34,7 @@ from hypothesis import HealthCheck, given, settings
 
 from circa_verify.export.tchecker import export_tchecker
 from circa_verify.export.uppaal import export_uppaal
-from circa_verify.plan import load_plan
+from circa_verify.language.plan import load_plan
 from circa_verify.zones import dbm
 from circa_verify.zones.engine import verify_zone
 
@@ -442,7 +442,7 @@ def test_constants_beyond_the_tools_dbms_are_refused(tmp_path):
     """A 1 us WCET beside a 3600 s deadline puts 1.8e9 ticks in a guard:
     past the 2^30 - 1 both tools' DBMs hold, so no model is written."""
     from circa_verify.cli import main
-    from circa_verify.errors import InputError
+    from circa_verify.language.errors import InputError
 
     plan = _keyword_plan(tmp_path, "3600", "1 [us]")
     with pytest.raises(InputError, match="beyond the 1073741823"):

@@ -1,4 +1,4 @@
-"""The scaled families of circa_verify.families: the text they generate
+"""The scaled families of circa_verify.language.families: the text they generate
 parses, has the sizes and response bounds the module documents, and the
 hand-derived latency threshold of the alarms family is the engines' answer.
 """
@@ -13,13 +13,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from circa_verify import families
-from circa_verify.bounds import response_bounds
-from circa_verify.grammar import load_domain, parse_domain
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.world import World
+from circa_verify.language import families
+from circa_verify.semantics.bounds import response_bounds
+from circa_verify.language.grammar import load_domain, parse_domain
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.semantics.world import World
 from circa_verify.zones.engine import verify_zone
 
 MODELS = Path(__file__).resolve().parent.parent / "models"

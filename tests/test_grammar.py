@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.errors import InputError
-from circa_verify.grammar import grammar_text, load_domain, parse_domain
+from circa_verify.language.errors import InputError
+from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
 from circa_verify.model import BOOLEAN_VALUES, Kind, Outcome
 
 DATA = Path(__file__).parent / "data" / "lang"

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import PlanGraph, explicit_plan_graph
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import PlanGraph, explicit_plan_graph
 from circa_verify.results import Trace
 from circa_verify.symbolic import available_backends
 
@@ -204,7 +204,7 @@ def test_fine_grained_times_take_either_bound_computation(monkeypatch, explicit_
     """Many threshold sets (R = 30 ms against deadlines in seconds): the
     bounds on enumerated nodes and on threshold sets give the same verdict,
     the reference's."""
-    import circa_verify.latency as latency
+    import circa_verify.latency.engine as latency
     from alarms import alarms_plan
 
     monkeypatch.setattr(latency, "EXPLICIT_NODES", explicit_nodes)

@@ -12,11 +12,11 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 
-import circa_verify.latency as latency
-from circa_verify.certificate import write_certificate
-from circa_verify.checker import check_certificate
-from circa_verify.latency import verify_latency
-from circa_verify.plangraph import explicit_plan_graph
+import circa_verify.latency.engine as latency
+from circa_verify.certify.certificate import write_certificate
+from circa_verify.certify.checker import check_certificate
+from circa_verify.latency.engine import verify_latency
+from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.symbolic import available_backends
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -70,7 +70,7 @@ def test_every_proof_is_a_valid_certificate(tmp_path_factory, plan):
     from dataclasses import replace
 
     located = replace(plan, path=str(plan_file), domain=replace(plan.domain, path=str(domain_file)))
-    import circa_verify.plan as plan_module
+    import circa_verify.language.plan as plan_module
 
     for coarse, thresholds in ((True, latency.MAX_THRESHOLDS), (False, latency.MAX_THRESHOLDS), (False, 0)):
         saved = latency.MAX_THRESHOLDS

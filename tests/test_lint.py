@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.errors import InputError
-from circa_verify.grammar import parse_domain
-from circa_verify.lint import count_initial_states, lint_file, render_lint
+from circa_verify.language.errors import InputError
+from circa_verify.language.grammar import parse_domain
+from circa_verify.language.lint import count_initial_states, lint_file, render_lint
 
 DATA = Path(__file__).parent / "data" / "lang"
 
@@ -115,7 +115,7 @@ def test_unused_features_and_idle_actions_are_pointed_out():
     plan_text = render_lint(lint_file(str(DATA / "handover-split.yaml")))
     assert "actions no rule does: ack" in plan_text
     domain = parse_domain("FEATURES\n a: T nil\n spare: x y z\nEVENT e POSTCONDS: ((a T))", "m.circa")
-    from circa_verify.lint import lint_domain
+    from circa_verify.language.lint import lint_domain
 
     report = lint_domain(domain)
     assert report.unused_features == ("spare",) and report.states == 6

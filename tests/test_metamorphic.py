@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import random_plans
-from circa_verify.latency import verify_latency
+from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Plan, Schedule
 from circa_verify.zones.engine import verify_zone
 

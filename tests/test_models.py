@@ -16,13 +16,13 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.bounds import response_bounds
-from circa_verify.grammar import load_domain
-from circa_verify.latency import verify_latency
+from circa_verify.semantics.bounds import response_bounds
+from circa_verify.language.grammar import load_domain
+from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Kind
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.world import World
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.semantics.world import World
 from circa_verify.zones.engine import verify_zone
 
 MODELS = Path(__file__).resolve().parent.parent / "models"

@@ -11,10 +11,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.errors import InputError
-from circa_verify.grammar import load_domain, parse_domain, shown_line
-from circa_verify.lint import lint_file, render_lint
-from circa_verify.plan import load_plan
+from circa_verify.language.errors import InputError
+from circa_verify.language.grammar import load_domain, parse_domain, shown_line
+from circa_verify.language.lint import lint_file, render_lint
+from circa_verify.language.plan import load_plan
 
 DATA = Path(__file__).parent / "data" / "lang"
 DOMAINS = ("fig2.circa", "puma.circa", "iru.circa", "handover.circa", "ghost-benign.circa", "bad-temporal.circa")

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.latency import verify_latency
-from circa_verify.pictures import GraphvizFailed, GraphvizMissing, dot_available, dot_to_svg
-from circa_verify.plan import load_plan
-from circa_verify.simulate import simulate
-from circa_verify.timeline import build_timeline, render_timeline_svg
+from circa_verify.latency.engine import verify_latency
+from circa_verify.reports.pictures import GraphvizFailed, GraphvizMissing, dot_available, dot_to_svg
+from circa_verify.language.plan import load_plan
+from circa_verify.simulate.engine import simulate
+from circa_verify.reports.timeline import build_timeline, render_timeline_svg
 
 HERE = Path(__file__).parent
 CASES = HERE / "sim_cases"
@@ -106,8 +106,8 @@ def test_dot_rejects_bad_input_with_its_message():
 
 
 def _plan_graph_dot(plan, trace):
-    dot = pytest.importorskip("circa_verify.dot")
-    from circa_verify.plangraph import explicit_plan_graph
+    dot = pytest.importorskip("circa_verify.reports.dot")
+    from circa_verify.semantics.plangraph import explicit_plan_graph
 
     return dot.render_dot(explicit_plan_graph(plan), trace)
 

@@ -1,6 +1,6 @@
 """Plan files (INTERFACE.md section 2): safe YAML with symbols kept, every
 field validated with its YAML line and column, and R from the schedule
-(SEMANTICS.md section 2, via circa_verify.bounds)."""
+(SEMANTICS.md section 2, via circa_verify.semantics.bounds)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.bounds import response_bounds, rule_timings
-from circa_verify.errors import InputError
+from circa_verify.semantics.bounds import response_bounds, rule_timings
+from circa_verify.language.errors import InputError
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
-from circa_verify.plan import PlanLoader, load_plan, plan_from_data
+from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
 
 DATA = Path(__file__).parent / "data" / "lang"
 
@@ -199,7 +199,7 @@ def test_plan_from_data_with_fractions(tmp_path):
 
 def test_plan_from_data_with_given_domain(tmp_path):
     write_plan(tmp_path, "domain: lamp.circa\n")
-    from circa_verify.grammar import load_domain
+    from circa_verify.language.grammar import load_domain
 
     domain = load_domain(str(tmp_path / "lamp.circa"))
     plan = plan_from_data({"controller": [{"when": [{"light": "T"}], "do": "switch-off"}]}, "x.yaml", domain=domain)

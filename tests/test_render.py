@@ -17,11 +17,11 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.dot import render_dot
-from circa_verify.render import render_verdict
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.reports.dot import render_dot
+from circa_verify.reports.text import render_verdict
 from circa_verify.results import Reason, Trace, TraceStep, Verdict
 
 DATA = Path(__file__).parent / "data" / "latency"
@@ -130,7 +130,7 @@ def test_a_long_cycle_prints_once_and_folds(monkeypatch):
     """A run that must go round a cycle (tests/data/cycle/flicker.yaml: a mode
     switch restarting episodes until the light burns out) prints the cycle
     once and says how often and how long it repeats; JSON keeps every step."""
-    from circa_verify.render import render_trace
+    from circa_verify.reports.text import render_trace
     from circa_verify.zones.engine import verify_zone
 
     monkeypatch.chdir(Path(__file__).parent / "data" / "cycle")
@@ -150,7 +150,7 @@ def test_a_long_cycle_prints_once_and_folds(monkeypatch):
 
 
 def test_folding_needs_three_identical_blocks(in_data):
-    from circa_verify.render import render_trace
+    from circa_verify.reports.text import render_trace
 
     plan = load_plan("emergency-tie.yaml")
     state = (("emergency", "T"), ("part-in-gripper", "nil"), ("robot-position", "over-button"))

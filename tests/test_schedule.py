@@ -1,4 +1,4 @@
-"""The TAP scheduler (circa_verify.schedule) against an exhaustive reference.
+"""The TAP scheduler (circa_verify.synthesis.schedule) against an exhaustive reference.
 
 The reference decides schedulability by a greatest fixpoint over *every*
 state of the box ``prod [0, m_i]`` ("time since the start of the last
@@ -16,8 +16,8 @@ from fractions import Fraction as F
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from circa_verify.bounds import max_separations
-from circa_verify.schedule import (
+from circa_verify.semantics.bounds import max_separations
+from circa_verify.synthesis.schedule import (
     exact_search,
     shortest_loop,
     find_loop,

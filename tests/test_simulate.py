@@ -15,11 +15,11 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.bounds import response_bounds
-from circa_verify.errors import InputError
-from circa_verify.plan import load_plan
-from circa_verify.render import render_trace
-from circa_verify.simulate import (
+from circa_verify.semantics.bounds import response_bounds
+from circa_verify.language.errors import InputError
+from circa_verify.language.plan import load_plan
+from circa_verify.reports.text import render_trace
+from circa_verify.simulate.engine import (
     default_horizon,
     largest_finite_bound,
     render_simulation,

@@ -16,11 +16,11 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.errors import InputError
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.render import render_verdict
-from circa_verify.simulate import render_simulation, replay, simulate
+from circa_verify.language.errors import InputError
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.reports.text import render_verdict
+from circa_verify.simulate.engine import render_simulation, replay, simulate
 
 zone_engine = pytest.importorskip("circa_verify.zones.engine")
 verify_zone = zone_engine.verify_zone

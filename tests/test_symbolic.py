@@ -4,7 +4,7 @@ One suite (:class:`SpaceConformance`), subclassed per backend as dd's
 ``tests/common.py`` does. Property tests compare each operation with a plain
 ``frozenset`` of explicit states on random small domains; explicit states
 are tuples of values in declaration order, enumerated by
-:class:`circa_verify.world.World`.
+:class:`circa_verify.semantics.world.World`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from circa_verify.symbolic import (
     variable_order,
 )
 from circa_verify.symbolic.reach import reachable, reachable_layers
-from circa_verify.world import World
+from circa_verify.semantics.world import World
 
 # The same property methods run under one subclass per backend on purpose
 # (dd's tests/common.py); hypothesis would flag that as differing executors.

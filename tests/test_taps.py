@@ -1,4 +1,4 @@
-"""The TAP compiler (circa_verify.taps) and the plan writer.
+"""The TAP compiler (circa_verify.synthesis.taps) and the plan writer.
 
 What a user checks: the TAPs print as the seed's Fig. 3; each test holds on
 exactly its rule's reachable states; tests of different actions never hold
@@ -20,14 +20,14 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from circa_verify.bounds import max_separations
+from circa_verify.semantics.bounds import max_separations
 from circa_verify.cli import main
-from circa_verify.latency import verify_latency
-from circa_verify.plan import load_plan
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.planwriter import plan_text, yaml_scalar
-from circa_verify.taps import GRID, compile_taps, espresso_cubes, minimize, render_taps, tap_plan, write_tap_plan
-from circa_verify.world import World
+from circa_verify.latency.engine import verify_latency
+from circa_verify.language.plan import load_plan
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.language.planwriter import plan_text, yaml_scalar
+from circa_verify.synthesis.taps import GRID, compile_taps, espresso_cubes, minimize, render_taps, tap_plan, write_tap_plan
+from circa_verify.semantics.world import World
 
 HERE = Path(__file__).parent / "taps_data"
 # the small hand-derived cases, kept with the tests (the suite needs nothing
@@ -251,7 +251,7 @@ def test_project_puma_model_prints_as_fig3_with_a_loop_that_verifies(tmp_path):
 def test_symbolic_evidence_gives_the_same_taps(monkeypatch, puma):
     """Above EXPLICIT_LIMIT states the compiler reads the latency engine's
     evidence graph instead of the explicit one: same TAPs, same Max-pers."""
-    import circa_verify.taps as taps_module
+    import circa_verify.synthesis.taps as taps_module
 
     plan, report = puma
     monkeypatch.setattr(taps_module, "EXPLICIT_LIMIT", 0)

@@ -16,12 +16,12 @@ from fractions import Fraction
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.bounds import max_separations
-from circa_verify.latency import verify_latency
+from circa_verify.semantics.bounds import max_separations
+from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
-from circa_verify.plangraph import explicit_plan_graph
-from circa_verify.taps import compile_taps
-from circa_verify.world import World
+from circa_verify.semantics.plangraph import explicit_plan_graph
+from circa_verify.synthesis.taps import compile_taps
+from circa_verify.semantics.world import World
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_latency_property import plans  # noqa: E402

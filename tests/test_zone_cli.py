@@ -68,8 +68,8 @@ def test_exports_are_written(work):
 
 
 def test_long_zone_searches_report_progress(tmp_path):
-    from circa_verify.families import alarms, write_family
-    from circa_verify.plan import load_plan
+    from circa_verify.language.families import alarms, write_family
+    from circa_verify.language.plan import load_plan
     from circa_verify.zones.engine import verify_zone
 
     domain_text, plan_text = alarms(6, 78)  # the smallest deadline that verifies: 2,315 zones

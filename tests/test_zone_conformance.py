@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify.plan import load_plan
+from circa_verify.language.plan import load_plan
 from circa_verify.results import Trace, TraceStep, Verdict
 from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone
@@ -195,8 +195,8 @@ def test_wrong_engine_is_named():
 
 @pytest.mark.parametrize("name", sorted(n for n, w in EXPECTED.items() if w["zone"] == "violation"))
 def test_json_counterexample_round_trips_and_replays(name):
-    from circa_verify.render import render_verdict
-    from circa_verify.simulate import trace_from_json
+    from circa_verify.reports.text import render_verdict
+    from circa_verify.simulate.engine import trace_from_json
 
     plan = load_plan(str(CASES / name))
     verdict = verify_zone(plan)

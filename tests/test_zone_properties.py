@@ -21,9 +21,9 @@ from math import lcm
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from circa_verify.bounds import response_bounds
+from circa_verify.semantics.bounds import response_bounds
 from circa_verify.model import Plan
-from circa_verify.world import World
+from circa_verify.semantics.world import World
 from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone
 from circa_verify.zones.replay import replay_run
@@ -171,11 +171,11 @@ def test_every_counterexample_replays_and_every_proof_checks(plan):
             assert result.ambiguous
 
 
-@pytest.mark.skipif(importlib.util.find_spec("circa_verify.latency") is None, reason="latency engine not there yet")
+@pytest.mark.skipif(importlib.util.find_spec("circa_verify.latency.engine") is None, reason="latency engine not there yet")
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(plans())
 def test_latency_verified_implies_zone_verified(plan):
-    from circa_verify.latency import verify_latency
+    from circa_verify.latency.engine import verify_latency
 
     if verify_latency(plan).verified:
         assert verify_zone(plan).verified

@@ -14,8 +14,8 @@ import re
 from pathlib import Path
 from dataclasses import dataclass
 
-from ..errors import InputError
-from ..closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
+from ..language.errors import InputError
+from ..semantics.closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
 from ..model import Plan
 
 __all__ = ["Layout", "layout", "identifier", "RESERVED", "MAX_CONSTANT"]

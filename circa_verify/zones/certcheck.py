@@ -13,9 +13,9 @@ inductive invariant, hence a proof of safety, iff
    ambiguous state.
 
 This module shares no code with the engine's search or with
-:mod:`circa_verify.closedloop`: edges come from :mod:`.reference`, zones are
+:mod:`circa_verify.semantics.closedloop`: edges come from :mod:`.reference`, zones are
 the exact-rational :class:`.qdbm.QZone`, and ``R`` is recomputed with
-:func:`circa_verify.bounds.response_bounds`.
+:func:`circa_verify.semantics.bounds.response_bounds`.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
-from ..bounds import response_bounds
+from ..semantics.bounds import response_bounds
 from ..model import Plan
-from ..world import World
+from ..semantics.world import World
 from .qdbm import QZone
 from .reference import invariant_bounds, logical_clocks, successors
 

@@ -1,7 +1,7 @@
 """The zone engine: exact verification of SEMANTICS.md section 3.
 
 Forward reachability on the zone graph of the closed loop
-(:mod:`circa_verify.closedloop`), with a passed/waiting list and inclusion
+(:mod:`circa_verify.semantics.closedloop`), with a passed/waiting list and inclusion
 subsumption (a new zone included in a stored zone of the same location is
 dropped; stored zones included in a new one are retired). The discrete part
 is explicit: one location per (world state, pending ghost, clock role).
@@ -29,7 +29,7 @@ from collections import deque
 
 import numpy as np
 
-from ..closedloop import ClosedLoop, Edge, Location, build_closed_loop
+from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
 from ..model import Plan
 from ..results import Verdict
 from . import dbm

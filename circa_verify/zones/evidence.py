@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..closedloop import ClosedLoop, Location
+from ..semantics.closedloop import ClosedLoop, Location
 from . import dbm
 
 __all__ = ["zone_evidence", "logical_permutation"]

@@ -1,6 +1,6 @@
 """SEMANTICS.md section 3, re-derived plainly, for the checkers.
 
-The zone engine and the exporters read :mod:`circa_verify.closedloop`; the
+The zone engine and the exporters read :mod:`circa_verify.semantics.closedloop`; the
 run replayer (:mod:`.replay`) and the certificate checker
 (:mod:`.certcheck`) read this module instead, on purpose (STYLE.md habit 3:
 the checker re-derives). It speaks of the *logical* clocks of section 3:
@@ -16,7 +16,7 @@ from fractions import Fraction
 from typing import Iterator, Sequence
 
 from ..model import Domain, Transition
-from ..world import State, World
+from ..semantics.world import State, World
 
 __all__ = ["Step", "logical_clocks", "invariant_bounds", "successors"]
 

@@ -1,6 +1,6 @@
 """Replay a timed run against SEMANTICS.md section 3, with exact clocks.
 
-Independent of the zone code and of :mod:`circa_verify.closedloop`: clock
+Independent of the zone code and of :mod:`circa_verify.semantics.closedloop`: clock
 valuations are plain :class:`~fractions.Fraction` values, and the edges come
 from the plain re-derivation in :mod:`.reference`. A run is a
 :class:`~circa_verify.results.Trace` whose steps carry the delay before each
@@ -15,11 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ..bounds import response_bounds
+from ..semantics.bounds import response_bounds
 from ..model import Plan
 from ..results import Trace
-from ..timeq import format_time
-from ..world import World
+from ..language.times import format_time
+from ..semantics.world import World
 from .reference import invariant_bounds, logical_clocks, successors
 
 __all__ = ["ReplayResult", "replay_run"]

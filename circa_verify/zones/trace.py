@@ -19,9 +19,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Sequence
 
-from ..closedloop import ClosedLoop, Edge, Location
+from ..semantics.closedloop import ClosedLoop, Edge, Location
 from ..results import Reason, Trace, TraceStep
-from ..timeq import format_time
+from ..language.times import format_time
 from .qdbm import QZone
 
 __all__ = ["build_trace", "TimedRun", "timed_run"]

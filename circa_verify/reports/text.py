@@ -17,9 +17,9 @@ import json
 from fractions import Fraction
 from typing import Any
 
-from .model import Plan
-from .results import Reason, Trace, TraceStep, Verdict, json_ready
-from .timeq import format_time
+from ..model import Plan
+from ..results import Reason, Trace, TraceStep, Verdict, json_ready
+from ..language.times import format_time
 
 __all__ = ["render_verdict", "render_trace", "trace_to_data", "verdict_to_data", "FORMATS"]
 

@@ -10,7 +10,7 @@ as exact strings (``"29999/1000"``). For the zone engine it is the zone
 engine's own JSON-ready invariant, copied as is.
 
 The same inputs give the same bytes: keys sorted, no timestamps, no timing
-figures, lists in a fixed order. :mod:`circa_verify.checker` re-checks a
+figures, lists in a fixed order. :mod:`circa_verify.certify.checker` re-checks a
 certificate without search.
 """
 
@@ -23,11 +23,11 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .bounds import rule_timings
-from .model import Plan
-from .plangraph import PlanGraph
-from .results import Verdict, json_ready
+from .. import __version__
+from ..semantics.bounds import rule_timings
+from ..model import Plan
+from ..semantics.plangraph import PlanGraph
+from ..results import Verdict, json_ready
 
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
 
@@ -90,7 +90,7 @@ def controller_data(plan: Plan) -> dict[str, Any]:
     """The controller and loop of ``plan`` shaped like a plan file's
     ``controller`` and ``schedule`` (for a certificate of a synthesized
     controller, whose plan file has none: the checker rebuilds it from this)."""
-    from .planwriter import time_text
+    from ..language.planwriter import time_text
 
     rules = []
     for rule in plan.rules or ():

@@ -4,7 +4,7 @@ INTERFACE.md section 3. The summary is the user's first check of a model:
 features with their domains (declared or inferred), the number of states
 and of initial states, transitions by kind with their delay bounds, goals,
 and for a plan its rules, loop and response bounds (SEMANTICS.md section 2,
-from :func:`circa_verify.bounds.rule_timings`). :func:`lint_file` computes,
+from :func:`circa_verify.semantics.bounds.rule_timings`). :func:`lint_file` computes,
 :func:`render_lint` only prints.
 """
 
@@ -15,12 +15,12 @@ import os
 import re
 from dataclasses import dataclass
 
-from .bounds import RuleTiming, default_loop, rule_timings
+from ..semantics.bounds import RuleTiming, default_loop, rule_timings
 from .errors import InputError
 from .grammar import load_domain
-from .model import Domain, Kind, Literal, Plan
+from ..model import Domain, Kind, Literal, Plan
 from .plan import load_plan
-from .timeq import format_time
+from .times import format_time
 
 __all__ = ["LintReport", "lint_file", "lint_domain", "lint_plan", "render_lint", "lint_data", "count_initial_states",
            "unused_features", "feature_warnings",

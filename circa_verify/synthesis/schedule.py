@@ -4,7 +4,7 @@ Seed, "CIRCA" (Fig. 3 and 4) and "Actions"; SEMANTICS.md section 2. The loop
 is a cyclic sequence of TAP indices (a TAP may occur several times). TAP
 ``i`` has a runtime ``r_i > 0`` and a Max-per ``m_i``; for two cyclically
 consecutive occurrences ``p -> p'`` of ``i`` its separation is the sum of
-the runtimes at positions ``p .. p'-1`` (:func:`circa_verify.bounds.max_separations`,
+the runtimes at positions ``p .. p'-1`` (:func:`circa_verify.semantics.bounds.max_separations`,
 the one function that computes it, checks every loop returned here). A loop
 is *valid* when every TAP's largest separation is at most its Max-per. This
 is pinwheel scheduling, with unequal runtimes.
@@ -73,8 +73,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from .bounds import max_separations
-from .timeq import format_time
+from ..semantics.bounds import max_separations
+from ..language.times import format_time
 
 __all__ = [
     "ScheduleResult",
@@ -119,7 +119,7 @@ class ScheduleResult:
     """The scheduler's answer.
 
     ``exists`` is True (``loop`` is a valid loop, ``separations`` its largest
-    separation per TAP, by :func:`circa_verify.bounds.max_separations`),
+    separation per TAP, by :func:`circa_verify.semantics.bounds.max_separations`),
     False (none exists: proved) or None (the search budget ran out).
     ``method`` names what found the loop or the proof; ``core`` is a minimal
     set of TAPs without a loop and ``relaxations`` what would have to give.

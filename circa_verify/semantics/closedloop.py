@@ -7,7 +7,7 @@ builds section 3 edges except the independent re-derivations kept on purpose
 for replaying runs and checking certificates (:mod:`circa_verify.zones.reference`).
 
 Locations are ``(s, g, b)``: ``s`` a world state (a tuple of value indices,
-:mod:`circa_verify.world`) or ``None`` for FAILURE, ``g`` the rule whose
+:mod:`circa_verify.semantics.world`) or ``None`` for FAILURE, ``g`` the rule whose
 ghost is pending (or ``None``), and ``b`` which of the two *episode clocks*
 ``e0``/``e1`` currently plays ``y``; the other one plays ``z``. Section 3
 asks that ``z`` take the value ``y`` had when a ghost is created: instead of
@@ -30,7 +30,7 @@ from math import lcm
 from typing import Iterator
 
 from .bounds import response_bounds
-from .model import Plan, Transition
+from ..model import Plan, Transition
 from .world import State, World
 
 __all__ = ["Location", "FAILURE_LOCATION", "Edge", "ClosedLoop", "build_closed_loop"]
@@ -85,7 +85,7 @@ class ClosedLoop:
         self.domain = plan.domain
         self.rules = tuple(plan.rules)
         self.world = World(plan.domain, self.rules)
-        #: ``R_i`` per rule, exact seconds, from :func:`circa_verify.bounds.response_bounds` only.
+        #: ``R_i`` per rule, exact seconds, from :func:`circa_verify.semantics.bounds.response_bounds` only.
         self.response: tuple[Fraction, ...] = response_bounds(plan)
         self.nonvolitional: tuple[Transition, ...] = plan.domain.nonvolitional
         self.clocked: tuple[Transition, ...] = tuple(t for t in self.nonvolitional if t.has_clock)

@@ -25,11 +25,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from . import __version__
-from .errors import InputError
-from .model import Plan, Span
-from .results import REASON_KINDS, Trace, TraceStep, Verdict
-from .timeq import format_time
+from .. import __version__
+from ..language.errors import InputError
+from ..model import Plan, Span
+from ..results import REASON_KINDS, Trace, TraceStep, Verdict
+from ..language.times import format_time
 
 __all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
            "input_problem", "no_plan_problem"]
@@ -132,14 +132,14 @@ def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None)
 def trace_text(plan: Plan, verdict: Verdict) -> str:
     """The verdict as the text renderer prints it (the trace included)."""
     try:
-        from .render import render_verdict
+        from .text import render_verdict
     except ImportError:
         render_verdict = None
     if render_verdict is not None:
         return render_verdict(plan, verdict, "text").rstrip("\n")
     if verdict.trace is None:
         return f"{plan.path}: {'verified' if verdict.verified else 'violation'} ({verdict.engine} engine)"
-    from .simulate import format_trace
+    from ..simulate.engine import format_trace
 
     return f"{plan.path}: violation ({verdict.engine} engine)\n" + format_trace(verdict.trace)
 

@@ -45,13 +45,13 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
-from .bounds import response_bounds
-from .model import Kind, Literal, Plan, Transition
-from .plangraph import Bound, PlanArc, PlanGraph, PlanNode, dwell, latency_lower_bounds, latency_weights, node_arcs
-from .results import Reason, Trace, TraceStep, Verdict
-from .symbolic import make_space
-from .timeq import format_time, time_lt
-from .world import World
+from ..semantics.bounds import response_bounds
+from ..model import Kind, Literal, Plan, Transition
+from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode, dwell, latency_lower_bounds, latency_weights, node_arcs
+from ..results import Reason, Trace, TraceStep, Verdict
+from ..symbolic import make_space
+from ..language.times import format_time, time_lt
+from ..semantics.world import World
 
 __all__ = ["verify_latency", "GHOST"]
 
@@ -1065,7 +1065,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
     Returns a :class:`~circa_verify.results.Verdict` with ``engine="latency"``:
     verified, or a counterexample :class:`~circa_verify.results.Trace` whose
     last step is the violation. ``evidence=True`` attaches the
-    :class:`~circa_verify.plangraph.PlanGraph` a certificate is written from
+    :class:`~circa_verify.semantics.plangraph.PlanGraph` a certificate is written from
     (coarse nodes when the coarse pass proved it, else the finest graph with
     nodes grouped by their bound values). ``coarse=False`` skips the coarse
     pass (the verdict is the same; for tests and measurements).

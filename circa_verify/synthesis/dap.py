@@ -48,7 +48,7 @@ them; a dead end resting on no decision proves there is no plan.
 
 **Portfolio** (:func:`synthesize`): DAP refining ahead of the threats a
 no-op walks into ("eager"), the classic planner over concrete states
-(:mod:`circa_verify.classic`, complete: it decides and explains when no plan
+(:mod:`circa_verify.synthesis.classic`, complete: it decides and explains when no plan
 exists), DAP refining only where an assignment failed ("lazy"), with
 budgets growing four-fold per round. ``stats.phase`` says which answered.
 
@@ -59,7 +59,7 @@ TAPs the last plan used, until the plan's TAPs have a loop meeting the
 bounds it assumed (smaller ``R`` never removes a preemption, so the plan
 stays safe; the latency engine re-verifies it). When planning fails at a
 loop's bounds because one action is too slow, the scheduler
-(:func:`circa_verify.schedule.find_loop`) is asked for a loop giving that
+(:func:`circa_verify.synthesis.schedule.find_loop`) is asked for a loop giving that
 action the bound the preemption needs (the others kept, else allowed twice
 their bound) and planning is redone. When that does not help either, loops
 that run some TAPs twice per turn and the others once are tried, shortest
@@ -77,9 +77,9 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
-from .bounds import max_separations
-from .model import Domain, Kind, Literal, Plan, Rule, Schedule
-from .timeq import format_time
+from ..semantics.bounds import max_separations
+from ..model import Domain, Kind, Literal, Plan, Rule, Schedule
+from ..language.times import format_time
 
 __all__ = [
     "render_synthesis",
@@ -1254,14 +1254,14 @@ def _minimized_tests(c: _Compiled, regions: dict[int, list[tuple[int, ...]]],
     reachable node (unreachable states are don't-cares).
 
     Candidates, the shortest kept: the TAP compiler's espresso-style
-    :func:`circa_verify.taps.minimize` over explicit states (small spaces);
+    :func:`circa_verify.synthesis.taps.minimize` over explicit states (small spaces);
     the cubes of the BDD of ``region | unreachable`` (symbolic layer), then
     expanded; plain cube expansion. Each is checked on BDDs: it covers the
     region and meets no other reachable node."""
     total = sum(c.size(cube) for cubes in regions.values() for cube in cubes)
     space = None
     try:
-        from .symbolic import make_space
+        from ..symbolic import make_space
 
         space = make_space(c.domain, backend=backend)
     except ImportError:
@@ -1412,14 +1412,14 @@ def _loop_shapes(c: _Compiled, used: Sequence[int], test_time: Fraction) -> list
 def _verify(plan: Plan, backend: str):
     """The latency engine's verdict on ``plan`` (None when not available)."""
     try:
-        from .latency import verify_latency
+        from ..latency.engine import verify_latency
     except ImportError:
         verify_latency = None
     if verify_latency is not None:
         return verify_latency(plan, backend=backend), "latency"
-    from .plangraph import explicit_plan_graph
+    from ..semantics.plangraph import explicit_plan_graph
     graph = explicit_plan_graph(plan)
-    from .results import Verdict
+    from ..results import Verdict
     return Verdict("latency", graph.verified, None, dict(graph.stats)), "plangraph"
 
 
@@ -1569,7 +1569,7 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     With ``verify`` the plan is checked by the latency engine before it is
     returned (a plan it rejects is a planner bug and raises).
 
-    >>> from circa_verify.grammar import parse_domain
+    >>> from circa_verify.language.grammar import parse_domain
     >>> d = parse_domain('''
     ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
     ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30
@@ -1674,10 +1674,10 @@ class _Totals:
 # -- writing the plan file -------------------------------------------------------------------
 
 def plan_yaml(plan: Plan, path: str, domain_path: str, stats: SynthesisStats | None = None) -> str:
-    """The plan file text (INTERFACE.md section 2), by :mod:`circa_verify.planwriter`."""
+    """The plan file text (INTERFACE.md section 2), by :mod:`circa_verify.language.planwriter`."""
     from dataclasses import replace
 
-    from .planwriter import plan_text
+    from ..language.planwriter import plan_text
 
     header = ["synthesized by circa-verify synth"]
     if stats is not None:

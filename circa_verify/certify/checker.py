@@ -23,9 +23,9 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
-from .model import Kind, Plan
-from .world import World
+from ..language.errors import InputError
+from ..model import Kind, Plan
+from ..semantics.world import World
 
 __all__ = ["CheckResult", "check_certificate", "check_certificate_data"]
 
@@ -60,7 +60,7 @@ def _time(text: Any, what: str) -> Fraction | None:
 
 def _responses(plan: Plan) -> list[Fraction]:
     """``R_i`` re-derived from the loop (SEMANTICS.md section 2), on purpose
-    without :mod:`circa_verify.bounds`."""
+    without :mod:`circa_verify.semantics.bounds`."""
     rules = plan.rules or ()
     runtime = [plan.schedule.test_time + (plan.domain.transition(r.action).wcet or Fraction(0)) for r in rules]
     loop = list(plan.schedule.loop) or list(range(len(rules)))
@@ -82,7 +82,7 @@ def _responses(plan: Plan) -> list[Fraction]:
 
 
 def _load(path: Path) -> dict[str, Any]:
-    from .errors import SourceLocation, read_user_file
+    from ..language.errors import SourceLocation, read_user_file
 
     text = read_user_file(str(path), "certificate")
     try:
@@ -135,7 +135,7 @@ def _check(data: dict[str, Any], base: Path) -> str:
             _fail(f"stale: the {role} file {entry['path']} has changed (sha256 {digest[:12]}..., "
                   f"certificate says {str(entry.get('sha256'))[:12]}...)")
         paths[role] = target
-    from .plan import load_plan
+    from ..language.plan import load_plan
 
     try:
         plan = load_plan(str(paths["plan"]))
@@ -147,7 +147,7 @@ def _check(data: dict[str, Any], base: Path) -> str:
         synthesized = data.get("synthesized")
         if not isinstance(synthesized, dict):
             _fail("the plan has no controller, and the certificate carries no synthesized one")
-        from .plan import plan_from_data
+        from ..language.plan import plan_from_data
 
         try:
             rebuilt = plan_from_data(dict(synthesized), plan.path, domain=plan.domain)
@@ -167,7 +167,7 @@ def _check(data: dict[str, Any], base: Path) -> str:
         if _time(entry.get("R"), f"R of rule {i}") != value:
             _fail(f"response bound of rule {i}: the certificate says {entry.get('R')}, the plan gives {value}")
     if engine == "zone":
-        from .zones.certcheck import zone_certificate_summary
+        from ..zones.certcheck import zone_certificate_summary
 
         problem, summary = zone_certificate_summary(data, plan)
         if problem is not None:

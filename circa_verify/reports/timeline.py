@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from html import escape
 
-from .bounds import response_bounds
-from .model import Plan
-from .results import Trace
-from .timeq import format_time
-from .world import State, World
+from ..semantics.bounds import response_bounds
+from ..model import Plan
+from ..results import Trace
+from ..language.times import format_time
+from ..semantics.world import State, World
 
 __all__ = ["Lane", "Timeline", "build_timeline", "render_timeline_svg"]
 

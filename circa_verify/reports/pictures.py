@@ -1,6 +1,6 @@
 """Pictures of the plan graph: Graphviz DOT text turned into SVG by ``dot``.
 
-The DOT text itself comes from :mod:`circa_verify.dot` (nodes as feature
+The DOT text itself comes from :mod:`circa_verify.reports.dot` (nodes as feature
 cubes, arcs by kind, preempted transitions dashed, the counterexample in
 red); this module only runs Graphviz's ``dot -Tsvg`` on it when the program
 is installed, and says plainly what to install when it is not.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 
-from .errors import CircaError, EngineUnavailable
+from ..language.errors import CircaError, EngineUnavailable
 
 __all__ = ["GraphvizMissing", "GraphvizFailed", "dot_available", "dot_to_svg"]
 

@@ -44,7 +44,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Sequence, Union
 
-from .timeq import exact_decimal, parse_time_text
+from .times import exact_decimal, parse_time_text
 
 __all__ = [
     "TimeLike",
@@ -116,7 +116,7 @@ def _check_size(n: int, what: str, least: int = 1) -> None:
 # ---------------------------------------------------------------- alarms
 def _alarms_domain(n: int, deadline: Fraction, wcet: Fraction) -> str:
     lines = [
-        f";; The alarms family, n = {n} (circa_verify.families.alarms; issue 4).",
+        f";; The alarms family, n = {n} (circa_verify.language.families.alarms; issue 4).",
         ";; Each alarm may ring once (off -> on), must be answered (on -> handled)",
         f";; within {_decimal(deadline)} s of ringing, and is answered by its own action.",
         f";; {n} features of 3 values: {3**n} states, all reachable.",
@@ -253,7 +253,7 @@ def _puma_domain(k: int, known: tuple[str, ...], unknown: tuple[str, ...]) -> st
     arrivals = "\n".join(
         f"                     ((part-on-conveyor T) (type-of-conveyor-part {s}))" for s in shapes
     ).lstrip()
-    text = f""";; The seed's Puma arm with {k} part shapes (circa_verify.families.puma):
+    text = f""";; The seed's Puma arm with {k} part shapes (circa_verify.language.families.puma):
 ;; known (a packing strategy exists): {' '.join(known) or '-'}
 ;; unknown (stacked on the table): {' '.join(unknown) or '-'}
 ;; See models/puma.circa for the story; 96 * {k} = {96 * k} states.

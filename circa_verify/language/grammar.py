@@ -4,7 +4,7 @@ INTERFACE.md section 1 (seed, Figure 2 and "CIRCA"). ``grammar/circa.lark``
 is parsed LALR(1) with positions; a Lark Transformer turns the tree into raw,
 located pieces, and :func:`_build` checks them and builds the frozen model
 of :mod:`circa_verify.model`. Every problem, from a stray character to a
-temporal without MIN-DELAY, is an :class:`~circa_verify.errors.InputError`
+temporal without MIN-DELAY, is an :class:`~circa_verify.language.errors.InputError`
 located at ``file:line:col`` with the source line, a caret and a hint.
 
 >>> domain = parse_domain('''
@@ -30,8 +30,8 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from .errors import InputError, SourceLocation, did_you_mean, read_user_file
-from .model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, Span, Transition, canon_name, canon_value
-from .timeq import UNITS, parse_decimal
+from ..model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, Span, Transition, canon_name, canon_value
+from .times import UNITS, parse_decimal
 
 __all__ = ["parse_domain", "load_domain", "grammar_text", "FAILURE_FEATURE"]
 
@@ -80,7 +80,7 @@ def grammar_text() -> str:
     try:
         return resources.files("circa_verify._grammar").joinpath("circa.lark").read_text(encoding="utf-8")
     except ModuleNotFoundError:
-        beside = Path(__file__).resolve().parent.parent / "grammar" / "circa.lark"
+        beside = Path(__file__).resolve().parents[2] / "grammar" / "circa.lark"
         return beside.read_text(encoding="utf-8")
 
 

@@ -9,7 +9,7 @@ gets an action necessarily enabled there (or no-op) that preempts every
 transition to failure under SEMANTICS.md section 4; a violation undoes the
 choice and the search backtracks (conflict-directed, to the latest choice
 the violation rests on). It shares the plan graph, the heuristics, the
-scheduler loop and the result type with :mod:`circa_verify.dap`, so the two
+scheduler loop and the result type with :mod:`circa_verify.synthesis.dap`, so the two
 differ only in the nodes: concrete states here, abstract cubes there
 (``circa-verify synth --no-abstraction``).
 
@@ -24,7 +24,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from .dap import DEFAULT_BUDGET, SynthesisResult, plan_search
-from .model import Domain
+from ..model import Domain
 
 __all__ = ["synthesize_classic"]
 
@@ -34,7 +34,7 @@ def synthesize_classic(domain: Domain, *, backend: str = "auto", budget: int = D
                        verify: bool = True) -> SynthesisResult:
     """Plan over concrete states (the ``--no-abstraction`` baseline).
 
-    >>> from circa_verify.grammar import parse_domain
+    >>> from circa_verify.language.grammar import parse_domain
     >>> d = parse_domain('''
     ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
     ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30

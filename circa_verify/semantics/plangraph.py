@@ -13,7 +13,7 @@ verdict relied on.
 
 :func:`explicit_plan_graph` builds the *finest* plan graph by enumerating
 states (one node per reachable ``(state, ghost)``): fine for small domains,
-drawings and tests. The symbolic engine (:mod:`circa_verify.latency`) builds
+drawings and tests. The symbolic engine (:mod:`circa_verify.latency.engine`) builds
 the same kind of object with nodes that group many states.
 
 Structure (all tuples, deterministic order):
@@ -43,8 +43,8 @@ from typing import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 import networkx as nx
 
 from .bounds import response_bounds
-from .model import Plan, Transition
-from .timeq import format_time, time_lt
+from ..model import Plan, Transition
+from ..language.times import format_time, time_lt
 from .world import State, World
 
 __all__ = [

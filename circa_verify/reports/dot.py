@@ -3,15 +3,15 @@
 Seed, Figure 5 draws plan graphs this way: a box per node (its states, the
 rule that applies, the pending ghost and ``D_max``), an arrow per arc
 labelled by its transition, and ``FAILURE``. A renderer only: it draws a
-:class:`~circa_verify.plangraph.PlanGraph` and a
+:class:`~circa_verify.semantics.plangraph.PlanGraph` and a
 :class:`~circa_verify.results.Trace` it is given, and computes nothing.
 """
 
 from __future__ import annotations
 
-from .plangraph import PlanGraph, PlanNode
-from .results import Trace
-from .timeq import format_time
+from ..semantics.plangraph import PlanGraph, PlanNode
+from ..results import Trace
+from ..language.times import format_time
 
 __all__ = ["render_dot"]
 

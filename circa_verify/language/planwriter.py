@@ -1,6 +1,6 @@
 """Write a :class:`~circa_verify.model.Plan` back as a plan file.
 
-INTERFACE.md section 2 is the format; :func:`circa_verify.plan.load_plan`
+INTERFACE.md section 2 is the format; :func:`circa_verify.language.plan.load_plan`
 reads what this writes back to an equal plan (tests, loop, times). The text
 is deterministic: keys in the order of section 2, features of a test in the
 domain's order, times as exact decimals with a unit. Every value is written
@@ -17,8 +17,8 @@ import re
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from .model import Literal, Plan, Rule
-from .timeq import exact_decimal
+from ..model import Literal, Plan, Rule
+from .times import exact_decimal
 
 __all__ = ["plan_text", "write_plan", "yaml_scalar", "time_text", "when_text"]
 

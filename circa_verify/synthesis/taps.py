@@ -46,7 +46,7 @@ the RTS runs and the loop that runs them:
    inequality has no Max-per (none is needed). If no loop meets these
    Max-pers, the filling is redone from the original loop's separations as
    floors (``P_i >= P0_i``), for which the original loop is a witness.
-4. **Loop**: :func:`circa_verify.schedule.find_loop` on the 1 us grid.
+4. **Loop**: :func:`circa_verify.synthesis.schedule.find_loop` on the 1 us grid.
 5. **Check**: the compiled controller with the loop is written as a
    :class:`~circa_verify.model.Plan` and verified again by the latency
    engine; the report says so (and keeps the original loop if it failed).
@@ -59,13 +59,13 @@ from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-from .bounds import max_separations, rule_runtimes, rule_timings
-from .model import Literal, Plan, Rule, Schedule
-from .plangraph import PlanGraph, explicit_plan_graph, iter_states_of
-from .results import Verdict
+from ..semantics.bounds import max_separations, rule_runtimes, rule_timings
+from ..model import Literal, Plan, Rule, Schedule
+from ..semantics.plangraph import PlanGraph, explicit_plan_graph, iter_states_of
+from ..results import Verdict
 from .schedule import ScheduleResult, find_loop, loop_is_valid
-from .timeq import format_time, format_us
-from .world import World
+from ..language.times import format_time, format_us
+from ..semantics.world import World
 
 __all__ = [
     "Tap",
@@ -293,7 +293,7 @@ def _graph(plan: Plan, backend: str) -> PlanGraph:
     small domains, else the latency engine's evidence."""
     if plan.domain.state_count() <= EXPLICIT_LIMIT:
         return explicit_plan_graph(plan)
-    from .latency import verify_latency
+    from ..latency.engine import verify_latency
 
     verdict = verify_latency(plan, backend=backend, evidence=True)
     if not isinstance(verdict.evidence, PlanGraph):
@@ -396,7 +396,7 @@ def _compile_test(world: World, region: set, reachable: set) -> tuple[tuple[Lite
 
 
 def _verify(plan: Plan, backend: str) -> Verdict:
-    from .latency import verify_latency
+    from ..latency.engine import verify_latency
 
     return verify_latency(plan, backend=backend)
 
@@ -828,7 +828,7 @@ def _header(report: TapReport) -> list[str]:
 
 def tap_plan_text(report: TapReport, path: str) -> str:
     """The text of :func:`tap_plan`, to be written at ``path``."""
-    from .planwriter import plan_text
+    from ..language.planwriter import plan_text
 
     plan = tap_plan(report)
     return plan_text(plan, path, header=_header(report))

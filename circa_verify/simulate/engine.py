@@ -17,7 +17,7 @@ The RTS (section 2, "one snapshot per test, one TAP at a time"):
   ``(0, WORST-CASE-EXEC-TIME]`` and takes effect at its end in whatever state
   the world is in then (precondition false there: ``FAILURE``); then the
   next position follows at once. A slot therefore never takes longer than
-  ``r_i = test_time + WCET``, which is what :mod:`circa_verify.bounds`
+  ``r_i = test_time + WCET``, which is what :mod:`circa_verify.semantics.bounds`
   assumes when it derives ``R_i``.
 - A TAP tests its *own* test, as a real RTS does (it does not know the other
   rules). Section 2's ``rule(s)`` (first match) only differs from this where
@@ -53,12 +53,12 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
-from .bounds import default_loop, response_bounds, rule_runtimes, rule_timings
-from .errors import InputError
-from .model import Kind, Plan, Transition
-from .results import REASON_KINDS, Reason, Trace, TraceStep
-from .timeq import format_time
-from .world import State, World
+from ..semantics.bounds import default_loop, response_bounds, rule_runtimes, rule_timings
+from ..language.errors import InputError
+from ..model import Kind, Plan, Transition
+from ..results import REASON_KINDS, Reason, Trace, TraceStep
+from ..language.times import format_time
+from ..semantics.world import State, World
 
 __all__ = [
     "Distributions",
@@ -757,7 +757,7 @@ def _json_time(value: Any, number: int) -> Fraction | None:
         if "seconds" in value:
             return _json_time(value["seconds"], number)
     if isinstance(value, str):
-        from .timeq import parse_time_text
+        from ..language.times import parse_time_text
 
         text = value.strip().replace(" ", "")
         try:
@@ -983,7 +983,7 @@ def simulation_data(report: SimulationReport) -> dict:
     """The report as JSON-ready data (``--format json``): the summary, the
     worst response per TAP, and each kept failing run as the verifier's
     trace JSON (times exact strings)."""
-    from .render import trace_to_data
+    from ..reports.text import trace_to_data
 
     data = {
         "plan": report.plan_path,
@@ -1084,11 +1084,11 @@ def render_simulation(report: SimulationReport, *, plan: Plan | None = None, tra
 
 
 def _default_trace_renderer(plan: Plan | None) -> Callable[[Trace], str]:
-    """The shared text renderer (:func:`circa_verify.render.render_trace`),
+    """The shared text renderer (:func:`circa_verify.reports.text.render_trace`),
     so a simulated run prints exactly like an engine's counterexample."""
     if plan is not None:
         try:
-            from .render import render_trace
+            from ..reports.text import render_trace
         except ImportError:
             render_trace = None
         if render_trace is not None:

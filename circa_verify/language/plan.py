@@ -5,9 +5,9 @@ The YAML is composed, never constructed: a safe loader builds nodes (with
 their line and column), and this module reads every scalar from its text,
 so ``off``/``on``/``yes``/``no``/``T``/``nil`` stay the symbols they spell
 and ``29999ms`` or ``0.1`` never pass through a float. Every problem is an
-:class:`~circa_verify.errors.InputError` at the YAML line and column.
+:class:`~circa_verify.language.errors.InputError` at the YAML line and column.
 
-The response bounds themselves are computed by :mod:`circa_verify.bounds`
+The response bounds themselves are computed by :mod:`circa_verify.semantics.bounds`
 only; this module checks that a stated ``R`` is not below the rule's runtime.
 """
 
@@ -21,11 +21,11 @@ from typing import Any, Mapping, Sequence
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from .bounds import rule_runtimes, rule_timings
+from ..semantics.bounds import rule_runtimes, rule_timings
 from .errors import InputError, SourceLocation, did_you_mean, read_user_file
 from .grammar import load_domain, shown_line
-from .model import Domain, Kind, Literal, Plan, Rule, Schedule, Span, canon_name, canon_value
-from .timeq import UNITS, format_time, parse_decimal
+from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, Span, canon_name, canon_value
+from .times import UNITS, format_time, parse_decimal
 
 __all__ = ["load_plan", "plan_from_data", "PlanLoader", "ENGINES", "PLAN_KEYS"]
 

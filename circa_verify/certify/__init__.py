@@ -1,0 +1,1 @@
+"""Certificates of verified plans and their independent checker (SEMANTICS.md section 5)."""
