@@ -48,12 +48,15 @@ def _negate(node: Any, memo: dict[int, Any]) -> Any:
     return found
 
 
-def _conj(f: Any, g: Any, memo: dict[tuple[int, int], Any]) -> Any:
-    if f is _ZERO or g is _ZERO:
-        return _ZERO
-    if f is _ONE or f is g:
+def _apply(f: Any, g: Any, memo: dict[tuple[int, int], Any], absorbing: Any, neutral: Any) -> Any:
+    """``f & g`` (``absorbing`` the zero node, ``neutral`` the one node) or
+    ``f | g`` (the other way round): the textbook recursion, memoized on
+    node pairs for one call."""
+    if f is absorbing or g is absorbing:
+        return absorbing
+    if f is neutral or f is g:
         return g
-    if g is _ONE:
+    if g is neutral:
         return f
     key = (id(f), id(g)) if id(f) < id(g) else (id(g), id(f))
     found = memo.get(key)
@@ -61,25 +64,8 @@ def _conj(f: Any, g: Any, memo: dict[tuple[int, int], Any]) -> Any:
         root = min(f.root, g.root)
         f0, f1 = (f.lo, f.hi) if f.root == root else (f, f)
         g0, g1 = (g.lo, g.hi) if g.root == root else (g, g)
-        found = _bdd._bddnode(root, _conj(f0, g0, memo), _conj(f1, g1, memo))
-        memo[key] = found
-    return found
-
-
-def _disj(f: Any, g: Any, memo: dict[tuple[int, int], Any]) -> Any:
-    if f is _ONE or g is _ONE:
-        return _ONE
-    if f is _ZERO or f is g:
-        return g
-    if g is _ZERO:
-        return f
-    key = (id(f), id(g)) if id(f) < id(g) else (id(g), id(f))
-    found = memo.get(key)
-    if found is None:
-        root = min(f.root, g.root)
-        f0, f1 = (f.lo, f.hi) if f.root == root else (f, f)
-        g0, g1 = (g.lo, g.hi) if g.root == root else (g, g)
-        found = _bdd._bddnode(root, _disj(f0, g0, memo), _disj(f1, g1, memo))
+        found = _bdd._bddnode(root, _apply(f0, g0, memo, absorbing, neutral),
+                              _apply(f1, g1, memo, absorbing, neutral))
         memo[key] = found
     return found
 
@@ -112,12 +98,12 @@ class PyedaSpace(EncodedSpace):
     def _and(self, a: Any, b: Any) -> Any:
         if not self.memoized:
             return a & b
-        return _bdd._bdd(_conj(a.node, b.node, {}))
+        return _bdd._bdd(_apply(a.node, b.node, {}, _ZERO, _ONE))
 
     def _or(self, a: Any, b: Any) -> Any:
         if not self.memoized:
             return a | b
-        return _bdd._bdd(_disj(a.node, b.node, {}))
+        return _bdd._bdd(_apply(a.node, b.node, {}, _ONE, _ZERO))
 
     def _not(self, a: Any) -> Any:
         if not self.memoized:

@@ -42,6 +42,16 @@ def _le(a: Bound, b: Bound) -> bool:
 _ZERO: Bound = (Fraction(0), False)
 
 
+def _tighten(row: list[Bound], via: Bound, through: Sequence[Bound]) -> None:
+    """``row[j] := min(row[j], via + through[j])`` for every ``j``: one
+    relaxation step of the shortest-path closure (``through`` may be ``row``
+    itself, read as it is updated, as Floyd-Warshall allows)."""
+    for j, bound in enumerate(through):
+        candidate = _add(via, bound)
+        if _lt(candidate, row[j]):
+            row[j] = candidate
+
+
 class QZone:
     """A zone over ``n`` clocks (index 0 is the reference clock)."""
 
@@ -86,13 +96,8 @@ class QZone:
             mk = m[k]
             for i in range(size):
                 mik = m[i][k]
-                if mik is None:
-                    continue
-                mi = m[i]
-                for j in range(size):
-                    candidate = _add(mik, mk[j])
-                    if _lt(candidate, mi[j]):
-                        mi[j] = candidate
+                if mik is not None:
+                    _tighten(m[i], mik, mk)
         return not self.is_empty()
 
     def is_empty(self) -> bool:
@@ -118,13 +123,8 @@ class QZone:
         row = m[j][:]
         for k in range(size):
             left = _add(col[k], new)
-            if left is None:
-                continue
-            mk = m[k]
-            for l in range(size):
-                candidate = _add(left, row[l])
-                if _lt(candidate, mk[l]):
-                    mk[l] = candidate
+            if left is not None:
+                _tighten(m[k], left, row)
         return True
 
     def reset(self, x: int, value: Fraction = Fraction(0)) -> None:
