@@ -24,6 +24,7 @@ True
 
 from __future__ import annotations
 
+from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
@@ -215,8 +216,6 @@ def contains_point(d: np.ndarray, point: Sequence) -> bool:
 
 def describe(d: np.ndarray, names: Sequence[str], scale: int = 1) -> str:
     """A readable conjunction of the non-trivial constraints."""
-    from fractions import Fraction
-
     def num(code: int) -> str:
         return str(Fraction(code >> 1, scale))
 

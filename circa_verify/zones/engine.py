@@ -33,6 +33,9 @@ from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
 from ..model import Plan
 from ..results import Verdict
 from . import dbm
+from .evidence import zone_evidence
+from .replay import replay_run
+from .trace import build_trace
 
 __all__ = ["verify_zone", "ZoneSearch", "SearchResult"]
 
@@ -253,9 +256,6 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict
     reachable symbolic states as an inductive invariant (JSON-ready).
     ``progress(explored, waiting)`` is called now and then on long searches.
     """
-    from .trace import build_trace
-    from .replay import replay_run
-
     started = time.perf_counter()
     loop = build_closed_loop(plan)
     search = ZoneSearch(loop)
@@ -280,8 +280,6 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict
     stats["distinct zones"] = len({zone.tobytes() for zones in result.stored.values() for zone in zones})
     verdict = Verdict(engine="zone", verified=True, stats=stats)
     if evidence:
-        from .evidence import zone_evidence
-
         verdict.evidence = zone_evidence(loop, result.stored)
     stats["seconds"] = round(time.perf_counter() - started, 6)
     return verdict
