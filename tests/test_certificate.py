@@ -21,15 +21,11 @@ from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.results import Verdict
 
-DATA = Path(__file__).parent / "data" / "latency"
-VERIFIED = ["emergency", "emergency-tight", "ghost-benign", "iru"]
+from casebook import LATENCY, stem, verified_by
 
-
-@pytest.fixture()
-def work(tmp_path: Path) -> Path:
-    for source in DATA.iterdir():
-        shutil.copy(source, tmp_path / source.name)
-    return tmp_path
+#: the plans the latency engine verifies (tests/cases/expected.yaml); the
+#: ``work`` fixture (conftest.py) copies every case into a fresh folder
+VERIFIED = [stem(name) for name in verified_by(LATENCY)]
 
 
 def certify(work: Path, case: str, *, coarse: bool = True) -> Path:

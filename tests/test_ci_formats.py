@@ -21,8 +21,9 @@ from circa_verify.language.plan import load_plan
 from circa_verify.results import Verdict
 from circa_verify.simulate.engine import simulate
 
+from casebook import CASES, SIMULATOR
+
 HERE = Path(__file__).parent
-CASES = HERE / "sim_cases"
 SCHEMA = json.loads((HERE / "schemas" / "sarif-schema-2.1.0.json").read_text(encoding="utf-8"))
 
 zones = pytest.importorskip("circa_verify.zones.engine")
@@ -89,20 +90,20 @@ def test_sarif_results_point_at_the_line_at_fault(items):
     run = validate(render_sarif(items, base=str(HERE)))["runs"][0]
     by_plan = {r["properties"]["plan"]: r for r in run["results"]}
     # a missed deadline: the domain line of the transition to failure
-    fig2 = by_plan["sim_cases/fig2.yaml"]
+    fig2 = by_plan["cases/fig2.yaml"]
     where = fig2["locations"][0]["physicalLocation"]
-    assert where["artifactLocation"]["uri"] == "sim_cases/fig2.circa"
+    assert where["artifactLocation"]["uri"] == "cases/fig2.circa"
     assert "TEMPORAL emergency-failure" in line_at(where["artifactLocation"]["uri"], where["region"]["startLine"], HERE)
     assert fig2["ruleId"] == "circa/deadline"
     # an inappropriate (ghost) action: the plan line of the rule that fires it
-    ghost = by_plan["sim_cases/ghost.yaml"]
+    ghost = by_plan["cases/ghost.yaml"]
     where = ghost["locations"][0]["physicalLocation"]
-    assert where["artifactLocation"]["uri"] == "sim_cases/ghost.yaml"
-    assert "when: {light: T}" in line_at("sim_cases/ghost.yaml", where["region"]["startLine"], HERE)
+    assert where["artifactLocation"]["uri"] == "cases/ghost.yaml"
+    assert "when: {light: T}" in line_at("cases/ghost.yaml", where["region"]["startLine"], HERE)
     related = ghost["relatedLocations"][0]["physicalLocation"]
     assert "ACTION switch-off" in line_at(related["artifactLocation"]["uri"], related["region"]["startLine"], HERE)
     # ambiguity: the first rule, the second as a related location
-    ambiguous = by_plan["sim_cases/handover-ambiguous.yaml"]
+    ambiguous = by_plan["cases/handover-ambiguous.yaml"]
     first = ambiguous["locations"][0]["physicalLocation"]["region"]["startLine"]
     second = ambiguous["relatedLocations"][0]["physicalLocation"]["region"]["startLine"]
     lines = (CASES / "handover-ambiguous.yaml").read_text().splitlines()
@@ -249,8 +250,8 @@ def test_json_reports_unreadable_and_unplannable_plans(gate, capsys):
 @pytest.mark.parametrize("engine", ["latency", "zone"])
 def test_sarif_and_junit_for_every_case_and_engine(engine):
     items = []
-    for path in sorted(CASES.glob("*.yaml")):
-        plan = load_plan(str(path))
+    for name in sorted(SIMULATOR):  # every plan the simulator runs on (tests/cases/expected.yaml)
+        plan = load_plan(str(CASES / name))
         verdict = verify_latency(plan) if engine == "latency" else zones.verify_zone(plan)
         items.append((plan, verdict))
     run = validate(render_sarif(items, base=str(HERE)))["runs"][0]
@@ -281,7 +282,7 @@ def test_pre_commit_hooks_run_the_command():
         assert hook["entry"] == "circa-verify" and hook["language"] == "python" and hook["pass_filenames"] is True
     plans = re.compile(hooks["circa-verify"]["files"])
     assert plans.search("models/puma.yaml") and plans.search("robots/plans/arm.yml")
-    assert not plans.search("tests/sim_cases/ghost.yaml") and not plans.search("models/puma.circa")
+    assert not plans.search("tests/cases/ghost.yaml") and not plans.search("models/puma.circa")
     assert re.search(hooks["circa-verify-lint"]["files"], "models/puma.circa")
     assert re.search(hooks["circa-verify-check"]["files"], "proofs/puma.cert.json")
     verify = hooks["circa-verify"]["args"]

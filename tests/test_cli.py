@@ -16,14 +16,7 @@ import pytest
 from circa_verify import cli
 from circa_verify.cli import main
 
-DATA = Path(__file__).parent / "cli_data"
-
-
-@pytest.fixture()
-def work(tmp_path: Path) -> Path:
-    for source in DATA.iterdir():
-        shutil.copy(source, tmp_path / source.name)
-    return tmp_path
+# ``work`` (conftest.py): a fresh folder with every case of tests/cases
 
 
 def test_help_of_every_command_exits_zero(capsys):
@@ -58,9 +51,9 @@ def test_missing_plan_file_is_bad_input(work, capsys):
 
 
 def test_misspelt_feature_in_plan_is_located(work, capsys):
-    assert main([str(work / "emergency-typo.yaml")]) == 2
+    assert main([str(work / "bad-name.yaml")]) == 2
     err = capsys.readouterr().err
-    assert f"{work / 'emergency-typo.yaml'}:3:" in err
+    assert f"{work / 'bad-name.yaml'}:3:" in err
     assert "did you mean emergency?" in err
     assert "^" in err
 
@@ -74,8 +67,8 @@ def test_verified_plan_exits_zero_and_violation_exits_one(work, capsys):
 
 
 def test_engine_option_overrides_the_default(work):
-    assert main([str(work / "handover-one-rule.yaml")]) == 1
-    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone"]) == 0
+    assert main([str(work / "handover-one-ack.yaml")]) == 1
+    assert main([str(work / "handover-one-ack.yaml"), "--engine", "zone"]) == 0
 
 
 def test_json_output_is_json_with_the_trace(work, capsys):
@@ -156,7 +149,7 @@ def test_check_replays_a_zone_counterexample_and_rejects_a_tampered_one(work, ca
 
 def test_check_of_a_zone_certificate(work, capsys):
     cert = work / "zone.cert.json"
-    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
+    assert main([str(work / "handover-one-ack.yaml"), "--engine", "zone", "--cert", str(cert)]) == 0
     assert main(["check", str(cert)]) == 0
     data = json.loads(cert.read_text())
     assert data["engine"] == "zone"
@@ -224,18 +217,18 @@ def test_a_plan_without_controller_is_synthesized_verified_and_certified(work, c
 
 
 def test_one_bad_plan_does_not_stop_the_others(work, capsys):
-    status = main([str(work / "emergency-tie.yaml"), str(work / "emergency-typo.yaml"),
+    status = main([str(work / "emergency-tie.yaml"), str(work / "bad-name.yaml"),
                    str(work / "emergency.yaml"), "--no-cert", "--quiet"])
     assert status == 2
     captured = capsys.readouterr()
     assert "emergency-tie.yaml: VIOLATION" in captured.out
     assert "emergency.yaml: verified" in captured.out
-    assert "emergency-typo.yaml:3:" in captured.err
+    assert "bad-name.yaml:3:" in captured.err
 
 
 def test_zone_picture_says_it_is_the_latency_plan_graph(work):
     dot = work / "graph.dot"
-    assert main([str(work / "handover-one-rule.yaml"), "--engine", "zone", "--dot", str(dot)]) == 0
+    assert main([str(work / "handover-one-ack.yaml"), "--engine", "zone", "--dot", str(dot)]) == 0
     text = dot.read_text()
     assert text.startswith("digraph") and "latency plan graph" in text and "zone engine verified" in text
 
@@ -310,7 +303,7 @@ def test_pictures_onto_the_domain_are_refused_before_the_search(work, capsys):
 
 
 def test_taps_output_of_an_unschedulable_plan_is_a_verdict_not_bad_input(work, capsys, tmp_path):
-    taps_data = Path(__file__).parent / "taps_data"
+    taps_data = Path(__file__).parent / "cases"
     shutil.copy(taps_data / "puma-tight.yaml", work / "puma-tight.yaml")
     shutil.copy(taps_data / "puma-tight.circa", work / "puma-tight.circa")
     out = work / "out.yaml"
@@ -365,12 +358,12 @@ def test_a_text_report_file_keeps_every_plan(work, capsys):
     (work / "tight.circa").write_text((work / "emergency.circa").read_text().replace("30 [seconds]", "1 [seconds]"))
     (work / "hopeless.yaml").write_text("domain: tight.circa\n")
     report = work / "report.txt"
-    plans = [str(work / n) for n in ("emergency.yaml", "emergency-typo.yaml", "hopeless.yaml")]
+    plans = [str(work / n) for n in ("emergency.yaml", "bad-name.yaml", "hopeless.yaml")]
     assert main(plans + ["--no-cert", "-o", str(report)]) == 2
     capsys.readouterr()
     text = report.read_text()
     assert f"{work / 'emergency.yaml'}: verified" in text
-    assert f"{work / 'emergency-typo.yaml'}: BAD INPUT" in text and "did you mean" in text
+    assert f"{work / 'bad-name.yaml'}: BAD INPUT" in text and "did you mean" in text
     assert f"{work / 'hopeless.yaml'}: NO PLAN FOUND" in text
 
 

@@ -18,8 +18,9 @@ from circa_verify.semantics.closedloop import FAILURE_LOCATION, build_closed_loo
 from circa_verify.language.plan import load_plan
 from circa_verify.zones.reference import successors
 
-CASES = Path(__file__).parent / "zone_cases"
-PLANS = sorted(p.name for p in CASES.glob("*.yaml"))
+from casebook import CASES, ZONE
+
+PLANS = sorted(ZONE)  # the plans with a zone verdict in tests/cases/expected.yaml
 
 
 def logical_edge(loop, edge):

@@ -29,7 +29,7 @@ from circa_verify.semantics.world import World
 ROOT = Path(__file__).resolve().parent.parent
 # the small hand-derived cases, kept with the tests (the suite needs nothing
 # outside the checkout; .ci/run runs ../shared's own copies through the CLI)
-CONFORMANCE = Path(__file__).parent / "data" / "latency"
+CONFORMANCE = Path(__file__).parent / "cases"
 
 EMERGENCY = """
 FEATURES

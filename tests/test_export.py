@@ -41,9 +41,9 @@ from circa_verify.zones.engine import verify_zone
 sys.path.insert(0, str(Path(__file__).parent))
 from test_zone_properties import plans  # noqa: E402
 
-CASES = Path(__file__).parent / "zone_cases"
-GOLDEN = Path(__file__).parent / "golden_export"
-EXPECTED = {k: v for k, v in json.loads((CASES / "expected.json").read_text()).items() if "zone" in v}
+from casebook import CASES, ZONE  # noqa: E402
+
+EXPECTED = ZONE  # the plans with a zone verdict (tests/cases/expected.yaml)
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*\Z")
 INT = re.compile(r"-?\d+\Z")
 
@@ -457,16 +457,13 @@ GOLDEN_CASES = ["ghost.yaml", "fig2.yaml", "iru-margin.yaml", "handover-split.ya
 
 
 @pytest.mark.parametrize("name", GOLDEN_CASES)
-def test_exports_match_golden_files(name):
+def test_exports_match_golden_files(name, golden):
     plan = load_plan(CASES / name)
     stem = name.rsplit(".", 1)[0]
     xml_text, query = export_uppaal(plan)
     produced = {f"{stem}.tck": export_tchecker(plan), f"{stem}.xml": xml_text, f"{stem}.q": query}
     for filename, text in produced.items():
-        path = GOLDEN / filename
-        if os.environ.get("UPDATE_GOLDEN"):
-            path.write_text(text)
-        assert path.read_text() == text, f"{filename} differs from the golden file (UPDATE_GOLDEN=1 rewrites it)"
+        golden(f"export-{filename}", text)  # tests/golden/export-<case>.<tck|xml|q>
 
 
 def test_export_is_deterministic():

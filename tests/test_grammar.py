@@ -13,7 +13,7 @@ from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
 from circa_verify.model import BOOLEAN_VALUES, Kind, Outcome
 
-DATA = Path(__file__).parent / "data" / "lang"
+DATA = Path(__file__).parent / "cases"
 
 
 def located(error: InputError, path: str, line: int, column: int | None = None) -> str:
@@ -80,7 +80,7 @@ def test_spans_point_at_the_source():
 
 
 def test_declared_domain_with_everything():
-    domain = load_domain(str(DATA / "puma.circa"))
+    domain = load_domain(str(DATA / "puma-interface.circa"))
     assert domain.name == "puma"
     assert domain.feature("part-in-gripper").values == ("nil", "square", "triangle")
     assert all(f.declared for f in domain.features)
@@ -97,10 +97,13 @@ def test_declared_domain_with_everything():
     assert domain.transition("put-in-box").wcet == Fraction(3, 2)
 
 
-def test_conformance_like_files_load():
-    for name in ("emergency.circa", "iru.circa", "ghost-benign.circa", "handover.circa"):
-        domain = load_domain(str(DATA / name))
-        assert domain.transitions
+@pytest.mark.parametrize("name", ["emergency.circa", "iru.circa", "ghost-benign.circa", "handover.circa"])
+def test_conformance_like_files_load(name):
+    domain = load_domain(str(DATA / name))
+    assert domain.transitions
+
+
+def test_reliable_temporal_bounds_and_a_value_set():
     iru = load_domain(str(DATA / "iru.circa"))
     warms = iru.transition("iru-warms")
     assert warms.kind is Kind.RELIABLE and (warms.dmin, warms.dmax) == (5, 8)

@@ -23,25 +23,13 @@ from circa_verify.symbolic import available_backends
 
 sys.path.insert(0, str(Path(__file__).parent))
 from reference_latency import reference_verdict  # noqa: E402
+from casebook import CASES as DATA, LATENCY  # noqa: E402
 
-DATA = Path(__file__).parent / "data" / "latency"
 BACKENDS = available_backends()
 
-#: the latency column of the conformance table (SEMANTICS.md by hand)
-EXPECTED = {
-    "fig2.yaml": False,
-    "emergency.yaml": True,
-    "emergency-tie.yaml": False,
-    "emergency-tight.yaml": True,
-    "ghost.yaml": False,
-    "ghost-benign.yaml": True,
-    "selfloop.yaml": False,
-    "handover-split.yaml": False,
-    "handover-one-rule.yaml": False,
-    "iru.yaml": True,
-    "iru-late.yaml": False,
-    "iru-margin.yaml": False,
-}
+#: the latency column of the conformance table (tests/cases/expected.yaml,
+#: SEMANTICS.md by hand): plan -> verified?
+EXPECTED = {name: verdict == "verified" for name, verdict in LATENCY.items()}
 
 
 def replay(graph: PlanGraph, trace: Trace) -> None:

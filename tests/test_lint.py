@@ -12,7 +12,7 @@ from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import parse_domain
 from circa_verify.language.lint import count_initial_states, lint_file, render_lint
 
-DATA = Path(__file__).parent / "data" / "lang"
+DATA = Path(__file__).parent / "cases"
 
 
 def test_figure2_domain_summary():
@@ -33,7 +33,7 @@ def test_figure2_domain_summary():
 
 
 def test_declared_domain_summary_counts_initial_states():
-    report = lint_file(str(DATA / "puma.circa"))
+    report = lint_file(str(DATA / "puma-interface.circa"))
     # 2 * 4 * 3 * 4 * 2 states; INITIAL fixes emergency and part-in-gripper
     assert report.states == 192 and report.initial_states == 32
     text = render_lint(report)
@@ -54,7 +54,7 @@ def test_reliable_temporal_bounds_shown():
 
 
 def test_plan_summary_rules_and_bounds():
-    path = str(DATA / "puma.yaml")
+    path = str(DATA / "puma-interface.yaml")
     report = lint_file(path)
     assert [t.response for t in report.timings] == [Fraction(7), Fraction(9), Fraction(25, 2)]
     assert report.loop == (0, 1, 0, 2)
@@ -108,7 +108,7 @@ def test_initial_count_intersects_literals_per_feature():
 
 
 def test_unused_features_and_idle_actions_are_pointed_out():
-    report = lint_file(str(DATA / "puma.yaml"))
+    report = lint_file(str(DATA / "puma-interface.yaml"))
     assert report.unused_features == () and report.idle_actions == ()
     domain_report = lint_file(str(DATA / "handover.circa"))
     assert domain_report.unused_features == ()

@@ -16,9 +16,9 @@ from circa_verify.language.grammar import load_domain, parse_domain, shown_line
 from circa_verify.language.lint import lint_file, render_lint
 from circa_verify.language.plan import load_plan
 
-DATA = Path(__file__).parent / "data" / "lang"
-DOMAINS = ("fig2.circa", "puma.circa", "iru.circa", "handover.circa", "ghost-benign.circa", "bad-temporal.circa")
-PLANS = (("fig2.yaml", "fig2.circa"), ("puma.yaml", "puma.circa"), ("iru.yaml", "iru.circa"),
+DATA = Path(__file__).parent / "cases"
+DOMAINS = ("fig2.circa", "puma-interface.circa", "iru.circa", "handover.circa", "ghost-benign.circa", "bad-temporal.circa")
+PLANS = (("fig2.yaml", "fig2.circa"), ("puma-interface.yaml", "puma-interface.circa"), ("iru.yaml", "iru.circa"),
          ("handover-split.yaml", "handover.circa"), ("emergency-tight.yaml", "emergency.circa"))
 _TOKEN = re.compile(rb"(\s+|[()\[\]{}:,;])")
 _LOCATED = re.compile(r"^(?P<path>.+):(?P<line>\d+):(?P<col>\d+): error: ", re.S)

@@ -20,7 +20,7 @@ from circa_verify.simulate.engine import simulate
 from circa_verify.reports.timeline import build_timeline, render_timeline_svg
 
 HERE = Path(__file__).parent
-CASES = HERE / "sim_cases"
+CASES = HERE / "cases"
 MODELS = HERE.parent / "models"
 SVG = "{http://www.w3.org/2000/svg}"
 needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")

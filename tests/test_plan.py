@@ -14,7 +14,7 @@ from circa_verify.language.errors import InputError
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
 
-DATA = Path(__file__).parent / "data" / "lang"
+DATA = Path(__file__).parent / "cases"
 
 LAMP = """\
 FEATURES
@@ -77,7 +77,7 @@ def test_emergency_response_bounds_exact():
 
 
 def test_puma_plan_everything():
-    plan = load_plan(str(DATA / "puma.yaml"))
+    plan = load_plan(str(DATA / "puma-interface.yaml"))
     assert [r.action for r in plan.rules] == ["push-emergency-button", "grab", "put-in-box"]
     grab = plan.rules[1]
     (cube,) = grab.test
@@ -98,7 +98,7 @@ def test_puma_plan_everything():
 
 
 def test_spans_name_plan_lines():
-    plan = load_plan(str(DATA / "puma.yaml"))
+    plan = load_plan(str(DATA / "puma-interface.yaml"))
     spans = dict(plan.spans)
     assert (spans["domain"].line, spans["domain"].column) == (1, 9)
     assert spans["controller"].line == 2
@@ -108,7 +108,7 @@ def test_spans_name_plan_lines():
     assert spans["response:put-in-box"].line == 13
     assert spans["engine"].line == 14 and spans["certificate"].line == 15
     assert plan.rules[1].span.line == 5
-    assert plan.span_of("rule:0").path == str(DATA / "puma.yaml")
+    assert plan.span_of("rule:0").path == str(DATA / "puma-interface.yaml")
 
 
 def test_loop_0_1_0_response_bounds(tmp_path):

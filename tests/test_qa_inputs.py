@@ -14,7 +14,7 @@ import pytest
 
 from circa_verify.cli import main
 
-DATA = Path(__file__).parent / "cli_data"
+DATA = Path(__file__).parent / "cases"
 PLAN = "domain: emergency.circa\ncontroller:\n  - when: {emergency: T}\n    do: push-emergency-button\n"
 
 

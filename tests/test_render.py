@@ -3,8 +3,8 @@
 ``tests/golden/latency-<case>.txt`` and ``.json`` hold what a user sees for
 ``circa-verify <case>.yaml`` (text) and ``--format json`` (JSON without the
 run's figures, which vary). Regenerate after an intended change with
-``CIRCA_UPDATE_GOLDEN=1 python -m pytest tests/test_render.py`` and review
-the diff.
+``python -m pytest tests/test_render.py --update-golden`` (conftest.py) and
+review the diff.
 """
 
 from __future__ import annotations
@@ -24,20 +24,9 @@ from circa_verify.reports.dot import render_dot
 from circa_verify.reports.text import render_verdict
 from circa_verify.results import Reason, Trace, TraceStep, Verdict
 
-DATA = Path(__file__).parent / "data" / "latency"
-GOLDEN = Path(__file__).parent / "golden"
-UPDATE = os.environ.get("CIRCA_UPDATE_GOLDEN") == "1"
+DATA = Path(__file__).parent / "cases"
 CASES = ["fig2", "emergency-tie", "ghost", "selfloop", "handover-split", "iru-margin", "emergency",
          "handover-ambiguous"]
-
-
-def _golden(name: str, text: str) -> None:
-    path = GOLDEN / name
-    if UPDATE:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    assert path.exists(), f"missing golden file {path} (run with CIRCA_UPDATE_GOLDEN=1)"
-    assert text == path.read_text()
 
 
 @pytest.fixture()
@@ -46,11 +35,11 @@ def in_data(monkeypatch):
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_text_trace_matches_golden(in_data, case):
+def test_text_trace_matches_golden(in_data, golden, case):
     plan = load_plan(f"{case}.yaml")
     verdict = verify_latency(plan)
     assert verdict.stats.pop("seconds") >= 0  # the one figure that differs between runs
-    _golden(f"latency-{case}.txt", render_verdict(plan, verdict, "text") + "\n")
+    golden(f"latency-{case}.txt", render_verdict(plan, verdict, "text") + "\n")
 
 
 def test_verified_report_gives_nodes_arcs_refinements_and_time(in_data):
@@ -60,13 +49,13 @@ def test_verified_report_gives_nodes_arcs_refinements_and_time(in_data):
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_json_trace_matches_golden(in_data, case):
+def test_json_trace_matches_golden(in_data, golden, case):
     plan = load_plan(f"{case}.yaml")
     verdict = verify_latency(plan)
     data = json.loads(render_verdict(plan, verdict, "json"))
     assert isinstance(data["stats"]["seconds"], float)
     del data["stats"]
-    _golden(f"latency-{case}.json", json.dumps(data, indent=2, sort_keys=True) + "\n")
+    golden(f"latency-{case}.json", json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 def test_text_trace_reads_as_the_interface_asks(in_data):
@@ -127,13 +116,13 @@ def test_zone_steps_print_their_delay(in_data):
 
 
 def test_a_long_cycle_prints_once_and_folds(monkeypatch):
-    """A run that must go round a cycle (tests/data/cycle/flicker.yaml: a mode
+    """A run that must go round a cycle (tests/cases/flicker.yaml: a mode
     switch restarting episodes until the light burns out) prints the cycle
     once and says how often and how long it repeats; JSON keeps every step."""
     from circa_verify.reports.text import render_trace
     from circa_verify.zones.engine import verify_zone
 
-    monkeypatch.chdir(Path(__file__).parent / "data" / "cycle")
+    monkeypatch.chdir(DATA)
     plan = load_plan("flicker.yaml")
     verdict = verify_zone(plan)
     assert not verdict.verified and len(verdict.trace.steps) == 21

@@ -4,8 +4,8 @@ A simulation must never show a failure for a plan the exact engine verifies,
 must find the failures of plans that fail for ordinary timings (ghost, fig2,
 handover-split, selfloop), must be reproducible from its seed, and every
 failing run it prints must be a genuine run of the world (it replays). The
-fixtures in ``sim_cases/`` are this suite's own copies of conformance-like
-cases. The full 10,000-run figures live in ``benchmarks/bench_simulate.py``.
+plans are the shared ``tests/cases/``, with the simulator column of
+``tests/cases/expected.yaml``. The full 10,000-run figures live in ``benchmarks/bench_simulate.py``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from circa_verify.simulate.engine import (
     simulate,
 )
 
-CASES = Path(__file__).parent / "sim_cases"
+from casebook import CASES, SIMULATOR, stem
 
 
 def plan_of(name: str):
@@ -37,17 +37,9 @@ def plan_of(name: str):
 # plans the exact semantics verifies (iru-margin and handover-one-rule only
 # the exact engine can prove; two-taps-stated claims an R its loop does not
 # deliver, but the loop is still fast enough)
-SAFE = ["emergency", "emergency-tight", "ghost-benign", "handover-one-rule", "iru", "iru-margin", "two-taps",
-        "two-taps-stated"]
+SAFE = sorted(stem(name) for name, seen in SIMULATOR.items() if seen == "safe")
 # plans that fail for ordinary timings, with the reason a user sees
-FAILING = {
-    "ghost": "inappropriate-action",
-    "fig2": "deadline",
-    "handover-split": "inappropriate-action",
-    "selfloop": "deadline",
-    "iru-loose": "deadline",
-    "handover-ambiguous": "ambiguous",
-}
+FAILING = {stem(name): seen for name, seen in SIMULATOR.items() if seen not in ("safe", "tie")}
 
 
 @pytest.mark.parametrize("name", SAFE)
@@ -103,7 +95,7 @@ def test_fig2_failure_is_the_missed_deadline():
 def test_every_failing_run_replays_to_failure():
     """A simulated failure is a real run: the replay's own clocks accept
     every step (guards, MIN-DELAYs, R bounds) and reach FAILURE."""
-    for name in ("ghost", "fig2", "handover-split", "selfloop", "iru-loose", "handover-ambiguous"):
+    for name in FAILING:
         plan = plan_of(name)
         report = simulate(plan, runs=100, seed=3, keep_traces=5)
         assert report.traces

@@ -25,8 +25,9 @@ from circa_verify.simulate.engine import render_simulation, replay, simulate
 zone_engine = pytest.importorskip("circa_verify.zones.engine")
 verify_zone = zone_engine.verify_zone
 
-CASES = Path(__file__).parent / "sim_cases"
-ALL = sorted(p.stem for p in CASES.glob("*.yaml"))
+from casebook import CASES, SIMULATOR, stem
+
+ALL = sorted(stem(name) for name in SIMULATOR)  # the plans with a simulator column (tests/cases/expected.yaml)
 
 
 @pytest.mark.parametrize("name", ALL)

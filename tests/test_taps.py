@@ -29,15 +29,15 @@ from circa_verify.language.planwriter import plan_text, yaml_scalar
 from circa_verify.synthesis.taps import GRID, compile_taps, espresso_cubes, minimize, render_taps, tap_plan, write_tap_plan
 from circa_verify.semantics.world import World
 
-HERE = Path(__file__).parent / "taps_data"
+HERE = Path(__file__).parent / "cases"
 # the small hand-derived cases, kept with the tests (the suite needs nothing
 # outside the checkout; .ci/run runs ../shared's own copies through the CLI)
-CONFORMANCE = Path(__file__).parent / "data" / "latency"
+CONFORMANCE = Path(__file__).parent / "cases"
 
 
 @pytest.fixture(scope="module")
 def puma():
-    plan = load_plan(str(HERE / "puma.yaml"))
+    plan = load_plan(str(HERE / "puma-fig3.yaml"))
     return plan, compile_taps(plan)
 
 
@@ -103,7 +103,7 @@ def test_puma_written_plan_verifies(puma, tmp_path):
     text = out.read_text()
     reloaded = load_plan(str(out))
     # the domain is named relative to the written plan, and is the same file
-    assert os.path.samefile(reloaded.domain.path, HERE / "puma.circa")
+    assert os.path.samefile(reloaded.domain.path, HERE / "puma-fig3.circa")
     assert not re.search(r"^domain: /", text, re.M)
     assert verify_latency(reloaded).verified
     assert reloaded.schedule.loop == report.schedule.loop
@@ -173,10 +173,10 @@ def test_violating_plans_are_not_compiled(name):
 
 
 def test_cli_taps_writes_a_plan_that_verifies(tmp_path, capsys):
-    shutil.copy(HERE / "puma.circa", tmp_path / "puma.circa")
-    shutil.copy(HERE / "puma.yaml", tmp_path / "puma.yaml")
+    shutil.copy(HERE / "puma-fig3.circa", tmp_path / "puma-fig3.circa")
+    shutil.copy(HERE / "puma-fig3.yaml", tmp_path / "puma-fig3.yaml")
     out = tmp_path / "puma-taps.yaml"
-    assert main(["taps", str(tmp_path / "puma.yaml"), "-o", str(out)]) == 0
+    assert main(["taps", str(tmp_path / "puma-fig3.yaml"), "-o", str(out)]) == 0
     assert "#<TAP 0>" in capsys.readouterr().out
     assert main([str(out)]) == 0
     assert main(["taps", str(CONFORMANCE / "fig2.yaml")]) == 1

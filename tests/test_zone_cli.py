@@ -13,20 +13,14 @@ import pytest
 
 from circa_verify.cli import main
 
-CASES = Path(__file__).parent / "zone_cases"
-EXPECTED = {k: v for k, v in json.loads((CASES / "expected.json").read_text()).items() if "zone" in v}
+from casebook import ZONE as EXPECTED  # plan -> the zone verdict of tests/cases/expected.yaml
 
-
-@pytest.fixture()
-def work(tmp_path: Path) -> Path:
-    for source in CASES.iterdir():
-        shutil.copy(source, tmp_path / source.name)
-    return tmp_path
+# ``work`` (conftest.py): a fresh folder with every case of tests/cases
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_zone_engine_exit_status(work, name, capsys):
-    wanted = 0 if EXPECTED[name]["zone"] == "verified" else 1
+    wanted = 0 if EXPECTED[name] == "verified" else 1
     assert main([str(work / name), "--engine", "zone"]) == wanted
     out = capsys.readouterr().out
     if wanted:

@@ -1,6 +1,6 @@
-"""The zone engine on the conformance cases (copied into tests/zone_cases).
+"""The zone engine on the conformance cases (in tests/cases).
 
-Verdicts as expected.json says for the zone engine; every counterexample is
+Verdicts as tests/cases/expected.yaml says for the zone engine; every counterexample is
 an exact timed run that the independent replayer accepts; every proof is a
 certificate the independent checker accepts, and tampering is caught.
 """
@@ -20,8 +20,9 @@ from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone
 from circa_verify.zones.replay import replay_run
 
-CASES = Path(__file__).parent / "zone_cases"
-EXPECTED = {k: v for k, v in json.loads((CASES / "expected.json").read_text()).items() if "zone" in v}
+from casebook import CASES, LATENCY, WHY, ZONE, verified_by, violated_in
+
+EXPECTED = ZONE  # plan -> the zone verdict of tests/cases/expected.yaml
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -29,7 +30,7 @@ def test_zone_verdict_matches_expected(name):
     plan = load_plan(CASES / name)
     verdict = verify_zone(plan)
     assert isinstance(verdict, Verdict) and verdict.engine == "zone"
-    assert ("verified" if verdict.verified else "violation") == EXPECTED[name]["zone"], EXPECTED[name]["why"]
+    assert ("verified" if verdict.verified else "violation") == EXPECTED[name], WHY[name]
     for key in ("locations", "zones explored", "zones stored", "seconds"):
         assert key in verdict.stats
     if verdict.verified:
@@ -43,7 +44,7 @@ def test_zone_verdict_matches_expected(name):
         assert result.reaches_failure
 
 
-@pytest.mark.parametrize("name", ["handover-one-rule.yaml", "iru-margin.yaml"])
+@pytest.mark.parametrize("name", sorted(set(verified_by(ZONE)) & set(violated_in(LATENCY))))
 def test_cases_the_latency_bounds_cannot_prove_verify_exactly(name):
     assert verify_zone(load_plan(CASES / name)).verified
 
@@ -135,7 +136,7 @@ def test_replay_rejects_a_wrong_state_and_a_missing_ghost():
 
 # -- certificates ------------------------------------------------------------------
 
-VERIFIED = sorted(name for name, want in EXPECTED.items() if want["zone"] == "verified")
+VERIFIED = verified_by(ZONE)
 
 
 def _evidence(name):
@@ -193,7 +194,7 @@ def test_wrong_engine_is_named():
     assert "latency" in check_zone_certificate({"engine": "latency", "evidence": evidence}, plan)
 
 
-@pytest.mark.parametrize("name", sorted(n for n, w in EXPECTED.items() if w["zone"] == "violation"))
+@pytest.mark.parametrize("name", violated_in(ZONE))
 def test_json_counterexample_round_trips_and_replays(name):
     from circa_verify.reports.text import render_verdict
     from circa_verify.simulate.engine import trace_from_json

@@ -1,4 +1,4 @@
-domain: puma.circa
+domain: puma-interface.circa
 controller:
   - when: {emergency: T, part-in-gripper: nil}
     do: push-emergency-button

@@ -1,6 +1,6 @@
 # The Puma controller of the seed's Fig. 3, each TAP once in the loop; the
 # TAP compiler minimizes the tests, derives Max-per values and a loop.
-domain: puma.circa
+domain: puma-fig3.circa
 controller:
   - when: {emergency: T, part-in-gripper: nil}
     do: push-emergency-button

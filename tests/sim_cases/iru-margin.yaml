@@ -1,4 +1,0 @@
-domain: iru-margin.circa
-controller:
-  - when: {iru: off}
-    do: power-iru
