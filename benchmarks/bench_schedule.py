@@ -89,7 +89,7 @@ def largest_table(seed: int, limit: float = 10.0) -> str:
 
 
 def taps_table() -> str:
-    """The TAP compiler on the verified plans of models/ and tests/taps_data/."""
+    """The TAP compiler on the verified plans of models/ and the TAP cases of tests/cases/."""
     from pathlib import Path
 
     from circa_verify.latency.engine import verify_latency
@@ -99,7 +99,8 @@ def taps_table() -> str:
     root = Path(__file__).parents[1]
     rows = ["| plan | rules -> TAPs | reachable states | path inequalities | loop | density | compile s | loop found, plan re-verified |",
             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for path in sorted(list((root / "models").glob("*.yaml")) + list((root / "tests" / "taps_data").glob("*.yaml"))):
+    taps_cases = [root / "tests" / "cases" / name for name in ("merge.yaml", "puma-tight.yaml", "puma-fig3.yaml")]
+    for path in sorted(list((root / "models").glob("*.yaml")) + taps_cases):
         plan = load_plan(str(path))
         if plan.rules is None or not verify_latency(plan).verified:
             continue
@@ -124,7 +125,7 @@ def main() -> None:
     band_table(args.per_band, args.per_band_high, args.seed)
     print("\nLargest instance solved within 10 s (TAP count doubled until one takes longer):\n")
     print(largest_table(args.seed), flush=True)
-    print("\nThe TAP compiler on the verified plans of models/ and tests/taps_data/:\n")
+    print("\nThe TAP compiler on the verified plans of models/ and the TAP cases of tests/cases/:\n")
     print(taps_table(), flush=True)
 
 

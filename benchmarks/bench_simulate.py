@@ -10,7 +10,8 @@ Exits 1 on any of these.
 
     python benchmarks/bench_simulate.py [--runs 10000] [--seed 1] [--models] [CASE.yaml ...]
 
-Cases default to the simulator's test fixtures (``tests/sim_cases``); with
+Cases default to the plans with a simulator column in the tests' table
+(``tests/cases/expected.yaml``); with
 ``--models`` the shipped models are added. A script, not a test: it prints
 wall-clock figures, which tests never assert on.
 """
@@ -21,6 +22,8 @@ import argparse
 import sys
 import time
 from pathlib import Path
+
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -54,12 +57,14 @@ def exact_verdict(plan) -> tuple[str, str]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("cases", nargs="*", help="plan files (default: tests/sim_cases/*.yaml)")
+    parser.add_argument("cases", nargs="*", help="plan files (default: the simulator's cases of tests/cases)")
     parser.add_argument("--runs", type=int, default=10_000)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--models", action="store_true", help="add the shipped models/*.yaml")
     args = parser.parse_args(argv)
-    paths = [Path(p) for p in args.cases] or sorted((ROOT / "tests" / "sim_cases").glob("*.yaml"))
+    cases = ROOT / "tests" / "cases"
+    table = yaml.safe_load((cases / "expected.yaml").read_text(encoding="utf-8"))
+    paths = [Path(p) for p in args.cases] or [cases / name for name in sorted(table) if "simulator" in table[name]]
     if args.models:
         paths += sorted((ROOT / "models").glob("*.yaml"))
     header = ("case", "exact", "replay", "runs", "failures", "first", "sim. time", "seconds", "runs/s", "check")
