@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from casebook import CASES, ERRORS, EXPECTED, LATENCY, MODELS, SIMULATOR, TABLE, WHY, ZONE
+from casebook import CASES, ERRORS, EXPECTED, LATENCY, MODELS, SHIPPED, SIMULATOR, TABLE, WHY, ZONE, column
 
 SPEC_CASES = CASES.parent.parent.parent / "shared" / "spec" / "conformance"
 needs_spec = pytest.mark.skipif(not (SPEC_CASES / "expected.json").is_file(),
@@ -75,6 +75,15 @@ def test_the_table_is_well_formed():
     assert not [n for n in LATENCY if LATENCY[n] == "verified" and ZONE.get(n) == "violation"]
     # the simulator never refutes a plan the exact engine verifies
     assert not [n for n in SIMULATOR if SIMULATOR[n] != "safe" and ZONE.get(n) == "verified"]
+
+
+def test_every_shipped_plan_has_a_row():
+    assert sorted(SHIPPED) == sorted(p.name for p in MODELS.glob("*.yaml"))
+    for name, row in SHIPPED.items():
+        assert set(row) == {"latency", "zone", "why"}, name
+        assert {row["latency"], row["zone"]} <= VERDICTS, name
+    latency, zone = column("latency", SHIPPED), column("zone", SHIPPED)
+    assert not [n for n in latency if latency[n] == "verified" and zone[n] == "violation"]
 
 
 @needs_spec

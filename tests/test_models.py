@@ -25,7 +25,8 @@ from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.semantics.world import World
 from circa_verify.zones.engine import verify_zone
 
-MODELS = Path(__file__).resolve().parent.parent / "models"
+from casebook import MODELS, SHIPPED, column
+
 F = Fraction
 
 #: domain -> (states of the domain, transitions by kind: event, temporal, reliable, action)
@@ -35,19 +36,23 @@ DOMAINS = {
     "aircraft.circa": (288, (3, 5, 2, 4)),
 }
 
-#: plan -> (latency verdict, zone verdict, R per rule as the plan's comments
-#:          derive them, reachable states and finest plan-graph nodes)
-PLANS = {
-    "puma.yaml": (True, True, [F("7.55"), F("7.05"), F("6.55"), F("12.09"), F("12.09")], (96, 108)),
-    "puma-slow.yaml": (False, False, [F("11.62"), F("11.12"), F("10.62"), F("10.62"), F("10.62")], None),
-    "puma-once-per-loop.yaml": (False, True, [F("8.56"), F("8.06"), F("7.56"), F("7.56"), F("7.56")], None),
-    "puma-no-table.yaml": (False, False, [F("5.53"), F("8.05"), F("7.55")], None),
-    "cassini.yaml": (True, True, [F("7.55"), F("7.55"), F("6.05"), F("6.55")], (19, 20)),
-    "cassini-reactive.yaml": (False, False, [F("7.55"), F("7.55"), F("6.05"), F("6.55")], None),
-    "aircraft.yaml": (True, True, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], (138, 184)),
-    "aircraft-no-divert-on-fire.yaml": (False, False, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
-    "aircraft-overlap.yaml": (False, False, [F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
+#: plan -> (R per rule as the plan's comments derive them, reachable states
+#:          and finest plan-graph nodes)
+BOUNDS = {
+    "puma.yaml": ([F("7.55"), F("7.05"), F("6.55"), F("12.09"), F("12.09")], (96, 108)),
+    "puma-slow.yaml": ([F("11.62"), F("11.12"), F("10.62"), F("10.62"), F("10.62")], None),
+    "puma-once-per-loop.yaml": ([F("8.56"), F("8.06"), F("7.56"), F("7.56"), F("7.56")], None),
+    "puma-no-table.yaml": ([F("5.53"), F("8.05"), F("7.55")], None),
+    "cassini.yaml": ([F("7.55"), F("7.55"), F("6.05"), F("6.55")], (19, 20)),
+    "cassini-reactive.yaml": ([F("7.55"), F("7.55"), F("6.05"), F("6.55")], None),
+    "aircraft.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], (138, 184)),
+    "aircraft-no-divert-on-fire.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
+    "aircraft-overlap.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
 }
+#: plan -> (latency verdict, zone verdict, R per rule, sizes): the verdicts are
+#: the "models" rows of tests/cases/expected.yaml (verified -> True)
+LATENCY, ZONE = column("latency", SHIPPED), column("zone", SHIPPED)
+PLANS = {name: (LATENCY[name] == "verified", ZONE[name] == "verified", *BOUNDS[name]) for name in BOUNDS}
 
 #: why each violation fails: the reason kinds and transitions a trace may end with
 WHY = {

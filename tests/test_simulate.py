@@ -5,7 +5,8 @@ must find the failures of plans that fail for ordinary timings (ghost, fig2,
 handover-split, selfloop), must be reproducible from its seed, and every
 failing run it prints must be a genuine run of the world (it replays). The
 plans are the shared ``tests/cases/``, with the simulator column of
-``tests/cases/expected.yaml``. The full 10,000-run figures live in ``benchmarks/bench_simulate.py``.
+``tests/cases/expected.yaml``. The full 10,000-run figures live in
+``benchmarks/bench_simulate.py``.
 """
 
 from __future__ import annotations
