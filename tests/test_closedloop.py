@@ -53,8 +53,8 @@ def reference_edge(step):
 
 
 @pytest.mark.parametrize("name", PLANS)
-def test_edges_are_those_of_section_3(name):
-    plan = load_plan(CASES / name)
+def test_edges_are_those_of_section_3(name, case):
+    plan = case(name)
     loop = build_closed_loop(plan)
     locations = loop.reachable_locations()
     assert FAILURE_LOCATION in locations or all(not e.to_failure for l in locations for e in loop.edges(l))

@@ -348,8 +348,8 @@ def test_the_reader_accepts_the_documented_forms_and_rejects_others():
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_tchecker_export_parses_and_means_the_zone_verdict(name):
-    plan = load_plan(CASES / name)
+def test_tchecker_export_parses_and_means_the_zone_verdict(name, case):
+    plan = case(name)
     auto = read_tchecker(export_tchecker(plan))
     violated = not verify_zone(plan).verified
     assert failure_reachable(auto) is violated
@@ -357,8 +357,8 @@ def test_tchecker_export_parses_and_means_the_zone_verdict(name):
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_uppaal_export_has_the_documented_structure_and_means_the_zone_verdict(name):
-    plan = load_plan(CASES / name)
+def test_uppaal_export_has_the_documented_structure_and_means_the_zone_verdict(name, case):
+    plan = case(name)
     xml_text, query = export_uppaal(plan)
     auto = read_uppaal(xml_text, query)
     assert failure_reachable(auto) is (not verify_zone(plan).verified)
@@ -457,8 +457,8 @@ GOLDEN_CASES = ["ghost.yaml", "fig2.yaml", "iru-margin.yaml", "handover-split.ya
 
 
 @pytest.mark.parametrize("name", GOLDEN_CASES)
-def test_exports_match_golden_files(name, golden):
-    plan = load_plan(CASES / name)
+def test_exports_match_golden_files(name, case, golden):
+    plan = case(name)
     stem = name.rsplit(".", 1)[0]
     xml_text, query = export_uppaal(plan)
     produced = {f"{stem}.tck": export_tchecker(plan), f"{stem}.xml": xml_text, f"{stem}.q": query}

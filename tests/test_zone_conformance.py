@@ -26,8 +26,8 @@ EXPECTED = ZONE  # plan -> the zone verdict of tests/cases/expected.yaml
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_zone_verdict_matches_expected(name):
-    plan = load_plan(CASES / name)
+def test_zone_verdict_matches_expected(name, case):
+    plan = case(name)
     verdict = verify_zone(plan)
     assert isinstance(verdict, Verdict) and verdict.engine == "zone"
     assert ("verified" if verdict.verified else "violation") == EXPECTED[name], WHY[name]
@@ -45,8 +45,8 @@ def test_zone_verdict_matches_expected(name):
 
 
 @pytest.mark.parametrize("name", sorted(set(verified_by(ZONE)) & set(violated_in(LATENCY))))
-def test_cases_the_latency_bounds_cannot_prove_verify_exactly(name):
-    assert verify_zone(load_plan(CASES / name)).verified
+def test_cases_the_latency_bounds_cannot_prove_verify_exactly(name, case):
+    assert verify_zone(case(name)).verified
 
 
 def _final(name):
