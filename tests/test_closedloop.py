@@ -18,8 +18,9 @@ from circa_verify.semantics.closedloop import FAILURE_LOCATION, build_closed_loo
 from circa_verify.language.plan import load_plan
 from circa_verify.zones.reference import successors
 
-CASES = Path(__file__).parent / "zone_cases"
-PLANS = sorted(p.name for p in CASES.glob("*.yaml"))
+from casebook import CASES, ZONE
+
+PLANS = sorted(ZONE)  # the plans with a zone verdict in tests/cases/expected.yaml
 
 
 def logical_edge(loop, edge):
@@ -52,8 +53,8 @@ def reference_edge(step):
 
 
 @pytest.mark.parametrize("name", PLANS)
-def test_edges_are_those_of_section_3(name):
-    plan = load_plan(CASES / name)
+def test_edges_are_those_of_section_3(name, case):
+    plan = case(name)
     loop = build_closed_loop(plan)
     locations = loop.reachable_locations()
     assert FAILURE_LOCATION in locations or all(not e.to_failure for l in locations for e in loop.edges(l))
