@@ -20,7 +20,7 @@ import argparse
 import time
 
 from circa_verify.language import families
-from circa_verify.synthesis.dap import synthesize
+from circa_verify.synthesis.planner import synthesize
 from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.latency.engine import verify_latency
 

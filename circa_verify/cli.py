@@ -262,7 +262,7 @@ def _run_engine(plan, engine: str, backend: str, evidence: bool):
 
 def _synthesized(plan, args, out: _Output):
     """A plan without a controller is planned first (INTERFACE.md s. 3)."""
-    dap = _engine_module("synthesis.dap", "the planner (a plan without a controller)")
+    dap = _engine_module("synthesis.planner", "the planner (a plan without a controller)")
     out.info(f"{plan.path}: no controller: synthesizing one")
     result = dap.synthesize(plan.domain, backend=args.backend, test_time=plan.schedule.test_time)
     if result.plan is None:
@@ -315,7 +315,7 @@ def _cmd_verify(args, out: _Output) -> int:
         synthesized = plan.rules is None
         if synthesized:
             planned, synthesis = _synthesized(plan, args, out)
-            dap = _engine_module("synthesis.dap", "the planner")
+            dap = _engine_module("reports.synthesis", "the planner")
             if planned is None:
                 from .reports.ci_formats import no_plan_problem
 
@@ -563,16 +563,17 @@ def _cmd_synth(args, out: _Output) -> int:
     from .language.grammar import load_domain
 
     domain = load_domain(args.domain)
-    dap = _engine_module("synthesis.dap", "the planner (synth)")
+    dap = _engine_module("synthesis.planner", "the planner (synth)")
+    synthesis_report = _engine_module("reports.synthesis", "the planner (synth)")
     _check_output(args.output, force=args.force, protect=[args.domain])
     result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     if args.quiet:
-        out.result(dap.render_synthesis(result).splitlines()[0])
+        out.result(synthesis_report.render_synthesis(result).splitlines()[0])
     else:
-        out.result(dap.render_synthesis(result))
+        out.result(synthesis_report.render_synthesis(result))
     if result.plan is None:
         return EXIT_VIOLATION
-    text = dap.synthesized_plan_text(result, args.output, args.domain)
+    text = synthesis_report.synthesized_plan_text(result, args.output, args.domain)
     _write_file(args.output, text, force=True, protect=[args.domain])
     out.info(f"plan written to {args.output}")
     return EXIT_OK
@@ -585,19 +586,20 @@ def _cmd_taps(args, out: _Output) -> int:
                          hint=f"run 'circa-verify synth {plan.domain.path} -o PLAN.yaml' first (synth compiles its TAPs)")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     taps = _engine_module("synthesis.taps", "the TAP compiler")
+    taps_report = _engine_module("reports.taps", "the TAP compiler")
     report = taps.compile_taps(plan, backend=args.backend)
     if args.quiet:
         loop = " ".join(map(str, report.schedule.loop)) if report.schedulable and report.schedule else "none"
         out.result(f"{args.plan}: {len(report.taps)} TAPs, loop {loop}: "
                    + ("schedulable" if report.schedulable else f"not schedulable ({report.problem or 'no loop'})"))
     else:
-        out.result(taps.render_taps(report))
+        out.result(taps_report.render_taps(report))
     if args.output:
         if not report.schedulable:
             # not schedulable is a verdict (exit 1), not bad input
             out.info(f"no loop meets every Max-per: nothing written to {args.output}")
             return EXIT_VIOLATION
-        _write_file(args.output, taps.tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
+        _write_file(args.output, taps_report.tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
         out.info(f"plan written to {args.output}")
     return EXIT_OK if report.schedulable else EXIT_VIOLATION
 

@@ -16,9 +16,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.synthesis import dap
-from circa_verify.synthesis.classic import synthesize_classic
-from circa_verify.synthesis.dap import render_no_plan, render_synthesis, synthesize, write_synthesized_plan
+from circa_verify.reports.synthesis import render_no_plan, render_synthesis, write_synthesized_plan
+from circa_verify.synthesis.cubes import CompiledDomain
+from circa_verify.synthesis.planner import build_plan, synthesize, synthesize_classic
+from circa_verify.synthesis.search import RefinementSearch
 from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
@@ -350,16 +351,16 @@ def test_random_domains_search_agrees_with_brute_force(domain: Domain) -> None:
     DAP finds one whenever the classic planner does."""
     if domain.state_count() > 6 or len(domain.actions) > 2:
         return
-    c = dap._Compiled(domain)
+    c = CompiledDomain(domain)
     response = {t.name: 2 * t.wcet for t in domain.actions}
     resp = [response.get(t.name) for t in domain.transitions]
     found = {}
     for concrete, eager in ((True, False), (False, True), (False, False)):
-        search = dap._Search(c, resp, concrete=concrete, budget=20_000, deadline=None, eager=eager)
+        search = RefinementSearch(c, resp, concrete=concrete, budget=20_000, deadline=None, eager=eager)
         ok = search.run()
         assert not search.exhausted
         if ok:
-            plan, _, used = dap._build_plan(c, search.g, Fraction(0), domain)
+            plan, _, used = build_plan(c, search.g, Fraction(0), domain)
             stated = tuple((c.trans[a].name, response[c.trans[a].name]) for a in used)
             checked = Plan(plan.path, domain, plan.rules, Schedule(), stated)
             assert finest_verified(checked), (concrete, eager)

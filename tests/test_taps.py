@@ -26,7 +26,10 @@ from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.language.planwriter import plan_text, yaml_scalar
-from circa_verify.synthesis.taps import GRID, compile_taps, espresso_cubes, minimize, render_taps, tap_plan, write_tap_plan
+from circa_verify.reports.taps import render_taps, write_tap_plan
+from circa_verify.synthesis.maxper import GRID
+from circa_verify.synthesis.minimize import espresso_cubes, minimize
+from circa_verify.synthesis.taps import compile_taps, tap_plan
 from circa_verify.semantics.world import World
 
 HERE = Path(__file__).parent / "taps_data"

@@ -1,0 +1,476 @@
+"""The incremental abstract plan graph DAP and the classic planner search on.
+
+SEMANTICS.md section 4 read on abstract nodes (seed, "Dynamic Abstraction
+Planning", Fig. 4 and 5), built *incrementally* with a trail for undo (arcs
+only grow, ``L_min`` only shrinks, so a violation found on a partial
+assignment stays one under every extension and the search may prune there):
+
+- a graph node is ``(node, pending ghost)``; ``D_max`` is the least of ``R``
+  of the node's action, ``dmax`` of every reliable temporal *necessarily*
+  enabled on it and ``R`` of the pending ghost
+  (:meth:`AbstractPlanGraph.dmax`);
+- for each nonvolitional ``t`` with ``dmin(t) > 0`` and each graph node where
+  ``t`` is possibly enabled, ``W(t, X) = max over ep(t, X) of W(t, X') +
+  D_max(X')`` (capped at ``dmin(t)``) and ``L_min(t, X) = dmin(t) - W(t, X)``
+  (:meth:`AbstractPlanGraph.lmin`): the seed's depth-first search with its
+  path-cost termination, kept up to date by relaxation as arcs appear
+  (:meth:`AbstractPlanGraph._relax`; a self-loop inside a coarse node makes
+  it its own enabling predecessor: ``L_min`` drops to 0, and DAP must split);
+- ``t`` is preempted at ``X`` iff ``D_max(X) < L_min(t, X)`` (strict);
+  otherwise its arcs go to every node meeting its image (FAILURE for a
+  failure outcome, an inappropriate action or ghost: a :class:`Conflict`);
+  ghosts follow section 4, rule identity being the action (one TAP per
+  action).
+
+``D_max``, ``L_min``, the weight relaxation and the arcs are kept together
+in this one class: the seam where the semantic core
+(:mod:`circa_verify.semantics`) is to be ported in. The response bounds
+``R`` it reads are given (computed by :mod:`circa_verify.semantics.bounds`,
+see :mod:`circa_verify.synthesis.loops`).
+"""
+
+from __future__ import annotations
+
+import heapq
+from fractions import Fraction
+from typing import Callable, Sequence
+
+from .cubes import NOOP, CompiledDomain, states_of
+
+__all__ = ["AbstractPlanGraph", "Conflict", "NV_ARC", "ACT_ARC", "GHOST_ARC"]
+
+NV_ARC, ACT_ARC, GHOST_ARC = 0, 1, 2  # arc label kinds: nonvolitional, action, late action (ghost)
+
+
+class Conflict(Exception):
+    """A violation on the current (partial) plan graph."""
+
+    def __init__(self, kind: str, node: tuple[int, int], transition: int | None,
+                 dmax: Fraction | None = None, lmin: Fraction | None = None) -> None:
+        super().__init__(kind)
+        self.kind = kind          # missed-preemption | event | inappropriate | failure-outcome
+        self.node = node
+        self.transition = transition
+        self.dmax = dmax
+        self.lmin = lmin
+        self.detail = ""
+
+
+def _lt(a: Fraction | None, b: Fraction | None) -> bool:
+    """``a < b`` with None as infinity."""
+    if a is None:
+        return False
+    if b is None:
+        return True
+    return a < b
+
+
+class AbstractPlanGraph:
+    """SEMANTICS.md section 4 on a partition into cubes, with a trail for undo.
+
+    ``concrete`` True: every leaf is one state, created on demand (the
+    classic planner); otherwise leaves are the split tree's leaves (DAP).
+    """
+
+    def __init__(self, c: CompiledDomain, response: Sequence[Fraction | None], concrete: bool) -> None:
+        self.c = c
+        self.R = response            # by transition index (actions only)
+        self.concrete = concrete
+        self.cubes: list[tuple[int, ...]] = []
+        self.children: dict[int, tuple[int, dict[int, int]]] = {}
+        self.state_ids: dict[tuple[int, ...], int] = {}
+        self.assign: dict[int, int] = {}
+        self.reached: set[tuple[int, int]] = set()
+        self.of_leaf: dict[int, set[tuple[int, int]]] = {}
+        self.out: dict[tuple[int, int], list[tuple[int, int, tuple[int, int]]]] = {}
+        self.inn: dict[tuple[int, int], list[tuple[tuple[int, int], int, int, tuple[int, ...]]]] = {}
+        self.W: dict[tuple[int, tuple[int, int]], Fraction] = {}
+        self.fired: set[tuple[tuple[int, int], int]] = set()
+        self.active: set[tuple[int, int]] = set()
+        # provenance, for conflict-directed backjumping
+        self.parent: dict[tuple[int, int], tuple[tuple[int, int], int, int] | None] = {}
+        self.wsrc: dict[tuple[int, tuple[int, int]], tuple[int, int]] = {}
+        #: the label ``(kind, t)`` of the arc ``wsrc -> node`` that set ``W``: a
+        #: timed nonvolitional arc exists only while ``t`` is not preempted
+        #: at its source, so the explanation must follow ``W(t, source)`` too
+        self.wlabel: dict[tuple[int, tuple[int, int]], tuple[int, int]] = {}
+        self.leaf_parent: dict[int, int] = {}
+        self.created_by: dict[int, int] = {}
+        self.decided_by: dict[int, int] = {}
+        self.depth = -1
+        self.initial_nodes: set[tuple[int, int]] = set()
+        self.trail: list[Callable[[], None]] = []
+        self.heap: list[int] = []
+        self.work: list[tuple] = []
+        self.splits = 0
+        #: plan-graph nodes created, counting re-creations after backtracking
+        self.created = 0
+
+    # -- trail ----------------------------------------------------------------
+    def mark(self) -> int:
+        return len(self.trail)
+
+    def undo(self, mark: int) -> None:
+        trail = self.trail
+        while len(trail) > mark:
+            trail.pop()()
+        self.work.clear()
+
+    # -- leaves -----------------------------------------------------------------
+    def new_leaf(self, cube: tuple[int, ...]) -> int:
+        self.cubes.append(cube)
+        return len(self.cubes) - 1
+
+    def leaves_meeting(self, cube: tuple[int, ...]) -> list[int]:
+        if self.concrete:
+            key = tuple(cube)
+            leaf = self.state_ids.get(key)
+            if leaf is None:
+                leaf = self.state_ids[key] = self.new_leaf(key)
+            return [leaf]
+        result = []
+        stack = [0]
+        while stack:
+            n = stack.pop()
+            split = self.children.get(n)
+            if split is None:
+                result.append(n)
+                continue
+            k, kids = split
+            mask = cube[k]
+            for bit, child in kids.items():
+                if mask & bit:
+                    stack.append(child)
+        result.sort()
+        return result
+
+    def is_leaf(self, n: int) -> bool:
+        return n not in self.children
+
+    def start(self) -> None:
+        """Reach the initial nodes."""
+        c = self.c
+        if self.concrete:
+            for state in states_of(c.initial):
+                leaf = self.leaves_meeting(tuple(1 << j for j in state))[0]
+                self.initial_nodes.add((leaf, NOOP))
+        else:
+            root = self.new_leaf(c.full)
+            if c.meets(c.full, c.initial):
+                self.initial_nodes.add((root, NOOP))
+        for node in sorted(self.initial_nodes):
+            self._reach(node)
+        self._run()
+
+    # -- frontier ---------------------------------------------------------------
+    def _is_frontier(self, leaf: int) -> bool:
+        return leaf not in self.assign and leaf not in self.children and bool(self.of_leaf.get(leaf))
+
+    def frontier(self) -> int | None:
+        heap = self.heap
+        while heap:
+            leaf = heap[0]
+            if self._is_frontier(leaf):
+                return leaf
+            heapq.heappop(heap)
+        return None
+
+    # -- the graph --------------------------------------------------------------
+    def dmax(self, node: tuple[int, int]) -> Fraction | None:
+        leaf, ghost = node
+        best: Fraction | None = None
+        act = self.assign.get(leaf, NOOP)
+        if act != NOOP:
+            best = self.R[act]
+        cube = self.cubes[leaf]
+        for r in self.c.reliable:
+            if self.c.within(cube, self.c.pre[r]):
+                d = self.c.trans[r].dmax
+                if best is None or (d is not None and d < best):
+                    best = d
+        if ghost != NOOP:
+            g = self.R[ghost]
+            if best is None or (g is not None and g < best):
+                best = g
+        return best
+
+    def lmin(self, t: int, node: tuple[int, int]) -> Fraction:
+        return self.c.trans[t].dmin - self.W.get((t, node), Fraction(0))
+
+    def _reach(self, node: tuple[int, int], via: tuple[tuple[int, int], int, int] | None = None) -> None:
+        if node in self.reached:
+            return
+        self.reached.add(node)
+        self.created += 1
+        self.parent[node] = via
+        leaf = node[0]
+        group = self.of_leaf.setdefault(leaf, set())
+        group.add(node)
+
+        def undo() -> None:
+            self.reached.discard(node)
+            self.parent.pop(node, None)
+            group.discard(node)
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        if leaf in self.assign:
+            self.work.append(("activate", node))
+        else:
+            heapq.heappush(self.heap, leaf)
+
+    def _add_arc(self, source: tuple[int, int], kind: int, t: int, image: tuple[int, ...], ghost_mode: int) -> None:
+        """Arcs from ``source`` to every leaf meeting ``image``.
+
+        ``ghost_mode``: the ghost the target carries (NOOP: none); for a
+        nonvolitional arc out of ``(S, none)`` where rule ``i`` applies, the
+        target ``(S', i)`` is added where ``S'``'s rule is not ``i``.
+        """
+        for leaf in self.leaves_meeting(image):
+            self._link(source, kind, t, image, (leaf, ghost_mode))
+            if kind == NV_ARC and source[1] == NOOP and ghost_mode == NOOP:
+                rule = self.assign.get(source[0], NOOP)
+                if rule != NOOP and leaf in self.assign and self.assign[leaf] != rule:
+                    self._link(source, kind, t, image, (leaf, rule))
+
+    def _link(self, source, kind, t, image, target) -> None:
+        outs = self.out.setdefault(source, [])
+        ins = self.inn.setdefault(target, [])
+        outs.append((kind, t, target))
+        ins.append((source, kind, t, image))
+
+        def undo() -> None:
+            outs.pop()
+            ins.pop()
+        self.trail.append(undo)
+        self._reach(target, (source, kind, t))
+        self._relax_all(source, kind, t, target)
+
+    def _relax_all(self, source, kind, t, target) -> None:
+        c = self.c
+        cube = self.cubes[source[0]]
+        for u in c.timed:
+            if kind == NV_ARC and u == t:
+                continue
+            if c.meets(cube, c.pre[u]):
+                self.work.append(("relax", u, source, target, kind, t))
+
+    def _relax(self, u: int, source, target, kind: int, t: int) -> None:
+        c = self.c
+        if not self.is_leaf(target[0]) or not c.meets(self.cubes[target[0]], c.pre[u]):
+            return
+        cap = c.trans[u].dmin
+        d = self.dmax(source)
+        base = self.W.get((u, source), Fraction(0))
+        new = cap if d is None else min(cap, base + d)
+        key = (u, target)
+        old = self.W.get(key)
+        if old is not None and new <= old:
+            return
+        if old is None and new <= 0:
+            return
+        self.W[key] = new
+        old_src = self.wsrc.get(key)
+        old_label = self.wlabel.get(key)
+        self.wsrc[key] = source
+        self.wlabel[key] = (kind, t)
+
+        def undo() -> None:
+            if old is None:
+                del self.W[key]
+                del self.wsrc[key]
+                del self.wlabel[key]
+            else:
+                self.W[key] = old
+                self.wsrc[key] = old_src
+                self.wlabel[key] = old_label
+        self.trail.append(undo)
+        if target[0] in self.assign and target in self.reached:
+            self.work.append(("check", u, target))
+            for kind2, t2, nxt in self.out.get(target, ()):
+                if kind2 == NV_ARC and t2 == u:
+                    continue
+                self.work.append(("relax", u, target, nxt, kind2, t2))
+
+    def _check(self, u: int, node) -> None:
+        if (node, u) in self.fired:
+            return
+        if not _lt(self.dmax(node), self.lmin(u, node)):
+            self._fire(node, u)
+
+    def _fire(self, node, t: int) -> None:
+        c = self.c
+        key = (node, t)
+        self.fired.add(key)
+        self.trail.append(lambda: self.fired.discard(key))
+        cube = self.cubes[node[0]]
+        for effect in c.effects[t]:
+            if effect is None:
+                if c.trans[t].dmin == 0:
+                    raise Conflict("event", node, t)
+                raise Conflict("missed-preemption", node, t, self.dmax(node), self.lmin(t, node))
+            self._add_arc(node, NV_ARC, t, c.image(cube, t, effect), node[1])
+
+    def _activate(self, node) -> None:
+        c = self.c
+        if node in self.active:
+            return
+        self.active.add(node)
+        self.trail.append(lambda: self.active.discard(node))
+        leaf, ghost = node
+        cube = self.cubes[leaf]
+        d = self.dmax(node)
+        for t in c.nonvol:
+            if not c.meets(cube, c.pre[t]) or (node, t) in self.fired:
+                continue
+            if c.trans[t].dmin == 0 or not _lt(d, self.lmin(t, node)):
+                self._fire(node, t)
+        acting = self.assign[leaf] if ghost == NOOP else ghost
+        if acting == NOOP:
+            return
+        kind = ACT_ARC if ghost == NOOP else GHOST_ARC
+        if not c.within(cube, c.pre[acting]):
+            raise Conflict("inappropriate", node, acting)
+        for effect in c.effects[acting]:
+            if effect is None:
+                raise Conflict("failure-outcome", node, acting)
+            self._add_arc(node, kind, acting, c.image(cube, acting, effect), NOOP)
+
+    def _run(self) -> None:
+        work = self.work
+        while work:
+            task = work.pop()
+            op = task[0]
+            if op == "relax":
+                self._relax(task[1], task[2], task[3], task[4], task[5])
+            elif op == "check":
+                self._check(task[1], task[2])
+            else:
+                node = task[1]
+                if node in self.reached and node[0] in self.assign and self.is_leaf(node[0]):
+                    self._activate(node)
+
+    # -- decisions ----------------------------------------------------------------
+    def assign_action(self, leaf: int, action: int) -> None:
+        """Give ``leaf`` an action (or NOOP); raises :class:`Conflict`."""
+        self.assign[leaf] = action
+        self.decided_by[leaf] = self.depth
+
+        def undo() -> None:
+            del self.assign[leaf]
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        try:
+            for node in sorted(self.of_leaf.get(leaf, ())):
+                self.work.append(("activate", node))
+            # ghosts into this leaf, deferred until its rule was known
+            for source, kind, t, image in list(self.inn.get((leaf, NOOP), ())):
+                if kind != NV_ARC or source[1] != NOOP:
+                    continue
+                rule = self.assign.get(source[0], NOOP)
+                if rule != NOOP and rule != action:
+                    self._link(source, kind, t, image, (leaf, rule))
+            self._run()
+        except Conflict:
+            self.work.clear()
+            raise
+
+    def split(self, leaf: int, how: tuple[int, int | None]) -> list[int]:
+        """Split an unassigned leaf by feature ``k``: into the values in
+        ``mask`` and the rest, or (mask None) into one part per value."""
+        k, mask = how
+        cube = self.cubes[leaf]
+        if mask is None:
+            parts = [1 << j for j in range(len(self.c.values[k])) if cube[k] >> j & 1]
+        else:
+            parts = [cube[k] & mask, cube[k] & ~mask]
+        if len(parts) < 2 or not all(parts):
+            raise ValueError(f"split of leaf {leaf} by {how} does not divide it")
+        kids: dict[int, int] = {}
+        for bit in parts:
+            if True:
+                child = list(cube)
+                child[k] = bit
+                kids[bit] = self.new_leaf(tuple(child))
+                self.leaf_parent[kids[bit]] = leaf
+                self.created_by[kids[bit]] = self.depth
+        self.children[leaf] = (k, kids)
+        self.splits += 1
+
+        def undo() -> None:
+            del self.children[leaf]
+            self.splits -= 1
+            heapq.heappush(self.heap, leaf)
+        self.trail.append(undo)
+        try:
+            for node in sorted(self.of_leaf.get(leaf, ())):
+                for source, kind, t, image in list(self.inn.get(node, ())):
+                    for child in kids.values():
+                        if self.c.meets(self.cubes[child], image):
+                            target = (child, node[1])
+                            self._link(source, kind, t, image, target)
+                if node in self.initial_nodes:
+                    for child in kids.values():
+                        if self.c.meets(self.cubes[child], self.c.initial):
+                            cnode = (child, NOOP)
+                            if cnode not in self.initial_nodes:
+                                self.initial_nodes.add(cnode)
+                                self.trail.append(lambda cnode=cnode: self.initial_nodes.discard(cnode))
+                            self._reach(cnode)
+            self._run()
+        except Conflict:
+            self.work.clear()
+            raise
+        return list(kids.values())
+
+    # -- provenance ---------------------------------------------------------------------
+    def culprits(self, conflict: "Conflict") -> set[int]:
+        """The decisions (stack depths) a conflict rests on: the leaves on the
+        path that reached its node, the enabling predecessors that lowered
+        ``L_min``, recursively (with, for an arc of a timed transition, what
+        kept it unpreempted at its source), and the splits that created
+        those leaves.
+        Keeping these decisions keeps the conflict (the graph is monotone)."""
+        leaves: set[int] = set()
+        seen: set = set()
+        timed = set(self.c.timed)
+        stack: list[tuple] = [("node", conflict.node)]
+        if conflict.kind == "missed-preemption" and conflict.transition is not None:
+            stack.append(("w", conflict.transition, conflict.node))
+        while stack:
+            item = stack.pop()
+            if item in seen:
+                continue
+            seen.add(item)
+            if item[0] == "node":
+                node = item[1]
+                leaves.add(node[0])
+                via = self.parent.get(node)
+                if via is not None:
+                    src, kind, t = via
+                    stack.append(("node", src))
+                    if kind == NV_ARC and t in timed:
+                        stack.append(("w", t, src))
+            else:
+                _, u, node = item
+                src = self.wsrc.get((u, node))
+                if src is not None:
+                    stack.append(("node", src))
+                    stack.append(("w", u, src))
+                    kind, t = self.wlabel[(u, node)]
+                    if kind == NV_ARC and t in timed:
+                        stack.append(("w", t, src))
+        out: set[int] = set()
+        for leaf in leaves:
+            if leaf in self.assign:
+                out.add(self.decided_by[leaf])
+            n = leaf
+            while n in self.created_by:
+                out.add(self.created_by[n])
+                n = self.leaf_parent[n]
+        out.discard(-1)
+        return out
+
+    # -- reading the result ---------------------------------------------------------
+    def live_leaves(self) -> list[int]:
+        return sorted({n[0] for n in self.reached if self.is_leaf(n[0])})
+

@@ -1,0 +1,445 @@
+"""The planner: synthesize a safe controller (issue 7).
+
+Seed, "Dynamic Abstraction Planning", "DAP Technique" (Fig. 4 and 5) and
+"Actions"; SEMANTICS.md sections 2 and 4. The planner begins with every
+non-failure state in one abstract node, assigns to each reachable node an
+action necessarily enabled there (or no-op), and splits a node by one
+feature where no assignment works. The pieces: the cube algebra
+(:mod:`~circa_verify.synthesis.cubes`), the incremental plan graph
+(:mod:`~circa_verify.synthesis.graph`), the refinement search
+(:mod:`~circa_verify.synthesis.search`), why no plan exists
+(:mod:`~circa_verify.synthesis.explain`), the tests
+(:mod:`~circa_verify.synthesis.minimize`) and the loops
+(:mod:`~circa_verify.synthesis.loops`). This module runs them.
+
+**The classic planner** (:func:`synthesize_classic`, ``circa-verify synth
+--no-abstraction``; seed, "DAP Technique": "the original CIRCA planner
+assigned these actions working forward from a set of start states",
+Musliner, Durfee & Shin 1995): the same search with one node per reachable
+world state. It is complete over memoryless controllers with one TAP per
+action: when it fails within its budget in the first round (each action at
+its best response bound, ``2 r``), no plan exists for any TAP loop, and the
+reason names the state.
+
+**Portfolio** (:func:`synthesize`): DAP refining ahead of the threats a
+no-op walks into ("eager"), the classic planner over concrete states
+(complete: it decides and explains when no plan exists), DAP refining only
+where an assignment failed ("lazy"), with budgets growing four-fold per
+round. ``stats.phase`` says which answered.
+
+**Planner and scheduler in step** (seed, "Actions"; :func:`plan_search`):
+the search plans against assumed response bounds ``H``: first each action's
+best bound (``2 r``, its TAP alone in the loop), then the round-robin
+bounds of the TAPs the last plan used, until the plan's TAPs have a loop
+meeting the bounds it assumed (smaller ``R`` never removes a preemption, so
+the plan stays safe; the latency engine re-verifies it). When planning
+fails at a loop's bounds because one action is too slow, the scheduler
+(:func:`circa_verify.synthesis.schedule.find_loop`) is asked for a loop
+giving that action the bound the preemption needs (the others kept, else
+allowed twice their bound) and planning is redone. When that does not help
+either, loops that run some TAPs twice per turn and the others once are
+tried, shortest turn first
+(:func:`circa_verify.synthesis.loops.loop_shapes`; Fig. 3's loop is uneven
+for the same reason). If the best bounds admit no plan, no loop can, and
+the reason says why (:class:`~circa_verify.synthesis.explain.NoPlanReason`).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Iterator
+
+from ..language.times import format_time
+from ..latency.engine import verify_latency
+from ..model import Domain, Plan, Rule, Schedule
+from .cubes import NOOP, CompiledDomain
+from .explain import NoPlanReason, no_plan_reason
+from .graph import AbstractPlanGraph
+from .loops import alone_response, loop_meeting, loop_responses, loop_shapes, round_robin_responses
+from .minimize import plan_tests
+from .search import RefinementSearch
+
+__all__ = [
+    "NoPlanReason",
+    "SynthesisStats",
+    "SynthesisResult",
+    "synthesize",
+    "synthesize_classic",
+    "plan_search",
+    "build_plan",
+    "with_plan_settings",
+    "DEFAULT_BUDGET",
+]
+
+#: Schedule revisions (a tighter bound for the action at fault) per planning run.
+_TIGHTEN = 8
+#: The time grid of revised bounds: 1 us below the bound a preemption needs.
+_GRID = Fraction(1, 10**6)
+#: Decisions (alternatives tried) the search may make per planning round.
+DEFAULT_BUDGET = 200_000
+#: An abstract round that ran out of budget at a loop's bounds moves on to the
+#: next loop shape with ``budget // SHAPE_BUDGET_SHARE`` decisions (at least
+#: ``SHAPE_BUDGET_MIN``).
+SHAPE_BUDGET_SHARE = 16
+SHAPE_BUDGET_MIN = 2_000
+
+
+# -- results ----------------------------------------------------------------------
+
+@dataclass
+class SynthesisStats:
+    """Figures for the report (issue 7, deliverable 3)."""
+
+    planner: str = "dap"
+    #: plan-graph nodes ``(node, pending ghost)`` the search created, counting
+    #: each re-creation after a backtrack (the planner's work)
+    nodes_created: int = 0
+    #: distinct abstract nodes (state sets) made: split parts, or concrete
+    #: states for the classic planner
+    leaves_created: int = 0
+    splits: int = 0
+    backtracks: int = 0
+    decisions: int = 0
+    plan_nodes: int = 0
+    graph_nodes: int = 0
+    taps: int = 0
+    #: concrete states in the reachable plan nodes: exact for the classic
+    #: planner; for DAP an upper bound (a node is reachable when some of its
+    #: states may be)
+    reachable_states: int = 0
+    #: reachable world states under the plan, as the latency engine counted
+    #: them (None when it did not, or did not run)
+    verified_reachable_states: int | None = None
+    #: DAP plans the latency engine rejected (a planner bug; never returned)
+    rejected: int = 0
+    rounds: int = 0
+    seconds: float = 0.0
+    verified_by: str | None = None
+    #: DAP gave up (budget or a dead end its refinements could not pass) and
+    #: the classic planner over concrete states decided (SynthesisResult.why
+    #: and the plan are then the classic planner's)
+    fallback: bool = False
+    dap_exhausted: bool = False
+    #: planning rounds re-run with a loop the scheduler built for a tighter bound
+    schedule_revisions: int = 0
+    #: which phase of the portfolio answered: eager / lazy (DAP) or classic
+    phase: str = ""
+    #: seconds the latency engine took to re-verify the plan (not in ``seconds``)
+    verify_seconds: float = 0.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+@dataclass
+class SynthesisResult:
+    """``plan`` (None when none was found), the figures, and ``why`` not."""
+
+    plan: Plan | None
+    stats: SynthesisStats
+    why: NoPlanReason | None = None
+    verdict: Any = None
+    nodes: tuple[tuple[tuple[tuple[str, tuple[str, ...]], ...], str | None], ...] = ()
+    response: tuple[tuple[str, Fraction], ...] = ()
+
+    @property
+    def found(self) -> bool:
+        return self.plan is not None
+
+
+# -- from nodes to rules --------------------------------------------------------------
+
+def build_plan(c: CompiledDomain, g: AbstractPlanGraph, test_time: Fraction, domain: Domain,
+               backend: str = "auto") -> tuple[Plan, dict, list[int]]:
+    """The plan of a finished search: one rule per action used, its test
+    covering the action's reachable nodes, rules in the round robin."""
+    regions: dict[int, list[tuple[int, ...]]] = {}
+    for leaf in g.live_leaves():
+        regions.setdefault(g.assign[leaf], []).append(g.cubes[leaf])
+    tests = plan_tests(c, regions, backend)
+    used = sorted(tests, key=lambda a: c.trans[a].name)
+    rules = tuple(Rule(i, tuple(c.literals(cube) for cube in tests[a]), c.trans[a].name) for i, a in enumerate(used))
+    plan = Plan(path=os.path.join(os.path.dirname(domain.path) or ".", "synthesized.yaml"), domain=domain,
+                rules=rules, schedule=Schedule(test_time=test_time, loop=tuple(range(len(rules)))))
+    return plan, regions, used
+
+# -- the planning loop ---------------------------------------------------------------------
+
+def _verify(plan: Plan, backend: str):
+    """The latency engine's verdict on ``plan``, and the engine's name."""
+    return verify_latency(plan, backend=backend), "latency"
+
+
+def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget: int = DEFAULT_BUDGET,
+                test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True,
+                planner: str = "dap", eager: bool = False) -> SynthesisResult:
+    """The shared planning loop of :func:`synthesize` and the classic planner."""
+    started = time.perf_counter()
+    deadline = None if seconds is None else started + seconds
+    c = CompiledDomain(domain)
+    stats = SynthesisStats(planner=planner)
+    bad_wcet = [c.trans[a].name for a in c.actions if not (test_time + (c.trans[a].wcet or 0)) > 0]
+    if bad_wcet:
+        raise ValueError(f"runtimes must be positive: action {bad_wcet[0]} has none")
+    # H0: every action at its best bound (its TAP alone in the loop)
+    hypothesis: dict[int, Fraction] = {a: alone_response(c, a, test_time) for a in c.actions}
+    assumed: set[int] = set()
+    seen: list[frozenset[int]] = []
+    tightened = 0
+    shapes_for: frozenset[int] | None = None
+    shapes: Iterator[dict[int, Fraction]] = iter(())
+    round_budget = budget
+    while True:
+        stats.rounds += 1
+        response: list[Fraction | None] = [None] * len(c.trans)
+        for a in c.actions:
+            response[a] = hypothesis[a]
+        search = RefinementSearch(c, response, concrete=concrete, budget=round_budget, deadline=deadline, eager=eager)
+        ok = search.run()
+        stats.nodes_created += search.g.created
+        stats.leaves_created += len(search.g.cubes)
+        stats.splits += search.g.splits
+        stats.backtracks += search.backtracks
+        stats.decisions += search.decisions
+        if not ok:
+            stats.seconds = time.perf_counter() - started
+            proved = not search.exhausted
+            stats.dap_exhausted = search.exhausted
+            why = no_plan_reason(search, response, proved)
+            timed_out = deadline is not None and time.perf_counter() > deadline
+            # an abstract round that ran out moves on to other loop shapes only
+            # within this call's budget (the portfolio counts on it)
+            budget_left = budget - stats.decisions
+            if assumed and (proved or (not concrete and budget_left >= SHAPE_BUDGET_MIN)) and not timed_out:
+                # planner and scheduler in step: ask the scheduler for a loop
+                # that gives the action at fault the bound the plan needs
+                names = {c.trans[a].name: a for a in c.actions}
+                fault = names.get(why.best_action) if why.kind == "deadline" else None
+                if proved and fault in assumed and why.needed is not None and tightened < _TIGHTEN:
+                    tightened += 1
+                    wanted = dict(hypothesis)
+                    wanted[fault] = why.needed - _GRID
+                    order = sorted(assumed)
+                    loop = loop_meeting(c, order, test_time, wanted)
+                    if loop is None:
+                        # let the other TAPs run less often (twice their bound)
+                        relaxed = {a: (wanted[a] if a == fault else 2 * hypothesis[a]) for a in wanted}
+                        loop = loop_meeting(c, order, test_time, relaxed)
+                    if loop is not None:
+                        hypothesis.update(loop_responses(c, order, test_time, loop))
+                        stats.schedule_revisions += 1
+                        continue
+                # the loop shapes the two revisions above do not reach: some
+                # TAPs twice per turn (Puma's button rule), the others once
+                key = frozenset(assumed)
+                if shapes_for != key:
+                    shapes_for, shapes = key, iter(loop_shapes(c, sorted(assumed), test_time))
+                fault = names.get(why.best_action)
+                if fault in assumed and why.needed is not None:
+                    # the shapes that give the action at fault the bound it needs first
+                    pending = list(shapes)
+                    pending.sort(key=lambda shape: not shape[fault] < why.needed)
+                    shapes = iter(pending)
+                shape = next(shapes, None)
+                if shape is not None:
+                    hypothesis.update(shape)
+                    stats.schedule_revisions += 1
+                    if not proved:
+                        # abstract search that ran out at these bounds (it
+                        # proves infeasibility slowly): try the next shape
+                        # with a share of what is left
+                        round_budget = min(budget_left, max(SHAPE_BUDGET_MIN, budget // SHAPE_BUDGET_SHARE))
+                    continue
+                bounds = ", ".join(f"R({c.trans[a].name}) = {format_time(hypothesis[a])}" for a in sorted(assumed))
+                why = NoPlanReason(
+                    "unschedulable",
+                    f"each action alone would be fast enough, but with the TAPs the plan needs in one loop "
+                    f"({bounds}) planning fails: {why.message}"
+                    + (f"; the scheduler was asked {tightened} time(s) for tighter bounds"
+                       if tightened else ""),
+                    why.cube, why.transition, why.needed, why.best, why.best_action, False)
+            return SynthesisResult(None, stats, why)
+        g = search.g
+        plan, regions, used = build_plan(c, g, test_time, domain, backend)
+        loop = loop_meeting(c, used, test_time, hypothesis)
+        if loop is None:
+            key = frozenset(used) | frozenset(assumed)
+            if key in seen:
+                stats.seconds = time.perf_counter() - started
+                return SynthesisResult(None, stats, NoPlanReason(
+                    "unschedulable", "no TAP loop of the actions "
+                    + ", ".join(c.trans[a].name for a in sorted(key)) + " meets the response bounds the plan needs",
+                    proved=False))
+            seen.append(key)
+            assumed |= set(used)
+            # the bounds a round-robin loop of every action used so far gives
+            # (an action not used yet: as if it joined that round robin)
+            order = sorted(assumed)
+            rr = round_robin_responses(c, order, test_time)
+            hypothesis = {a: rr[a] if a in rr else round_robin_responses(c, order + [a], test_time)[a]
+                          for a in c.actions}
+            continue
+        plan = Plan(path=plan.path, domain=domain, rules=plan.rules,
+                    schedule=Schedule(test_time=test_time, loop=loop))
+        stats.plan_nodes = len(g.live_leaves())
+        stats.graph_nodes = len([n for n in g.reached if g.is_leaf(n[0])])
+        stats.taps = len(plan.rules or ())
+        stats.reachable_states = sum(c.size(g.cubes[leaf]) for leaf in g.live_leaves())
+        nodes = tuple((c.describe(g.cubes[leaf]), None if g.assign[leaf] == NOOP else c.trans[g.assign[leaf]].name)
+                      for leaf in g.live_leaves())
+        result = SynthesisResult(plan, stats, None, None, nodes,
+                                 tuple((c.trans[a].name, hypothesis[a]) for a in used))
+        stats.seconds = time.perf_counter() - started
+        if verify:
+            before = time.perf_counter()
+            verdict, engine = _verify(plan, backend)
+            stats.verify_seconds = time.perf_counter() - before
+            result.verdict = verdict
+            stats.verified_by = engine if verdict.verified else None
+            stats.verified_reachable_states = (verdict.stats or {}).get("reachable_states")
+            if not verdict.verified and concrete:
+                reason = getattr(getattr(verdict, "trace", None), "reason", None)
+                raise RuntimeError(f"planner bug: the synthesized plan does not verify ({engine}): "
+                                   f"{getattr(reason, 'message', reason)}")
+        return result
+
+
+def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = True, budget: int = DEFAULT_BUDGET,
+               test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True) -> SynthesisResult:
+    """Synthesize a controller for ``domain`` (issue 7).
+
+    ``abstraction`` False runs the classic CIRCA planner over concrete
+    states. ``budget`` bounds the decisions per round, ``seconds`` the time.
+    With ``verify`` the plan is checked by the latency engine before it is
+    returned (a plan it rejects is a planner bug and raises).
+
+    >>> from circa_verify.language.grammar import parse_domain
+    >>> d = parse_domain('''
+    ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
+    ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30
+    ... ACTION push PRECONDS: ((emergency T)) POSTCONDS: ((emergency nil)) WORST-CASE-EXEC-TIME: 2
+    ... INITIAL ((emergency nil))''', 'e.circa')
+    >>> r = synthesize(d, verify=False)
+    >>> [rule.action for rule in r.plan.rules]
+    ['push']
+    """
+    if not abstraction:
+        return synthesize_classic(domain, backend=backend, budget=budget, test_time=test_time,
+                                  seconds=seconds, verify=verify)
+    started = time.perf_counter()
+    deadline = None if seconds is None else started + seconds
+    total = _Totals()
+    # DAP's refinements are heuristic (it splits where counterexamples
+    # point), so it runs as a portfolio with growing budgets: DAP refining
+    # ahead of the threats a no-op walks into ("eager"), the classic planner
+    # over concrete states (complete: it decides, and explains, when no plan
+    # exists; and where the latency model forces concrete nodes anyway, as in
+    # the alarms family, it is the faster), and DAP refining only where an
+    # assignment failed ("lazy"). Each round's budget is four times the last
+    # one's, so the total work stays within a small factor of the best phase's.
+    step = min(_FIRST_STEP, budget)
+    slice_seconds = _FIRST_SLICE
+    spent = 0
+    result: SynthesisResult | None = None
+    while True:
+        last = spent + 3 * step >= budget or step >= budget
+        share = budget - spent if last else step
+        for phase in ("eager", "classic", "lazy"):
+            left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+            if step > _FIRST_STEP and not (last and phase == "classic"):
+                # after the first round, a round's phases also share a time
+                # slice (a DAP decision on coarse nodes costs more than a
+                # classic one)
+                left = slice_seconds if left is None else min(left, slice_seconds)
+            part = share if phase == "classic" and last else min(share, step)
+            result = plan_search(domain, concrete=phase == "classic", backend=backend, budget=max(1, part),
+                                 test_time=test_time, seconds=left, verify=verify, planner="dap",
+                                 eager=phase == "eager")
+            total.add(result.stats)
+            spent += result.stats.decisions
+            unverified = result.found and result.verdict is not None and not result.verdict.verified
+            total.rejected += 1 if unverified else 0
+            if result.found and not unverified:
+                total.into(result.stats, started)
+                result.stats.fallback = phase == "classic"
+                result.stats.phase = phase
+                return result
+            # a plan the latency engine rejects would be a planner bug: never returned
+            decided = phase == "classic" and not result.stats.dap_exhausted
+            out_of_time = deadline is not None and time.perf_counter() >= deadline
+            if decided or out_of_time:
+                total.into(result.stats, started)
+                result.stats.fallback = True
+                result.stats.phase = phase
+                return result
+        if last or spent >= budget:
+            total.into(result.stats, started)
+            result.stats.fallback = True
+            result.stats.phase = "classic"
+            return result
+        step *= 4
+        slice_seconds *= 4
+
+
+#: The first phase time slice of :func:`synthesize`'s portfolio (seconds).
+_FIRST_SLICE = 0.5  # (the second round's slice is four times this)
+#: The first phase budget of :func:`synthesize`'s portfolio (decisions).
+_FIRST_STEP = 500
+
+
+class _Totals:
+    """Figures summed over the phases of :func:`synthesize`."""
+
+    NAMES = ("nodes_created", "leaves_created", "splits", "backtracks", "decisions", "rounds", "schedule_revisions")
+
+    def __init__(self) -> None:
+        self.sums = {name: 0 for name in self.NAMES}
+        self.exhausted = False
+        self.verify_seconds = 0.0
+        self.rejected = 0
+
+    def add(self, stats: SynthesisStats) -> None:
+        for name in self.NAMES:
+            self.sums[name] += getattr(stats, name)
+        self.exhausted = self.exhausted or stats.dap_exhausted
+        self.verify_seconds += stats.verify_seconds
+
+    def into(self, stats: SynthesisStats, started: float) -> None:
+        for name in self.NAMES:
+            setattr(stats, name, self.sums[name])
+        stats.dap_exhausted = self.exhausted
+        stats.verify_seconds = self.verify_seconds
+        stats.rejected = self.rejected
+        stats.seconds = time.perf_counter() - started - self.verify_seconds
+
+
+
+def synthesize_classic(domain: Domain, *, backend: str = "auto", budget: int = DEFAULT_BUDGET,
+                       test_time: Fraction = Fraction(0), seconds: float | None = None,
+                       verify: bool = True) -> SynthesisResult:
+    """Plan over concrete states (the ``--no-abstraction`` baseline).
+
+    >>> from circa_verify.language.grammar import parse_domain
+    >>> d = parse_domain('''
+    ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
+    ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30
+    ... ACTION push PRECONDS: ((emergency T)) POSTCONDS: ((emergency nil)) WORST-CASE-EXEC-TIME: 2
+    ... INITIAL ((emergency nil))''', 'e.circa')
+    >>> r = synthesize_classic(d, verify=False)
+    >>> r.stats.planner, [rule.action for rule in r.plan.rules], r.stats.plan_nodes
+    ('classic', ['push'], 2)
+    """
+    return plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
+                       seconds=seconds, verify=verify, planner="classic")
+
+
+def with_plan_settings(synthesized: Plan, original: Plan) -> Plan:
+    """The synthesized controller and loop in the place of ``original``
+    (its path, engine and certificate kept; a stated ``response`` is not
+    carried over, since the loop was built for the synthesized rules)."""
+    return Plan(path=original.path, domain=original.domain, rules=synthesized.rules,
+                schedule=synthesized.schedule, response=(), engine=original.engine,
+                certificate=original.certificate, spans=original.spans)
