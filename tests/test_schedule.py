@@ -17,14 +17,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from circa_verify.semantics.bounds import max_separations
-from circa_verify.synthesis.schedule import (
-    exact_search,
-    shortest_loop,
-    find_loop,
-    find_unit_loop,
-    harmonic_unit_loop,
-    loop_is_valid,
-)
+from circa_verify.synthesis.pinwheel import exact_search, harmonic_unit_loop, loop_is_valid, shortest_loop
+from circa_verify.synthesis.schedule import find_loop, find_unit_loop
 
 
 def reference_exists(runtimes: list[int], max_pers: list[int]) -> bool:

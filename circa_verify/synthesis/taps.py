@@ -68,7 +68,8 @@ from ..semantics.world import World
 from .cubes import cube_literals
 from .maxper import GRID, Inequality, fill_max_pers, preemption_inequalities
 from .minimize import state_test
-from .schedule import ScheduleResult, find_loop, loop_is_valid
+from .pinwheel import loop_is_valid
+from .schedule import ScheduleResult, find_loop
 
 __all__ = [
     "Tap",
