@@ -325,6 +325,9 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     >>> r = synthesize(d, verify=False)
     >>> [rule.action for rule in r.plan.rules]
     ['push']
+    >>> r = synthesize(d, abstraction=False, verify=False)
+    >>> r.stats.planner, [rule.action for rule in r.plan.rules], r.stats.plan_nodes
+    ('classic', ['push'], 2)
     """
     if not abstraction:
         return synthesize_classic(domain, backend=backend, budget=budget, test_time=test_time,
@@ -420,18 +423,8 @@ class _Totals:
 def synthesize_classic(domain: Domain, *, backend: str = "auto", budget: int = DEFAULT_BUDGET,
                        test_time: Fraction = Fraction(0), seconds: float | None = None,
                        verify: bool = True) -> SynthesisResult:
-    """Plan over concrete states (the ``--no-abstraction`` baseline).
-
-    >>> from circa_verify.language.grammar import parse_domain
-    >>> d = parse_domain('''
-    ... EVENT alert PRECONDS: ((emergency nil)) POSTCONDS: ((emergency T))
-    ... TEMPORAL fail PRECONDS: ((emergency T)) POSTCONDS: ((failure T)) MIN-DELAY: 30
-    ... ACTION push PRECONDS: ((emergency T)) POSTCONDS: ((emergency nil)) WORST-CASE-EXEC-TIME: 2
-    ... INITIAL ((emergency nil))''', 'e.circa')
-    >>> r = synthesize_classic(d, verify=False)
-    >>> r.stats.planner, [rule.action for rule in r.plan.rules], r.stats.plan_nodes
-    ('classic', ['push'], 2)
-    """
+    """Plan over concrete states (the ``--no-abstraction`` baseline; the
+    module docstring; :func:`synthesize` with ``abstraction`` False)."""
     return plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
                        seconds=seconds, verify=verify, planner="classic")
 

@@ -130,15 +130,8 @@ def _relax_max_per(r, m, i, grid, exact_limit, deadline) -> Relaxation:
         note = "the search budget ran out" if ran_out else \
             (f"no Max-per up to {_time(cap)} helps" if not unknown_below else "none found (search budget per try ran out)")
         return Relaxation(i, "max-per", m[i], None, False, note)
-    while high - low > grid and time.perf_counter() <= deadline:
-        mid = low + ((high - low) / grid // 2) * grid
-        answer = ok(mid)
-        if answer is True:
-            high = mid
-        else:
-            unknown_below = unknown_below or answer is None
-            low = mid
-    proved = not unknown_below and high - low <= grid
+    high, low, unknown = _bisect(high, low, grid, ok, deadline)
+    proved = not (unknown_below or unknown) and high - low <= grid
     return Relaxation(i, "max-per", m[i], high, proved, "" if proved else "a smaller value may do")
 
 
@@ -158,18 +151,26 @@ def _relax_runtime(r, m, i, grid, exact_limit, deadline) -> Relaxation:
         return Relaxation(i, "runtime", r[i], None, False,
                           "even a runtime of one grid step does not help" if answer is False else
                           "none found (search budget ran out)")
-    good, bad = smallest, r[i]       # ok(good), not ok(bad)
+    good, bad, unknown = _bisect(smallest, r[i], grid, ok, deadline)
+    proved = not unknown and bad - good <= grid
+    return Relaxation(i, "runtime", r[i], good, proved, "" if proved else "perhaps less of a cut suffices")
+
+
+def _bisect(good: Fraction, bad: Fraction, grid: Fraction, ok, deadline: float) -> tuple[Fraction, Fraction, bool]:
+    """Bisect on ``grid`` between a value ``ok`` accepts and one it does not
+    (either may be the larger) until they are one grid step apart or time
+    is up. Returns the two ends and whether some answer was unknown."""
     unknown = False
-    while bad - good > grid and time.perf_counter() <= deadline:
-        mid = good + ((bad - good) / grid // 2) * grid
+    while abs(bad - good) > grid and time.perf_counter() <= deadline:
+        low = min(good, bad)
+        mid = low + ((abs(bad - good)) / grid // 2) * grid
         answer = ok(mid)
         if answer is True:
             good = mid
         else:
             unknown = unknown or answer is None
             bad = mid
-    proved = not unknown and bad - good <= grid
-    return Relaxation(i, "runtime", r[i], good, proved, "" if proved else "perhaps less of a cut suffices")
+    return good, bad, unknown
 
 
 def ratio_text(value: Fraction) -> str:
