@@ -387,12 +387,11 @@ class AbstractPlanGraph:
             raise ValueError(f"split of leaf {leaf} by {how} does not divide it")
         kids: dict[int, int] = {}
         for bit in parts:
-            if True:
-                child = list(cube)
-                child[k] = bit
-                kids[bit] = self.new_leaf(tuple(child))
-                self.leaf_parent[kids[bit]] = leaf
-                self.created_by[kids[bit]] = self.depth
+            child = list(cube)
+            child[k] = bit
+            kids[bit] = self.new_leaf(tuple(child))
+            self.leaf_parent[kids[bit]] = leaf
+            self.created_by[kids[bit]] = self.depth
         self.children[leaf] = (k, kids)
         self.splits += 1
 
