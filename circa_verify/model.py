@@ -17,7 +17,7 @@ from fractions import Fraction
 from typing import Iterator, Mapping
 
 __all__ = [
-    "Span",
+    "SourceLocation",
     "Kind",
     "canon_name",
     "canon_value",
@@ -56,8 +56,13 @@ def canon_value(text: str) -> str:
 
 
 @dataclass(frozen=True)
-class Span:
-    """Where a piece of the model was written: file, 1-based line and column."""
+class SourceLocation:
+    """A place in a file the user wrote: the path, 1-based line and column.
+
+    The one location type: where a piece of the model was written (its
+    ``span``) and where bad input was found (:class:`InputError`). Its JSON
+    form is ``{"path", "line", "column"}``.
+    """
 
     path: str
     line: int
@@ -89,7 +94,7 @@ class Feature:
 
     name: str
     values: tuple[str, ...]
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
     declared: bool = field(default=True, compare=False)
 
     @property
@@ -110,7 +115,7 @@ class Literal:
     allowed: frozenset[str]
     negated: bool = False
     written: tuple[str, ...] = ()
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     def holds(self, value: str) -> bool:
         return value in self.allowed
@@ -157,7 +162,7 @@ class Transition:
     min_delay: Fraction | None = None
     max_delay: Fraction | None = None
     wcet: Fraction | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     @property
     def volitional(self) -> bool:
@@ -245,7 +250,7 @@ class Rule:
     index: int
     test: tuple[tuple[Literal, ...], ...]
     action: str
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     def holds(self, state: Mapping[str, str]) -> bool:
         return any(all(lit.holds(state[lit.feature]) for lit in cube) for cube in self.test)
@@ -269,7 +274,7 @@ class Schedule:
 
     test_time: Fraction = Fraction(0)
     loop: tuple[int, ...] = ()
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -284,9 +289,9 @@ class Plan:
     response: tuple[tuple[str, Fraction], ...] = ()
     engine: str | None = None
     certificate: str | None = None
-    spans: tuple[tuple[str, Span], ...] = field(default=(), compare=False)
+    spans: tuple[tuple[str, SourceLocation], ...] = field(default=(), compare=False)
 
-    def span_of(self, key: str) -> Span | None:
+    def span_of(self, key: str) -> SourceLocation | None:
         return dict(self.spans).get(key)
 
     def iter_rules(self) -> Iterator[Rule]:

@@ -8,8 +8,9 @@ only bad input raises, and the command line turns it into exit status 2 with
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
 from typing import Iterable, Sequence
+
+from ..model import SourceLocation
 
 __all__ = [
     "read_user_file",
@@ -19,18 +20,6 @@ __all__ = [
     "did_you_mean",
     "EngineUnavailable",
 ]
-
-
-@dataclass(frozen=True)
-class SourceLocation:
-    """A place in a file the user wrote: 1-based line and column."""
-
-    path: str
-    line: int
-    column: int
-
-    def __str__(self) -> str:
-        return f"{self.path}:{self.line}:{self.column}"
 
 
 class CircaError(Exception):

@@ -29,8 +29,8 @@ from typing import Iterable, Sequence
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
-from .errors import InputError, SourceLocation, did_you_mean, read_user_file
-from ..model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, Span, Transition, canon_name, canon_value
+from .errors import InputError, did_you_mean, read_user_file
+from ..model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, SourceLocation, Transition, canon_name, canon_value
 from .times import UNITS, parse_decimal
 
 __all__ = ["parse_domain", "load_domain", "grammar_text", "FAILURE_FEATURE"]
@@ -501,8 +501,8 @@ class _Builder:
         width = len(text.rstrip(":").rstrip()) if token.type == "FEATURE_HEAD" else len(text)
         return self.error(message, token.line or 1, token.column or 1, hint=hint, width=width)
 
-    def span(self, line: int, column: int) -> Span:
-        return Span(self.path, line, column)
+    def span(self, line: int, column: int) -> SourceLocation:
+        return SourceLocation(self.path, line, column)
 
     # -- the whole file ----------------------------------------------------
     def build(self, items: Sequence[object]) -> Domain:
@@ -615,7 +615,7 @@ class _Builder:
         feature; all within {T, nil} means boolean."""
         order: list[str] = []
         values: dict[str, list[str]] = {}
-        spans: dict[str, Span] = {}
+        spans: dict[str, SourceLocation] = {}
         for lit in uses:
             fname = canon_name(str(lit.feature))
             if fname not in values:

@@ -22,9 +22,9 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..semantics.bounds import rule_runtimes, rule_timings
-from .errors import InputError, SourceLocation, did_you_mean, read_user_file
+from .errors import InputError, did_you_mean, read_user_file
 from .grammar import load_domain, shown_line
-from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, Span, canon_name, canon_value
+from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
 from .times import UNITS, format_time, parse_decimal
 
 __all__ = ["load_plan", "plan_from_data", "PlanLoader", "ENGINES", "PLAN_KEYS"]
@@ -174,7 +174,7 @@ class _PlanReader:
     def __init__(self, path: str, lines: Sequence[str]) -> None:
         self.path = path
         self.lines = lines
-        self.spans: list[tuple[str, Span]] = []
+        self.spans: list[tuple[str, SourceLocation]] = []
 
     # -- located errors ------------------------------------------------------
     def location(self, node: Node | None) -> SourceLocation | None:
@@ -196,7 +196,7 @@ class _PlanReader:
     def record(self, key: str, node: Node) -> None:
         where = self.location(node)
         if where is not None:
-            self.spans.append((key, Span(where.path, where.line, where.column)))
+            self.spans.append((key, where))
 
     # -- node shapes -----------------------------------------------------------
     def check_tag(self, node: Node) -> None:
@@ -312,7 +312,7 @@ class _PlanReader:
             if "loop" in parts:
                 self.record("schedule.loop", parts["loop"])
                 loop = self.loop(parts["loop"], rules)
-        schedule = Schedule(test_time, loop, span=_span(schedule_span))
+        schedule = Schedule(test_time, loop, span=schedule_span)
 
         response: list[tuple[str, Fraction]] = []
         response_nodes: dict[str, Node] = {}
@@ -406,7 +406,7 @@ class _PlanReader:
             self.record(f"rule:{index}:do", do)
             action = canon_name(self.scalar(do, "do"))
             self.action(do, action, domain, "'do'")
-            rules.append(Rule(index, test, action, span=_span(self.location(item))))
+            rules.append(Rule(index, test, action, span=self.location(item)))
         return tuple(rules)
 
     def test(self, node: Node, domain: Domain, index: int) -> tuple[tuple[Literal, ...], ...]:
@@ -454,7 +454,7 @@ class _PlanReader:
                 written.append(v)
             chosen = frozenset(written)
             allowed = frozenset(feature.values) - chosen if negated else chosen
-            lit = Literal(fname, allowed, negated, tuple(written), span=_span(self.location(key_node)))
+            lit = Literal(fname, allowed, negated, tuple(written), span=self.location(key_node))
             if not allowed:
                 raise self.error(key_node, f"{lit} excludes every value of {fname}: rule {index} would never apply")
             literals.append(lit)
@@ -507,10 +507,6 @@ class _PlanReader:
                     f"WORST-CASE-EXEC-TIME {format_time(domain.transition(rule.action).wcet)} "
                     f"= {format_time(timing.runtime)}",
                     "a rule cannot respond faster than it runs (SEMANTICS.md section 2)")
-
-
-def _span(location: SourceLocation | None) -> Span | None:
-    return None if location is None else Span(location.path, location.line, location.column)
 
 
 def _is_null(node: Node) -> bool:

@@ -27,7 +27,7 @@ from typing import Any, Sequence
 
 from .. import __version__
 from ..language.errors import InputError
-from ..model import Plan, Span
+from ..model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
 from ..language.times import format_time
 
@@ -100,7 +100,7 @@ class Problem:
     kind: str
     message: str
     text: str
-    span: Span | None = None
+    span: SourceLocation | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in PROBLEM_RULES:
@@ -110,9 +110,7 @@ class Problem:
 def input_problem(path: str, error: InputError) -> Problem:
     """A plan (or its domain) that could not be read: located where the
     error says."""
-    location = error.location
-    span = None if location is None else Span(location.path, location.line, location.column)
-    return Problem(path, "input-error", error.message, error.render(), span)
+    return Problem(path, "input-error", error.message, error.render(), error.location)
 
 
 def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None) -> Problem:
@@ -157,7 +155,7 @@ def _uri(path: str, base: str) -> str:
     return Path(absolute).as_uri()
 
 
-def _fault_spans(plan: Plan, trace: Trace | None) -> tuple[Span | None, list[tuple[Span, str]]]:
+def _fault_spans(plan: Plan, trace: Trace | None) -> tuple[SourceLocation | None, list[tuple[SourceLocation, str]]]:
     """The primary location of a violation and related ones (with labels).
 
     Ambiguity and inappropriate actions are the controller's fault: the plan
@@ -165,7 +163,7 @@ def _fault_spans(plan: Plan, trace: Trace | None) -> tuple[Span | None, list[tup
     located at the domain line of the transition that goes to failure, with
     the rules involved as related locations.
     """
-    related: list[tuple[Span, str]] = []
+    related: list[tuple[SourceLocation, str]] = []
     rule_spans = {rule.index: rule.span for rule in plan.iter_rules()}
     if trace is None:
         return plan.span_of("controller"), related
@@ -177,7 +175,7 @@ def _fault_spans(plan: Plan, trace: Trace | None) -> tuple[Span | None, list[tup
         except KeyError:
             transition_span = None
     rules_at_fault = [(i, rule_spans.get(i)) for i in reason.rules]
-    primary: Span | None
+    primary: SourceLocation | None
     if reason.kind in ("ambiguous", "inappropriate-action") and rules_at_fault and rules_at_fault[0][1] is not None:
         primary = rules_at_fault[0][1]
         for i, span in rules_at_fault[1:]:
@@ -205,7 +203,7 @@ def _artifact(path: str, base: str) -> dict[str, Any]:
     return artifact
 
 
-def _physical(span: Span | None, fallback_path: str, base: str) -> dict[str, Any]:
+def _physical(span: SourceLocation | None, fallback_path: str, base: str) -> dict[str, Any]:
     if span is None:
         return {"artifactLocation": _artifact(fallback_path, base), "region": {"startLine": 1}}
     return {"artifactLocation": _artifact(span.path, base),
