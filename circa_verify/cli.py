@@ -497,7 +497,7 @@ def _is_counterexample(data) -> bool:
 
 def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
     """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
-    from .simulate.engine import trace_from_json
+    from .language.trace_json import trace_from_data
     from .zones.replay import replay_run
 
     plan_path = args.plan
@@ -510,7 +510,7 @@ def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
         if plan_path is None:
             raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
     plan = _load_plan(plan_path)
-    trace = trace_from_json(data)
+    trace = trace_from_data(data)
     if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
         raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
                          hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
@@ -656,7 +656,10 @@ def _cmd_simulate(args, out: _Output) -> int:
             raise InputError(f"cannot read {args.replay}: {error.strerror}") from None
         except json.JSONDecodeError as error:
             raise InputError(f"{args.replay}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
-        report = sim.replay(plan, trace_data)
+        from .language.trace_json import trace_from_data
+        from .simulate.replay import replay_trace
+
+        report = replay_trace(plan, trace_from_data(trace_data))
     else:
         if not 0 <= args.bound_probability <= 1:
             raise InputError(f"--bound-probability must lie in [0, 1], not {args.bound_probability}")
@@ -672,10 +675,12 @@ def _cmd_simulate(args, out: _Output) -> int:
                               horizon=_parse_cli_time(args.horizon, "--horizon"), progress=progress, **options)
         if progress is not None:
             sys.stderr.write("\n")
+    from .reports.simulation import render_simulation, render_simulation_line, simulation_data
+
     if args.format == "json":
-        out.result(json.dumps(sim.simulation_data(report), indent=2))
+        out.result(json.dumps(simulation_data(report), indent=2))
     else:
-        out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
+        out.result(render_simulation_line(report) if args.quiet else render_simulation(report))
     if report.replay is not None and not report.failed and not all(check.ok for check in report.replay):
         # the run is not one the simulated world can take: the file is bad input, not a pass
         first = next(check for check in report.replay if not check.ok)

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
+from .language.times import exact_text
+
 __all__ = ["TraceStep", "Reason", "Trace", "Verdict", "REASON_KINDS", "json_ready"]
 
 #: Why a run is a failure.
@@ -108,7 +110,7 @@ def json_ready(value: Any) -> Any:
     """``value`` with exact times as strings (``"29999/1000"``), tuples as
     lists and keys as strings: what JSON output and certificates hold."""
     if isinstance(value, Fraction):
-        return str(value)
+        return exact_text(value)
     if isinstance(value, dict):
         return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

@@ -12,7 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from circa_verify.language.errors import InputError
-from circa_verify.language.grammar import load_domain, parse_domain, shown_line
+from circa_verify.language.errors import shown_line
+from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.language.lint import lint_file, render_lint
 from circa_verify.language.plan import load_plan
 

@@ -19,13 +19,10 @@ from circa_verify.semantics.bounds import response_bounds
 from circa_verify.language.errors import InputError
 from circa_verify.language.plan import load_plan
 from circa_verify.reports.text import render_trace
-from circa_verify.simulate.engine import (
-    default_horizon,
-    largest_finite_bound,
-    render_simulation,
-    replay_trace,
-    simulate,
-)
+from circa_verify.reports.simulation import render_simulation
+from circa_verify.simulate.engine import simulate
+from circa_verify.simulate.replay import replay_trace
+from circa_verify.simulate.timing import default_horizon, largest_finite_bound
 
 CASES = Path(__file__).parent / "sim_cases"
 

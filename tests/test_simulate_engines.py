@@ -20,7 +20,10 @@ from circa_verify.language.errors import InputError
 from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
 from circa_verify.reports.text import render_verdict
-from circa_verify.simulate.engine import render_simulation, replay, simulate
+from circa_verify.language.trace_json import trace_from_data
+from circa_verify.reports.simulation import render_simulation
+from circa_verify.simulate.engine import simulate
+from circa_verify.simulate.replay import replay_trace
 
 zone_engine = pytest.importorskip("circa_verify.zones.engine")
 verify_zone = zone_engine.verify_zone
@@ -49,7 +52,7 @@ def test_zone_counterexample_replays_to_failure(name):
         assert verdict.trace is None
         return
     data = json.loads(render_verdict(plan, verdict, "json"))
-    report = replay(plan, data)
+    report = replay_trace(plan, trace_from_data(data))
     assert report.failed, render_simulation(report)
     assert all(check.ok for check in report.replay)
     assert report.traces[0].reason.kind == verdict.trace.reason.kind
@@ -75,7 +78,7 @@ def test_replay_of_a_trace_that_does_not_fail(tmp_path):
                        "state": {"emergency": "T", "part-in-gripper": "nil", "robot-position": "over-button"}},
                       {"transition": "emergency-failure", "kind": "temporal", "delay": "29", "state": None}],
             "reason": {"kind": "deadline", "message": "made up"}}
-    report = replay(plan, {"plan": plan.path, "trace": data})
+    report = replay_trace(plan, trace_from_data({"plan": plan.path, "trace": data}))
     # at 30 s the button has been due since 5 s (R = 4 s): the world cannot
     # get there, and the replay says why
     assert not report.failed
@@ -162,5 +165,5 @@ def test_random_plans_simulation_never_refutes_a_verified_plan(tmp_path, texts):
         assert not exact.verified, domain_text + plan_text + render_simulation(report)
         assert not verify_latency(plan).verified
     if not exact.verified:
-        replayed = replay(plan, json.loads(render_verdict(plan, exact, "json")))
+        replayed = replay_trace(plan, trace_from_data(json.loads(render_verdict(plan, exact, "json"))))
         assert replayed.failed, domain_text + plan_text + render_simulation(replayed)

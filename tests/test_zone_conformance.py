@@ -196,12 +196,12 @@ def test_wrong_engine_is_named():
 @pytest.mark.parametrize("name", sorted(n for n, w in EXPECTED.items() if w["zone"] == "violation"))
 def test_json_counterexample_round_trips_and_replays(name):
     from circa_verify.reports.text import render_verdict
-    from circa_verify.simulate.engine import trace_from_json
+    from circa_verify.language.trace_json import trace_from_data
 
     plan = load_plan(str(CASES / name))
     verdict = verify_zone(plan)
     data = json.loads(render_verdict(plan, verdict, "json"))
-    trace = trace_from_json(data)
+    trace = trace_from_data(data)
     assert [s.delay for s in trace.steps] == [s.delay for s in verdict.trace.steps]
     result = replay_run(plan, trace)
     assert result.ok and result.reaches_failure, result.message

@@ -19,7 +19,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +27,7 @@ from ..semantics.bounds import rule_timings
 from ..model import Plan
 from ..semantics.plangraph import PlanGraph
 from ..results import Verdict, json_ready
+from ..language.times import exact_text, time_text
 
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
 
@@ -38,10 +38,6 @@ FORMAT = "circa-verify certificate 1"
 def sha256_of(path: str | os.PathLike[str]) -> str:
     """The hex sha256 of a file's bytes."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def _exact(value: Fraction | None) -> str | None:
-    return None if value is None else str(value)
 
 
 def _relative(path: str, base: Path) -> str:
@@ -57,7 +53,7 @@ def latency_evidence(graph: PlanGraph) -> dict[str, Any]:
             "cubes": [{feature: list(values) for feature, values in cube} for cube in node.cubes],
             "rule": node.rule,
             "ghost": node.ghost,
-            "dmax": _exact(node.dmax),
+            "dmax": exact_text(node.dmax),
             "dmax_source": node.dmax_source,
             "initial": node.initial,
         })
@@ -71,10 +67,10 @@ def latency_evidence(graph: PlanGraph) -> dict[str, Any]:
         bounds.append({
             "transition": b.transition,
             "node": b.node,
-            "lmin": _exact(b.lmin),
-            "dmax": _exact(b.dmax),
+            "lmin": exact_text(b.lmin),
+            "dmax": exact_text(b.dmax),
             "preempted": b.preempted,
-            "inequality": f"D_max = {_exact(b.dmax) or 'inf'} {relation} L_min = {_exact(b.lmin)}",
+            "inequality": f"D_max = {exact_text(b.dmax) or 'inf'} {relation} L_min = {exact_text(b.lmin)}",
         })
     return {
         "kind": "latency plan graph",
@@ -90,8 +86,6 @@ def controller_data(plan: Plan) -> dict[str, Any]:
     """The controller and loop of ``plan`` shaped like a plan file's
     ``controller`` and ``schedule`` (for a certificate of a synthesized
     controller, whose plan file has none: the checker rebuilds it from this)."""
-    from ..language.planwriter import time_text
-
     rules = []
     for rule in plan.rules or ():
         cubes = []
@@ -134,7 +128,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
             "plan": {"path": _relative(plan.path, base), "sha256": sha256_of(plan.path)},
         },
         "response_bounds": [
-            {"rule": t.rule, "action": plan.rules[t.rule].action, "R": str(t.response), "stated": t.stated}
+            {"rule": t.rule, "action": plan.rules[t.rule].action, "R": exact_text(t.response), "stated": t.stated}
             for t in timings
         ],
         "evidence": evidence,

@@ -18,6 +18,8 @@ __all__ = [
     "InputError",
     "SourceLocation",
     "did_you_mean",
+    "shown_line",
+    "source_line",
     "EngineUnavailable",
 ]
 
@@ -79,6 +81,19 @@ def _read_line(path: str, line: int) -> str | None:
     except OSError:
         return None
     return None
+
+
+def shown_line(text: str) -> str:
+    """A source line fit for a terminal: control characters become U+FFFD
+    (one for one, so the caret under an error stays aligned)."""
+    text = text.rstrip("\r\n")
+    return "".join(c if c.isprintable() or c == "\t" else "\ufffd" for c in text)
+
+
+def source_line(lines: Sequence[str], number: int) -> str:
+    """Line ``number`` (1-based) of ``lines`` as shown under an error
+    (:func:`shown_line`), or ``""`` past the end."""
+    return shown_line(lines[number - 1]) if 0 < number <= len(lines) else ""
 
 
 def did_you_mean(name: str, choices: Iterable[str], what: str = "") -> str:

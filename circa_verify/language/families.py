@@ -44,7 +44,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Sequence, Union
 
-from .times import exact_decimal, parse_time_text
+from .times import decimal_text, parse_time_text
 
 __all__ = [
     "TimeLike",
@@ -86,24 +86,12 @@ def _time(value: TimeLike, what: str) -> Fraction:
     return result
 
 
-def _decimal(value: Fraction) -> str:
-    """Exact decimal text of a time (the domain language has no fractions).
-
-    >>> _decimal(Fraction(151, 20)), _decimal(Fraction(30))
-    ('7.55', '30')
-    """
-    text = exact_decimal(value)
-    if text is None:
-        raise ValueError(f"{value} s has no exact decimal form; give times in decimals")
-    return text
-
-
 def _seconds(value: Fraction) -> str:
-    return f"{_decimal(value)} [seconds]"
+    return f"{decimal_text(value)} [seconds]"
 
 
 def _yaml_time(value: Fraction) -> str:
-    return f"{_decimal(value)}s"
+    return f"{decimal_text(value)}s"
 
 
 def _check_size(n: int, what: str, least: int = 1) -> None:
@@ -118,7 +106,7 @@ def _alarms_domain(n: int, deadline: Fraction, wcet: Fraction) -> str:
     lines = [
         f";; The alarms family, n = {n} (circa_verify.language.families.alarms; issue 4).",
         ";; Each alarm may ring once (off -> on), must be answered (on -> handled)",
-        f";; within {_decimal(deadline)} s of ringing, and is answered by its own action.",
+        f";; within {decimal_text(deadline)} s of ringing, and is answered by its own action.",
         f";; {n} features of 3 values: {3**n} states, all reachable.",
         f"DOMAIN alarms-{n}",
         "",
@@ -174,10 +162,10 @@ def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time
     r = test_s + wcet_s
     plan = "\n".join([
         f"# alarms family, n = {n}: serve the lowest-numbered ringing alarm.",
-        f"# r = {_decimal(test_s)} + {_decimal(wcet_s)} s per TAP, each TAP once: "
-        f"R = (n + 1) * r = {_decimal((n + 1) * r)} s for every rule;",
-        f"# the latency bounds verify iff deadline > (2n - 1) * R = {_decimal(alarms_latency_threshold(n, wcet_s, test_s))} s"
-        f" (deadline here: {_decimal(deadline_s)} s).",
+        f"# r = {decimal_text(test_s)} + {decimal_text(wcet_s)} s per TAP, each TAP once: "
+        f"R = (n + 1) * r = {decimal_text((n + 1) * r)} s for every rule;",
+        f"# the latency bounds verify iff deadline > (2n - 1) * R = {decimal_text(alarms_latency_threshold(n, wcet_s, test_s))} s"
+        f" (deadline here: {decimal_text(deadline_s)} s).",
         f"domain: {stem}.circa",
         "controller:",
         *rules,

@@ -22,10 +22,10 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..semantics.bounds import rule_runtimes, rule_timings
-from .errors import InputError, did_you_mean, read_user_file
-from .grammar import load_domain, shown_line
+from .errors import InputError, did_you_mean, read_user_file, shown_line
+from .grammar import load_domain
 from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
-from .times import UNITS, format_time, parse_decimal
+from .times import UNITS, format_time, parse_decimal, split_time_text, unit_factor
 
 __all__ = ["load_plan", "plan_from_data", "PlanLoader", "ENGINES", "PLAN_KEYS"]
 
@@ -42,7 +42,6 @@ _STANDARD_TAGS = {
     "tag:yaml.org,2002:timestamp", "tag:yaml.org,2002:seq", "tag:yaml.org,2002:map", _BOOL_TAG,
     "tag:yaml.org,2002:value", "tag:yaml.org,2002:merge",
 }
-_TIME = re.compile(r"\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*\[?\s*([A-Za-z]*)\s*\]?\s*")
 _INDEX = re.compile(r"\s*[+-]?\d+\s*")
 _YAML_LINES = re.compile("\r\n|[\n\r\x85\u2028\u2029]")
 
@@ -250,19 +249,20 @@ class _PlanReader:
             value = Fraction(exact)
         else:
             text = self.scalar(node, what)
-            match = _TIME.fullmatch(text)
-            if not match:
+            parts = split_time_text(text, brackets=True)
+            if parts is None:
                 raise self.error(node, f"malformed time {text!r} for {what}",
                                  "a time is a number of seconds (30, 0.1) or a string like 500ms, 12.5s, 250us")
-            number, unit = match.groups()
+            number, unit = parts
             factor = Fraction(1)
             if unit:
-                if unit.lower() not in UNITS:
+                try:
+                    factor = unit_factor(unit)
+                except KeyError:
                     hint = did_you_mean(unit.lower(), UNITS, "units")
                     raise self.error(node, f"unknown time unit {unit!r} in {text!r}"
                                      + (f" ({hint})" if hint.startswith("did") else ""),
-                                     "units: s, ms, us (or seconds, milliseconds, microseconds)")
-                factor = UNITS[unit.lower()]
+                                     "units: s, ms, us (or seconds, milliseconds, microseconds)") from None
             try:
                 value = parse_decimal(number) * factor
             except ValueError as problem:

@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import os
 import re
-from fractions import Fraction
 from typing import Iterable, Sequence
 
 from ..model import Literal, Plan, Rule
-from .times import exact_decimal
+from .times import time_text
 
-__all__ = ["plan_text", "write_plan", "yaml_scalar", "time_text", "when_text"]
+__all__ = ["plan_text", "write_plan", "yaml_scalar", "when_text"]
 
 #: Plain scalars YAML 1.1 or 1.2 would read as booleans or null (any case
 #: variant is checked), plus the seed's own T and nil.
@@ -41,31 +40,6 @@ def yaml_scalar(text: str) -> str:
     if text.lower() not in _RESERVED and not _NUMBER.fullmatch(text) and _PLAIN.fullmatch(text):
         return text
     return "'" + text.replace("'", "''") + "'"
-
-
-def time_text(value: Fraction) -> str:
-    """An exact time the plan loader reads back: ``500ms``, ``12.5s``, ``10us``.
-
-    >>> time_text(Fraction(1, 2)), time_text(Fraction(25, 2)), time_text(Fraction(1, 10**5))
-    ('500ms', '12.5s', '10us')
-    """
-    if value < 0:
-        raise ValueError(f"a negative time {value}")
-    if value == 0:
-        return "0s"
-    for unit, factor in (("s", Fraction(1)), ("ms", Fraction(1, 1000)), ("us", Fraction(1, 10**6))):
-        scaled = value / factor
-        if scaled >= 1 or unit == "us":
-            text = _decimal(scaled)
-            if text is None:
-                raise ValueError(f"the time {value} s has no exact decimal form")
-            return f"{text}{unit}"
-    raise AssertionError("unreachable")
-
-
-def _decimal(value: Fraction) -> str | None:
-    """Exact decimal text, or None when the value has none (e.g. 1/3)."""
-    return exact_decimal(value)
 
 
 def _literal_value(lit: Literal, values: Sequence[str]) -> str:

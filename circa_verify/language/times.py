@@ -1,7 +1,20 @@
-"""Exact times: decimals with units, kept as :class:`fractions.Fraction` seconds.
+"""The one codec of times: text <-> exact :class:`fractions.Fraction` seconds.
 
 SEMANTICS.md section 1: times are exact decimals, compared exactly; no
 floating point enters any verdict. ``None`` stands for an infinite bound.
+Units are those of INTERFACE.md section 1 (``s``/``sec``/``second(s)``,
+``ms``/``millisecond(s)``, ``us``/``microsecond(s)``).
+
+Every place that reads or writes a time goes through this module:
+
+* reading: :func:`parse_decimal` (a bare decimal), :func:`unit_factor`,
+  :func:`split_time_text` and :func:`parse_time_text` (``500ms``, ``12.5 s``);
+  :func:`parse_exact_text` (the exact JSON form, ``"29999/1000"``);
+* writing: :func:`format_time` (for people: ``500 ms``), :func:`format_us`
+  (microseconds, as the seed's Fig. 3), :func:`time_text` (for plan files:
+  ``500ms``, read back exactly), :func:`decimal_text` and
+  :func:`exact_decimal` (bare decimals), :func:`exact_text` (the exact JSON
+  form of traces, verdicts and certificates; ``None`` is infinity).
 """
 
 from __future__ import annotations
@@ -14,10 +27,15 @@ __all__ = [
     "UNITS",
     "parse_decimal",
     "unit_factor",
+    "split_time_text",
     "parse_time_text",
+    "parse_exact_text",
     "exact_decimal",
+    "decimal_text",
     "format_time",
     "format_us",
+    "time_text",
+    "exact_text",
     "time_min",
     "time_lt",
 ]
@@ -39,7 +57,10 @@ UNITS: dict[str, Fraction] = {
 }
 
 _DECIMAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-_TIME_TEXT = re.compile(r"\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z]*)\s*")
+_NUMBER_TEXT = r"\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*"
+_TIME_TEXT = re.compile(_NUMBER_TEXT + r"([A-Za-z]*)\s*")
+_BRACKETED_TIME_TEXT = re.compile(_NUMBER_TEXT + r"\[?\s*([A-Za-z]*)\s*\]?\s*")
+_EXACT_TEXT = re.compile(r"-?\d+(/\d+)?")
 
 
 def parse_decimal(text: str) -> Fraction:
@@ -78,16 +99,28 @@ def unit_factor(unit: str) -> Fraction:
     return UNITS[unit.strip().lower()]
 
 
+def split_time_text(text: str, *, brackets: bool = False) -> tuple[str, str] | None:
+    """The number and the unit (``""`` if none) of a written time, or None
+    when ``text`` is not a number with a unit. ``brackets``: the unit may be
+    written in brackets, as the domain language does (``500 [ms]``).
+
+    >>> split_time_text("12.5 s"), split_time_text("500 [ms]", brackets=True), split_time_text("fast")
+    (('12.5', 's'), ('500', 'ms'), None)
+    """
+    match = (_BRACKETED_TIME_TEXT if brackets else _TIME_TEXT).fullmatch(text)
+    return None if match is None else (match.group(1), match.group(2))
+
+
 def parse_time_text(text: str) -> Fraction:
     """Read ``500ms``, ``12.5s``, ``250us`` or a bare number of seconds.
 
     >>> parse_time_text("500ms")
     Fraction(1, 2)
     """
-    match = _TIME_TEXT.fullmatch(text)
-    if not match:
+    parts = split_time_text(text)
+    if parts is None:
         raise ValueError(f"not a time: {text!r}")
-    number, unit = match.groups()
+    number, unit = parts
     try:
         factor = unit_factor(unit) if unit else Fraction(1)
     except KeyError:
@@ -111,6 +144,51 @@ def format_time(value: Time) -> str:
         if abs(scaled) >= 1 or unit == "us":
             return f"{_decimal_text(scaled)} {unit}"
     raise AssertionError("unreachable")
+
+
+def time_text(value: Fraction) -> str:
+    """An exact time the plan loader reads back: ``500ms``, ``12.5s``, ``10us``.
+
+    >>> time_text(Fraction(1, 2)), time_text(Fraction(25, 2)), time_text(Fraction(1, 10**5))
+    ('500ms', '12.5s', '10us')
+    """
+    if value < 0:
+        raise ValueError(f"a negative time {value}")
+    if value == 0:
+        return "0s"
+    for unit, factor in (("s", Fraction(1)), ("ms", Fraction(1, 1000)), ("us", Fraction(1, 10**6))):
+        scaled = value / factor
+        if scaled >= 1 or unit == "us":
+            text = exact_decimal(scaled)
+            if text is None:
+                raise ValueError(f"the time {value} s has no exact decimal form")
+            return f"{text}{unit}"
+    raise AssertionError("unreachable")
+
+
+def exact_text(value: Time) -> str | None:
+    """The exact JSON form of a time: ``"30"``, ``"29999/1000"``; ``None``
+    (JSON ``null``) is infinity. :func:`parse_exact_text` reads it back.
+
+    >>> exact_text(Fraction(29999, 1000)), exact_text(Fraction(30)), exact_text(None)
+    ('29999/1000', '30', None)
+    """
+    return None if value is None else str(value)
+
+
+def parse_exact_text(text: str) -> Fraction:
+    """Read the exact JSON form of a time (``"30"``, ``"29999/1000"``), as
+    :func:`exact_text` writes it; raises ``ValueError`` for anything else.
+
+    >>> parse_exact_text("29999/1000")
+    Fraction(29999, 1000)
+    """
+    if not isinstance(text, str) or not _EXACT_TEXT.fullmatch(text):
+        raise ValueError(f"{text!r} is not an exact time (a string such as \"30\" or \"29999/1000\")")
+    try:
+        return Fraction(text)
+    except ZeroDivisionError:
+        raise ValueError(f"{text!r} divides by zero") from None
 
 
 def format_us(value: Time) -> str:
@@ -140,6 +218,19 @@ def exact_decimal(value: Fraction) -> str | None:
     digits = max(twos, fives)
     whole = str(abs(value * 10**digits).numerator).rjust(digits + 1, "0")
     return ("-" if value < 0 else "") + whole[:-digits] + "." + whole[-digits:]
+
+
+def decimal_text(value: Fraction) -> str:
+    """The exact decimal text of ``value``; ``ValueError`` when it has none
+    (the domain language writes no fractions).
+
+    >>> decimal_text(Fraction(151, 20)), decimal_text(Fraction(30))
+    ('7.55', '30')
+    """
+    text = exact_decimal(value)
+    if text is None:
+        raise ValueError(f"{value} s has no exact decimal form; give times in decimals")
+    return text
 
 
 def _decimal_text(value: Fraction) -> str:

@@ -30,6 +30,7 @@ from ..language.errors import InputError
 from ..model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
 from ..language.times import format_time
+from .text import render_verdict
 
 __all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
            "input_problem", "no_plan_problem"]
@@ -129,17 +130,7 @@ def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None)
 
 def trace_text(plan: Plan, verdict: Verdict) -> str:
     """The verdict as the text renderer prints it (the trace included)."""
-    try:
-        from .text import render_verdict
-    except ImportError:
-        render_verdict = None
-    if render_verdict is not None:
-        return render_verdict(plan, verdict, "text").rstrip("\n")
-    if verdict.trace is None:
-        return f"{plan.path}: {'verified' if verdict.verified else 'violation'} ({verdict.engine} engine)"
-    from ..simulate.engine import format_trace
-
-    return f"{plan.path}: violation ({verdict.engine} engine)\n" + format_trace(verdict.trace)
+    return render_verdict(plan, verdict, "text").rstrip("\n")
 
 
 def _uri(path: str, base: str) -> str:

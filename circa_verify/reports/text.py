@@ -7,8 +7,9 @@ before it, a latency-engine step its delay bounds only.
 
 Text: numbered steps from an initial state, each with the transition, its
 kind and timing, the features that changed, the rule (and pending ghost)
-after it, and at the end why this is a failure. JSON: the same content,
-times as exact strings (``"29999/1000"``), infinity as ``null``.
+after it, and at the end why this is a failure. JSON: the verdict object,
+its trace written by :mod:`circa_verify.language.trace_json` (times as
+exact strings, ``"29999/1000"``, infinity as ``null``).
 """
 
 from __future__ import annotations
@@ -18,10 +19,11 @@ from fractions import Fraction
 from typing import Any
 
 from ..model import Plan
-from ..results import Reason, Trace, TraceStep, Verdict, json_ready
+from ..results import Trace, TraceStep, Verdict, json_ready
 from ..language.times import format_time
+from ..language.trace_json import trace_to_data
 
-__all__ = ["render_verdict", "render_trace", "trace_to_data", "verdict_to_data", "FORMATS"]
+__all__ = ["render_verdict", "render_trace", "verdict_to_data", "FORMATS"]
 
 #: the formats this module renders (SARIF and JUnit live in ``ci_formats``)
 FORMATS = ("text", "json")
@@ -33,10 +35,6 @@ _REASON_TITLES = {
     "ambiguous": "ambiguous controller",
     "failure-outcome": "transition to failure",
 }
-
-
-def _exact(value: Fraction | None) -> str | None:
-    return None if value is None else str(value)
 
 
 def _rule_text(plan: Plan, rule: int | None) -> str:
@@ -177,48 +175,6 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
 
 
 # -- JSON ---------------------------------------------------------------------
-
-def _reason_data(reason: Reason) -> dict[str, Any]:
-    return {
-        "kind": reason.kind,
-        "message": reason.message,
-        "transition": reason.transition,
-        "rules": list(reason.rules),
-        "left": _exact(reason.left),
-        "right": _exact(reason.right),
-        "left_label": reason.left_label or None,
-        "right_label": reason.right_label or None,
-        "precondition": reason.precondition,
-    }
-
-
-def _step_data(number: int, step: TraceStep) -> dict[str, Any]:
-    return {
-        "step": number,
-        "transition": step.transition,
-        "kind": step.kind,
-        "dmin": _exact(step.dmin),
-        "dmax": _exact(step.dmax),
-        "delay": _exact(step.delay),
-        "state": None if step.state is None else dict(step.state),
-        "failure": step.state is None,
-        "changed": [{"feature": f, "from": old, "to": new} for f, old, new in step.changed],
-        "ghost": step.ghost,
-        "rule": step.rule,
-        "note": step.note or None,
-    }
-
-
-def trace_to_data(trace: Trace) -> dict[str, Any]:
-    """A trace as JSON-ready data (times exact strings, inf ``null``)."""
-    return {
-        "engine": trace.engine,
-        "initial": dict(trace.initial),
-        "initial_rule": trace.initial_rule,
-        "steps": [_step_data(k, s) for k, s in enumerate(trace.steps, start=1)],
-        "reason": _reason_data(trace.reason),
-    }
-
 
 def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
     """A verdict as JSON-ready data."""
