@@ -23,6 +23,7 @@ __all__ = [
     "canon_value",
     "Feature",
     "Literal",
+    "conjunction_text",
     "Outcome",
     "Transition",
     "Domain",
@@ -127,6 +128,16 @@ class Literal:
         else:
             text = f"({self.feature} (ONE-OF {' '.join(shown)}))"
         return f"(NOT {text})" if self.negated else text
+
+
+def conjunction_text(literals: tuple[Literal, ...]) -> str:
+    """A conjunction of literals as the seed writes it: ``T`` when empty, the
+    literal alone, else ``(AND ...)``."""
+    if not literals:
+        return "T"
+    if len(literals) == 1:
+        return str(literals[0])
+    return "(AND " + " ".join(str(lit) for lit in literals) + ")"
 
 
 @dataclass(frozen=True)
@@ -256,16 +267,9 @@ class Rule:
         return any(all(lit.holds(state[lit.feature]) for lit in cube) for cube in self.test)
 
     def describe_test(self) -> str:
-        def cube_text(cube: tuple[Literal, ...]) -> str:
-            if not cube:
-                return "T"
-            if len(cube) == 1:
-                return str(cube[0])
-            return "(AND " + " ".join(str(lit) for lit in cube) + ")"
-
         if len(self.test) == 1:
-            return cube_text(self.test[0])
-        return "(OR " + " ".join(cube_text(c) for c in self.test) + ")"
+            return conjunction_text(self.test[0])
+        return "(OR " + " ".join(conjunction_text(c) for c in self.test) + ")"
 
 
 @dataclass(frozen=True)

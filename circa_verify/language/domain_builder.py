@@ -14,14 +14,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 from lark import Token, Transformer, Tree, v_args
 from lark.exceptions import VisitError
 
 from ..model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, SourceLocation, Transition, canon_name, canon_value
 from .errors import InputError, did_you_mean, source_line
-from .syntax_errors import KEYWORDS
+from .keywords import KEYWORDS, TIMING_FIELDS
 from .times import UNITS, parse_decimal, unit_factor
 
 __all__ = ["domain_from_tree", "FAILURE_FEATURE"]
@@ -41,15 +41,6 @@ _KIND_WORD = {
     Kind.TEMPORAL: "TEMPORAL",
     Kind.RELIABLE: "RELIABLE-TEMPORAL",
     Kind.ACTION: "ACTION",
-}
-# timing keyword terminal -> canonical field name
-_TIMING = {
-    "MIN_DELAY": "MIN-DELAY",
-    "MIN_DELAY_": "MIN-DELAY",
-    "MAX_DELAY": "MAX-DELAY",
-    "MAX_DELAY_": "MAX-DELAY",
-    "WCET": "WORST-CASE-EXEC-TIME",
-    "WCET_": "WORST-CASE-EXEC-TIME",
 }
 # which timing fields each kind needs (all others are errors)
 _NEEDS = {
@@ -96,29 +87,29 @@ class _RawPost:
 
 @dataclass(frozen=True)
 class _RawTime:
+    """A time as written: its number and its unit in brackets (if any)."""
+
     number: Token
     unit: Token | None
 
 
 @dataclass(frozen=True)
-class _RawField:
-    key: Token
-    name: str  # PRECONDS, POSTCONDS, MIN-DELAY, MAX-DELAY, WORST-CASE-EXEC-TIME
+class _RawPart:
+    """A part introduced by a keyword, as written: a block of the file (its
+    ``name`` domain, features, initial or goals) or a field of a transition
+    (PRECONDS, POSTCONDS, MIN-DELAY, MAX-DELAY, WORST-CASE-EXEC-TIME)."""
+
+    keyword: Token
+    name: str
     value: object
 
 
-@dataclass(frozen=True)
-class _RawTransition:
+class _RawTransition(NamedTuple):
+    """A transition block as written: its kind keyword, its name and its fields."""
+
     kind: Token
     name: Token
-    fields: tuple[_RawField, ...]
-
-
-@dataclass(frozen=True)
-class _RawBlock:
-    keyword: Token
-    what: str  # domain, features, initial, goals
-    value: object
+    fields: tuple[_RawPart, ...]
 
 
 class _ToRaw(Transformer):
@@ -128,19 +119,19 @@ class _ToRaw(Transformer):
         return list(items)
 
     def domain_decl(self, children):
-        return _RawBlock(children[0], "domain", children[1])
+        return _RawPart(children[0], "domain", children[1])
 
     def features(self, children):
-        return _RawBlock(children[0], "features", tuple(children[1:]))
+        return _RawPart(children[0], "features", tuple(children[1:]))
 
     def feature_decl(self, children):
         return (children[0], tuple(children[1:]))
 
     def initial(self, children):
-        return _RawBlock(children[0], "initial", children[1])
+        return _RawPart(children[0], "initial", children[1])
 
     def goals(self, children):
-        return _RawBlock(children[0], "goals", children[1])
+        return _RawPart(children[0], "goals", children[1])
 
     def literal_list(self, children):
         return tuple(children)
@@ -167,7 +158,7 @@ class _ToRaw(Transformer):
         return _RawTransition(children[0], children[1], tuple(children[2:]))
 
     def preconds(self, children):
-        return _RawField(children[0], "PRECONDS", children[-1])
+        return _RawPart(children[0], "PRECONDS", children[-1])
 
     @v_args(meta=True)
     def post_list(self, meta, children):
@@ -179,11 +170,11 @@ class _ToRaw(Transformer):
         return _RawPost(members, True, meta.line, meta.column)
 
     def postconds(self, children):
-        return _RawField(children[0], "POSTCONDS", children[-1])
+        return _RawPart(children[0], "POSTCONDS", children[-1])
 
     def timing(self, children):
         key = children[0]
-        return _RawField(key, _TIMING[key.type], children[-1])
+        return _RawPart(key, TIMING_FIELDS[key.type], children[-1])
 
     def time(self, children):
         return _RawTime(children[0], children[1] if len(children) > 1 else None)
@@ -218,17 +209,17 @@ class _Builder:
 
     # -- the whole file ----------------------------------------------------
     def build(self, items: Sequence[object]) -> Domain:
-        blocks: dict[str, _RawBlock] = {}
+        blocks: dict[str, _RawPart] = {}
         transitions: list[_RawTransition] = []
         for item in items:
             if isinstance(item, _RawTransition):
                 transitions.append(item)
                 continue
-            if item.what in blocks:
-                first = blocks[item.what].keyword
-                raise self.at(item.keyword, f"a second {item.what.upper()} block",
+            if item.name in blocks:
+                first = blocks[item.name].keyword
+                raise self.at(item.keyword, f"a second {item.name.upper()} block",
                               hint=f"the first is at line {first.line}; merge them into one")
-            blocks[item.what] = item
+            blocks[item.name] = item
 
         if not transitions:
             raise self.error("the domain defines no transitions", 1, 1,
@@ -295,7 +286,7 @@ class _Builder:
         )
 
     # -- features ----------------------------------------------------------
-    def declared_features(self, block: _RawBlock) -> list[Feature]:
+    def declared_features(self, block: _RawPart) -> list[Feature]:
         features: list[Feature] = []
         seen: dict[str, Token] = {}
         for head, values in block.value:
@@ -403,11 +394,11 @@ class _Builder:
         kind = _KINDS[raw.kind.type]
         tname = canon_name(str(raw.name))
         word = _KIND_WORD[kind]
-        fields: dict[str, _RawField] = {}
+        fields: dict[str, _RawPart] = {}
         for field in raw.fields:
             if field.name in fields:
-                raise self.at(field.key, f"{word} {tname} has a second {field.name}",
-                              hint=f"the first is at line {fields[field.name].key.line}")
+                raise self.at(field.keyword, f"{word} {tname} has a second {field.name}",
+                              hint=f"the first is at line {fields[field.name].keyword.line}")
             fields[field.name] = field
         if "POSTCONDS" not in fields:
             raise self.at(raw.kind, f"{word} {tname} has no POSTCONDS",
@@ -416,7 +407,7 @@ class _Builder:
         needs = _NEEDS[kind]
         for field_name in ("MIN-DELAY", "MAX-DELAY", "WORST-CASE-EXEC-TIME"):
             if field_name in fields and field_name not in needs:
-                raise self.at(fields[field_name].key, f"{word} {tname} cannot have {field_name}",
+                raise self.at(fields[field_name].keyword, f"{word} {tname} cannot have {field_name}",
                               hint=_extra_hint(kind, field_name))
         for field_name in needs:
             if field_name not in fields:
@@ -431,7 +422,7 @@ class _Builder:
             if low > high:
                 raise self.at(fields["MIN-DELAY"].value.number,
                               f"MIN-DELAY of {tname} is greater than its MAX-DELAY",
-                              hint=f"MIN-DELAY must be <= MAX-DELAY (line {fields['MAX-DELAY'].key.line})")
+                              hint=f"MIN-DELAY must be <= MAX-DELAY (line {fields['MAX-DELAY'].keyword.line})")
         if kind is Kind.ACTION and timing["WORST-CASE-EXEC-TIME"] <= 0:
             raise self.at(fields["WORST-CASE-EXEC-TIME"].value.number,
                           f"WORST-CASE-EXEC-TIME of {tname} must be greater than 0",
@@ -469,7 +460,7 @@ class _Builder:
             assigned[fname] = lit
         return member
 
-    def time(self, field: _RawField) -> Fraction:
+    def time(self, field: _RawPart) -> Fraction:
         raw: _RawTime = field.value
         try:
             number = parse_decimal(str(raw.number))

@@ -134,6 +134,17 @@ def _alarms_domain(n: int, deadline: Fraction, wcet: Fraction) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _alarm_times(n: int, deadline: TimeLike, wcet: TimeLike, test_time: TimeLike) -> tuple[Fraction, Fraction, Fraction]:
+    """The checked size and times of an alarms model: deadline, wcet and test time in seconds."""
+    _check_size(n, "n")
+    deadline_s = _time(deadline, "deadline")
+    wcet_s = _time(wcet, "wcet")
+    test_s = _time(test_time, "test_time")
+    if deadline_s <= 0 or wcet_s <= 0:
+        raise ValueError("deadline and wcet must be positive")
+    return deadline_s, wcet_s, test_s
+
+
 def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time: TimeLike = 0,
            stem: str | None = None) -> tuple[str, str]:
     """The alarms family member of size ``n`` with its controller.
@@ -148,12 +159,7 @@ def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time
     >>> "MIN-DELAY: 10 [seconds]" in domain, "do: answer-2" in plan
     (True, True)
     """
-    _check_size(n, "n")
-    deadline_s = _time(deadline, "deadline")
-    wcet_s = _time(wcet, "wcet")
-    test_s = _time(test_time, "test_time")
-    if deadline_s <= 0 or wcet_s <= 0:
-        raise ValueError("deadline and wcet must be positive")
+    deadline_s, wcet_s, test_s = _alarm_times(n, deadline, wcet, test_time)
     stem = stem or f"alarms-{n}"
     rules = []
     for k in range(1, n + 1):
@@ -180,12 +186,7 @@ def alarms_domain_only(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCE
                        stem: str | None = None) -> tuple[str, str]:
     """The alarms domain of size ``n`` and a plan with no controller (the
     planner synthesizes one), keeping the test time."""
-    _check_size(n, "n")
-    deadline_s = _time(deadline, "deadline")
-    wcet_s = _time(wcet, "wcet")
-    test_s = _time(test_time, "test_time")
-    if deadline_s <= 0 or wcet_s <= 0:
-        raise ValueError("deadline and wcet must be positive")
+    deadline_s, wcet_s, test_s = _alarm_times(n, deadline, wcet, test_time)
     stem = stem or f"alarms-{n}"
     plan = "\n".join([
         f"# alarms family, n = {n}, no controller: circa-verify synthesizes one.",
@@ -282,20 +283,13 @@ TEMPORAL part-falls-off-conveyor
   POSTCONDS: ((failure T))
   MIN-DELAY: 45 [seconds]
 """
-    if known:
-        text += f"""
-ACTION pickup-known-part-from-conveyor
+    for grip, types in (("known", known), ("unknown", unknown)):
+        if types:
+            text += f"""
+ACTION pickup-{grip}-part-from-conveyor
   PRECONDS: ((part-on-conveyor T) (part-in-gripper nil)
-             (type-of-conveyor-part {_one_of(known)}))
-  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper known) (robot-position over-conveyor))
-  WORST-CASE-EXEC-TIME: 1.0 [seconds]
-"""
-    if unknown:
-        text += f"""
-ACTION pickup-unknown-part-from-conveyor
-  PRECONDS: ((part-on-conveyor T) (part-in-gripper nil)
-             (type-of-conveyor-part {_one_of(unknown)}))
-  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper unknown) (robot-position over-conveyor))
+             (type-of-conveyor-part {_one_of(types)}))
+  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper {grip}) (robot-position over-conveyor))
   WORST-CASE-EXEC-TIME: 1.0 [seconds]
 """
     text += """

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from ..semantics.bounds import RuleTiming, default_loop, rule_timings
 from .errors import InputError
 from .grammar import load_domain
-from ..model import Domain, Kind, Literal, Plan
+from ..model import Domain, Kind, Plan, conjunction_text
 from .plan import load_plan
 from .times import format_time
 
@@ -151,14 +151,6 @@ def _bounds(transition) -> str:
     return f"worst-case exec time {format_time(transition.wcet)}"
 
 
-def _conjunction(literals: tuple[Literal, ...]) -> str:
-    if not literals:
-        return "T"
-    if len(literals) == 1:
-        return str(literals[0])
-    return "(AND " + " ".join(str(lit) for lit in literals) + ")"
-
-
 def _outcomes(transition) -> str:
     if len(transition.outcomes) == 1:
         outcome = transition.outcomes[0]
@@ -191,7 +183,7 @@ def render_lint(report: LintReport) -> str:
         out.append(f"    {feature.name.ljust(width)} : {' '.join(feature.values)}{kind}{mark}")
 
     if domain.has_initial:
-        initial = f"{report.initial_states} satisfy INITIAL {_conjunction(domain.initial)}"
+        initial = f"{report.initial_states} satisfy INITIAL {conjunction_text(domain.initial)}"
     else:
         initial = f"{report.initial_states} (no INITIAL: every state is initial)"
     out.append(f"  states: {report.states}; initial: {initial}")
@@ -207,9 +199,9 @@ def render_lint(report: LintReport) -> str:
         name_width = max(len(t.name) for t in group)
         for transition in group:
             out.append(f"      {transition.name.ljust(name_width)}  {_bounds(transition)}")
-            out.append(f"      {' ' * name_width}  pre {_conjunction(transition.pre)} -> {_outcomes(transition)}")
+            out.append(f"      {' ' * name_width}  pre {conjunction_text(transition.pre)} -> {_outcomes(transition)}")
     if domain.goals:
-        out.append(f"  goals: {_conjunction(domain.goals)}")
+        out.append(f"  goals: {conjunction_text(domain.goals)}")
     else:
         out.append("  goals: none")
 
@@ -257,12 +249,12 @@ def lint_data(report: LintReport) -> dict:
                       "unused": f.name in report.unused_features} for f in domain.features],
         "states": report.states,
         "initial_states": report.initial_states,
-        "initial": _conjunction(domain.initial) if domain.has_initial else None,
+        "initial": conjunction_text(domain.initial) if domain.has_initial else None,
         "transitions": [{"name": t.name, "kind": t.kind.value, "min_delay": _time_data(t.min_delay),
                          "max_delay": _time_data(t.max_delay), "wcet": _time_data(t.wcet),
-                         "pre": _conjunction(t.pre), "post": _outcomes(t),
+                         "pre": conjunction_text(t.pre), "post": _outcomes(t),
                          "line": t.span.line if t.span else None} for t in domain.transitions],
-        "goals": _conjunction(domain.goals) if domain.goals else None,
+        "goals": conjunction_text(domain.goals) if domain.goals else None,
         "warnings": list(report.warnings),
     }
     plan = report.plan

@@ -20,10 +20,12 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from ..model import SourceLocation, canon_name
 from .errors import InputError, did_you_mean, source_line
+from .keywords import KEYWORD_TERMINALS, KEYWORDS
 from .times import UNITS
 
-__all__ = ["syntax_error", "KEYWORDS"]
+__all__ = ["syntax_error"]
 
+#: Each terminal of the grammar as a sentence says it.
 _WORDS = {
     "_LPAR": "an opening parenthesis '('",
     "_RPAR": "a closing parenthesis",
@@ -33,38 +35,11 @@ _WORDS = {
     "NAME": "a name",
     "FEATURE_HEAD": "a feature declaration 'name: values...'",
     "NUMBER": "a number",
-    "NOT": "NOT",
-    "ONE_OF": "ONE-OF",
-    "ONE_OF_": "ONE-OF",
-    "DOMAIN": "DOMAIN",
-    "FEATURES": "FEATURES",
-    "INITIAL": "INITIAL",
-    "GOALS": "GOALS",
-    "EVENT": "EVENT",
-    "TEMPORAL": "TEMPORAL",
-    "RELIABLE_TEMPORAL": "RELIABLE-TEMPORAL",
-    "RELIABLE_TEMPORAL_": "RELIABLE-TEMPORAL",
-    "ACTION": "ACTION",
-    "PRECONDS": "PRECONDS",
-    "POSTCONDS": "POSTCONDS",
-    "MIN_DELAY": "MIN-DELAY",
-    "MIN_DELAY_": "MIN-DELAY",
-    "MAX_DELAY": "MAX-DELAY",
-    "MAX_DELAY_": "MAX-DELAY",
-    "WCET": "WORST-CASE-EXEC-TIME",
-    "WCET_": "WORST-CASE-EXEC-TIME",
+    **KEYWORD_TERMINALS,
     "$END": "the end of the file",
 }
 _BLOCKS = ("DOMAIN", "FEATURES", "INITIAL", "GOALS", "EVENT", "TEMPORAL", "RELIABLE_TEMPORAL", "ACTION")
 _FIELDS = ("PRECONDS", "POSTCONDS", "MIN_DELAY", "MAX_DELAY", "WCET")
-#: The keywords of the language by their canonical upper-case spelling.
-KEYWORDS = {
-    canon_name(word).upper(): word
-    for word in (
-        "DOMAIN", "FEATURES", "INITIAL", "GOALS", "EVENT", "TEMPORAL", "RELIABLE-TEMPORAL", "ACTION",
-        "PRECONDS", "POSTCONDS", "MIN-DELAY", "MAX-DELAY", "WORST-CASE-EXEC-TIME", "NOT", "ONE-OF",
-    )
-}
 
 
 def _expected_text(expected: Iterable[str]) -> str:

@@ -51,6 +51,28 @@ class Timeline:
     reason: str
 
 
+def _fill_lane(lane: Lane, times: list[Fraction], end: Fraction, active: list[bool],
+               ends_here: list[bool]) -> list[Fraction]:
+    """Add to ``lane`` a bar for each stretch of steps where ``active`` holds,
+    closed early by a step where ``ends_here`` (the transition fired, the
+    action acted; each such step is also a firing), the last bar running to
+    ``end``. Returns the time each bar starts."""
+    starts: list[Fraction] = []
+    start: Fraction | None = None
+    for now, is_active, ends in zip(times, active, ends_here):
+        if start is not None and (ends or not is_active):
+            lane.bars.append((start, now))
+            start = None
+        if ends:
+            lane.fires.append(now)
+        if is_active and start is None:
+            start = now
+            starts.append(now)
+    if start is not None:
+        lane.bars.append((start, end))
+    return starts
+
+
 def build_timeline(trace: Trace, plan: Plan) -> Timeline:
     """Replay ``trace`` over explicit states and collect the lanes."""
     world = World(plan.domain, plan.rules or ())
@@ -73,24 +95,14 @@ def build_timeline(trace: Trace, plan: Plan) -> Timeline:
     failing = trace.reason.transition if trace.reason.kind in ("deadline", "missed-preemption", "failure-outcome") else None
     for t in plan.domain.nonvolitional:
         lane = Lane(f"{t.name} ({t.kind})", "clock")
-        start: Fraction | None = None
-        for k, state in enumerate(states):
-            now = times[k]
-            fired_here = k > 0 and trace.steps[k - 1].transition == t.name
-            enabled = state is not None and world.enabled(t, state)
-            if start is not None and (fired_here or not enabled):
-                lane.bars.append((start, now))
-                start = None
-            if fired_here:
-                lane.fires.append(now)
-            if enabled and start is None:
-                start = now
-                if exact and t.dmin > 0:
-                    lane.marks.append((now + t.dmin, f"MIN {format_time(t.dmin)}", False))
-                if exact and t.dmax is not None:
-                    lane.marks.append((now + t.dmax, f"MAX {format_time(t.dmax)}", False))
-        if start is not None:
-            lane.bars.append((start, end))
+        enabled = [state is not None and world.enabled(t, state) for state in states]
+        fired = [k > 0 and trace.steps[k - 1].transition == t.name for k in range(len(states))]
+        starts = _fill_lane(lane, times, end, enabled, fired)
+        for now in starts:
+            if exact and t.dmin > 0:
+                lane.marks.append((now + t.dmin, f"MIN {format_time(t.dmin)}", False))
+            if exact and t.dmax is not None:
+                lane.marks.append((now + t.dmax, f"MAX {format_time(t.dmax)}", False))
         if not lane.bars:
             continue
         if failing == t.name and lane.bars:
@@ -106,21 +118,10 @@ def build_timeline(trace: Trace, plan: Plan) -> Timeline:
 
     for index, rule in enumerate(plan.rules or ()):
         lane = Lane(f"rule {index}: {rule.action}", "episode")
-        start = None
-        for k, state in enumerate(states):
-            now = times[k]
-            applies = state is not None and world.rule_of(state) == index
-            step = trace.steps[k - 1] if k > 0 else None
-            acted = step is not None and step.kind == "action" and step.transition == rule.action
-            if start is not None and (not applies or acted):
-                lane.bars.append((start, now))
-                start = None
-            if acted:
-                lane.fires.append(now)
-            if applies and start is None:
-                start = now
-        if start is not None:
-            lane.bars.append((start, end))
+        applies = [state is not None and world.rule_of(state) == index for state in states]
+        acted = [k > 0 and trace.steps[k - 1].kind == "action" and trace.steps[k - 1].transition == rule.action
+                 for k in range(len(states))]
+        _fill_lane(lane, times, end, applies, acted)
         if not lane.bars:
             continue
         if exact:
