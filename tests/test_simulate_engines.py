@@ -9,6 +9,7 @@ the simulated world, and ``circa-verify simulate --replay`` shows it.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from circa_verify.language.errors import InputError
 from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
 from circa_verify.reports.text import render_verdict
-from circa_verify.language.trace_json import trace_from_data
+from circa_verify.language.trace_json import trace_from_data, trace_to_data
 from circa_verify.reports.simulation import render_simulation
 from circa_verify.simulate.engine import simulate
 from circa_verify.simulate.replay import replay_trace
@@ -83,6 +84,32 @@ def test_replay_of_a_trace_that_does_not_fail(tmp_path):
     # get there, and the replay says why
     assert not report.failed
     assert any(not c.ok and "response bound" in c.message for c in report.replay)
+
+
+def test_trace_json_reads_back_what_it_writes():
+    """One codec: the trace JSON written for a counterexample reads back to
+    the same trace (the plan-graph node is not part of the JSON)."""
+    plan = load_plan(str(CASES / "ghost.yaml"))
+    trace = verify_zone(plan).trace
+    assert trace is not None
+    back = trace_from_data(json.loads(json.dumps(trace_to_data(trace))))
+    assert back == dataclasses.replace(trace, steps=tuple(dataclasses.replace(s, node=None) for s in trace.steps))
+    assert all(isinstance(step["delay"], str) for step in trace_to_data(trace)["steps"])
+
+
+@pytest.mark.parametrize("spelling", [1, 0.5, "1s", "1.0", "1000ms", {"num": 1, "den": 1}, {"seconds": "1"}, "inf", True])
+def test_a_time_has_one_spelling_in_trace_json(spelling):
+    """A time in trace JSON is an exact string ("1", "29999/1000") or null;
+    any other spelling is bad input that names the step, the field and what
+    to write."""
+    plan = load_plan(str(CASES / "ghost.yaml"))
+    data = trace_to_data(verify_zone(plan).trace)
+    data["steps"][0]["delay"] = spelling
+    with pytest.raises(InputError) as caught:
+        trace_from_data({"plan": plan.path, "trace": data})
+    text = str(caught.value)
+    assert "step 1: delay" in text and "is not a time of trace JSON" in text
+    assert 'such as "30" or "29999/1000"' in text and "null for infinity" in text
 
 
 # -- random small domains ----------------------------------------------------------
