@@ -183,7 +183,8 @@ class Transition:
     def dmin(self) -> Fraction:
         """The lower delay bound (0 for events and actions)."""
         if self.kind in (Kind.TEMPORAL, Kind.RELIABLE):
-            assert self.min_delay is not None
+            if self.min_delay is None:
+                raise ValueError(f"the {self.kind.value} {self.name} has no MIN-DELAY")
             return self.min_delay
         return Fraction(0)
 

@@ -129,6 +129,20 @@ def parse_time_text(text: str) -> Fraction:
     return Fraction(number) * factor
 
 
+#: The units times are written in, largest first.
+_WRITTEN_UNITS = (("s", Fraction(1)), ("ms", Fraction(1, 1000)), ("us", Fraction(1, 10**6)))
+
+
+def _in_largest_unit(value: Fraction) -> tuple[Fraction, str]:
+    """``value`` in the largest unit of :data:`_WRITTEN_UNITS` in which it is
+    at least 1 in magnitude (microseconds below that)."""
+    for unit, factor in _WRITTEN_UNITS[:-1]:
+        if abs(value / factor) >= 1:
+            return value / factor, unit
+    unit, factor = _WRITTEN_UNITS[-1]
+    return value / factor, unit
+
+
 def format_time(value: Time) -> str:
     """A readable exact time: ``30 s``, ``500 ms``, ``29.999 s``, ``inf``.
 
@@ -139,11 +153,8 @@ def format_time(value: Time) -> str:
         return "inf"
     if value == 0:
         return "0 s"
-    for unit, factor in (("s", Fraction(1)), ("ms", Fraction(1, 1000)), ("us", Fraction(1, 10**6))):
-        scaled = value / factor
-        if abs(scaled) >= 1 or unit == "us":
-            return f"{_decimal_text(scaled)} {unit}"
-    raise AssertionError("unreachable")
+    scaled, unit = _in_largest_unit(value)
+    return f"{_decimal_text(scaled)} {unit}"
 
 
 def time_text(value: Fraction) -> str:
@@ -156,14 +167,11 @@ def time_text(value: Fraction) -> str:
         raise ValueError(f"a negative time {value}")
     if value == 0:
         return "0s"
-    for unit, factor in (("s", Fraction(1)), ("ms", Fraction(1, 1000)), ("us", Fraction(1, 10**6))):
-        scaled = value / factor
-        if scaled >= 1 or unit == "us":
-            text = exact_decimal(scaled)
-            if text is None:
-                raise ValueError(f"the time {value} s has no exact decimal form")
-            return f"{text}{unit}"
-    raise AssertionError("unreachable")
+    scaled, unit = _in_largest_unit(value)
+    text = exact_decimal(scaled)
+    if text is None:
+        raise ValueError(f"the time {value} s has no exact decimal form")
+    return f"{text}{unit}"
 
 
 def exact_text(value: Time) -> str | None:

@@ -43,6 +43,11 @@ Time is exact: every bound is an integer number of ticks of a grid at least
 as fine as 1 us that divides every bound of the plan; random draws are
 rounded to it. Runs are reproducible: run ``k`` of seed ``S`` uses its own
 ``random.Random`` seeded from ``(S, k)``.
+
+The report types are in :mod:`circa_verify.simulate.report`, the time grid
+in :mod:`circa_verify.simulate.timing`, the replay of a counterexample in
+:mod:`circa_verify.simulate.replay`; :mod:`circa_verify.reports.simulation`
+renders the report.
 """
 
 from __future__ import annotations
@@ -140,7 +145,8 @@ class _Context:
             return int(rng.expovariate(1.0 / self.event_mean)) if self.event_mean > 0 else 0
         if t.kind is Kind.RELIABLE:
             hi = self.dmax[t.name]
-            assert hi is not None
+            if hi is None:
+                raise RuntimeError(f"internal error: the reliable temporal {t.name} has no MAX-DELAY")
             if rng.random() < p:
                 return lo if rng.random() < 0.5 else hi
             return rng.randint(lo, hi)
@@ -272,7 +278,8 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
 
         if pick == _RTS:
             # the executing action takes effect now, in the world as it is now
-            assert executing is not None
+            if executing is None:
+                raise RuntimeError("internal error: the RTS acts with no action executing")
             rule = executing.rule
             action = ctx.actions[rule]
             ghost = executing.left
@@ -427,7 +434,8 @@ def _build_trace(ctx: _Context, run: _Run, engine: str = "simulate") -> Trace:
         previous_time = when
         if state is not None:
             previous_state = state
-    assert run.reason is not None
+    if run.reason is None:
+        raise RuntimeError("internal error: a trace is built only for a failing run")
     return Trace(engine=engine, initial=_pairs(world, run.initial) or (), steps=tuple(steps), reason=run.reason,
                  initial_rule=world.rule_of(run.initial))
 

@@ -87,7 +87,8 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
             checks.append(ReplayCheck(number, step.transition, now, False, f"negative delay {step.delay}"))
             break
         now += step.delay
-        assert state is not None
+        if state is None:
+            raise RuntimeError("internal error: the replay went on past FAILURE")
         problems = []
         if region is not None:
             longest[region] = max(longest.get(region, Fraction(0)), now - episode)
