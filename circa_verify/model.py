@@ -17,12 +17,13 @@ from fractions import Fraction
 from typing import Iterator, Mapping
 
 __all__ = [
-    "Span",
+    "SourceLocation",
     "Kind",
     "canon_name",
     "canon_value",
     "Feature",
     "Literal",
+    "conjunction_text",
     "Outcome",
     "Transition",
     "Domain",
@@ -56,8 +57,13 @@ def canon_value(text: str) -> str:
 
 
 @dataclass(frozen=True)
-class Span:
-    """Where a piece of the model was written: file, 1-based line and column."""
+class SourceLocation:
+    """A place in a file the user wrote: the path, 1-based line and column.
+
+    The one location type: where a piece of the model was written (its
+    ``span``) and where bad input was found (:class:`InputError`). Its JSON
+    form is ``{"path", "line", "column"}``.
+    """
 
     path: str
     line: int
@@ -89,7 +95,7 @@ class Feature:
 
     name: str
     values: tuple[str, ...]
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
     declared: bool = field(default=True, compare=False)
 
     @property
@@ -110,7 +116,7 @@ class Literal:
     allowed: frozenset[str]
     negated: bool = False
     written: tuple[str, ...] = ()
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     def holds(self, value: str) -> bool:
         return value in self.allowed
@@ -122,6 +128,16 @@ class Literal:
         else:
             text = f"({self.feature} (ONE-OF {' '.join(shown)}))"
         return f"(NOT {text})" if self.negated else text
+
+
+def conjunction_text(literals: tuple[Literal, ...]) -> str:
+    """A conjunction of literals as the seed writes it: ``T`` when empty, the
+    literal alone, else ``(AND ...)``."""
+    if not literals:
+        return "T"
+    if len(literals) == 1:
+        return str(literals[0])
+    return "(AND " + " ".join(str(lit) for lit in literals) + ")"
 
 
 @dataclass(frozen=True)
@@ -157,7 +173,7 @@ class Transition:
     min_delay: Fraction | None = None
     max_delay: Fraction | None = None
     wcet: Fraction | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     @property
     def volitional(self) -> bool:
@@ -167,7 +183,8 @@ class Transition:
     def dmin(self) -> Fraction:
         """The lower delay bound (0 for events and actions)."""
         if self.kind in (Kind.TEMPORAL, Kind.RELIABLE):
-            assert self.min_delay is not None
+            if self.min_delay is None:
+                raise ValueError(f"the {self.kind.value} {self.name} has no MIN-DELAY")
             return self.min_delay
         return Fraction(0)
 
@@ -245,22 +262,15 @@ class Rule:
     index: int
     test: tuple[tuple[Literal, ...], ...]
     action: str
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
     def holds(self, state: Mapping[str, str]) -> bool:
         return any(all(lit.holds(state[lit.feature]) for lit in cube) for cube in self.test)
 
     def describe_test(self) -> str:
-        def cube_text(cube: tuple[Literal, ...]) -> str:
-            if not cube:
-                return "T"
-            if len(cube) == 1:
-                return str(cube[0])
-            return "(AND " + " ".join(str(lit) for lit in cube) + ")"
-
         if len(self.test) == 1:
-            return cube_text(self.test[0])
-        return "(OR " + " ".join(cube_text(c) for c in self.test) + ")"
+            return conjunction_text(self.test[0])
+        return "(OR " + " ".join(conjunction_text(c) for c in self.test) + ")"
 
 
 @dataclass(frozen=True)
@@ -269,7 +279,7 @@ class Schedule:
 
     test_time: Fraction = Fraction(0)
     loop: tuple[int, ...] = ()
-    span: Span | None = field(default=None, compare=False)
+    span: SourceLocation | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -284,9 +294,9 @@ class Plan:
     response: tuple[tuple[str, Fraction], ...] = ()
     engine: str | None = None
     certificate: str | None = None
-    spans: tuple[tuple[str, Span], ...] = field(default=(), compare=False)
+    spans: tuple[tuple[str, SourceLocation], ...] = field(default=(), compare=False)
 
-    def span_of(self, key: str) -> Span | None:
+    def span_of(self, key: str) -> SourceLocation | None:
         return dict(self.spans).get(key)
 
     def iter_rules(self) -> Iterator[Rule]:

@@ -44,7 +44,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Sequence, Union
 
-from .times import exact_decimal, parse_time_text
+from .times import decimal_text, parse_time_text
 
 __all__ = [
     "TimeLike",
@@ -86,24 +86,12 @@ def _time(value: TimeLike, what: str) -> Fraction:
     return result
 
 
-def _decimal(value: Fraction) -> str:
-    """Exact decimal text of a time (the domain language has no fractions).
-
-    >>> _decimal(Fraction(151, 20)), _decimal(Fraction(30))
-    ('7.55', '30')
-    """
-    text = exact_decimal(value)
-    if text is None:
-        raise ValueError(f"{value} s has no exact decimal form; give times in decimals")
-    return text
-
-
 def _seconds(value: Fraction) -> str:
-    return f"{_decimal(value)} [seconds]"
+    return f"{decimal_text(value)} [seconds]"
 
 
 def _yaml_time(value: Fraction) -> str:
-    return f"{_decimal(value)}s"
+    return f"{decimal_text(value)}s"
 
 
 def _check_size(n: int, what: str, least: int = 1) -> None:
@@ -118,7 +106,7 @@ def _alarms_domain(n: int, deadline: Fraction, wcet: Fraction) -> str:
     lines = [
         f";; The alarms family, n = {n} (circa_verify.language.families.alarms; issue 4).",
         ";; Each alarm may ring once (off -> on), must be answered (on -> handled)",
-        f";; within {_decimal(deadline)} s of ringing, and is answered by its own action.",
+        f";; within {decimal_text(deadline)} s of ringing, and is answered by its own action.",
         f";; {n} features of 3 values: {3**n} states, all reachable.",
         f"DOMAIN alarms-{n}",
         "",
@@ -146,6 +134,17 @@ def _alarms_domain(n: int, deadline: Fraction, wcet: Fraction) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _alarm_times(n: int, deadline: TimeLike, wcet: TimeLike, test_time: TimeLike) -> tuple[Fraction, Fraction, Fraction]:
+    """The checked size and times of an alarms model: deadline, wcet and test time in seconds."""
+    _check_size(n, "n")
+    deadline_s = _time(deadline, "deadline")
+    wcet_s = _time(wcet, "wcet")
+    test_s = _time(test_time, "test_time")
+    if deadline_s <= 0 or wcet_s <= 0:
+        raise ValueError("deadline and wcet must be positive")
+    return deadline_s, wcet_s, test_s
+
+
 def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time: TimeLike = 0,
            stem: str | None = None) -> tuple[str, str]:
     """The alarms family member of size ``n`` with its controller.
@@ -160,12 +159,7 @@ def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time
     >>> "MIN-DELAY: 10 [seconds]" in domain, "do: answer-2" in plan
     (True, True)
     """
-    _check_size(n, "n")
-    deadline_s = _time(deadline, "deadline")
-    wcet_s = _time(wcet, "wcet")
-    test_s = _time(test_time, "test_time")
-    if deadline_s <= 0 or wcet_s <= 0:
-        raise ValueError("deadline and wcet must be positive")
+    deadline_s, wcet_s, test_s = _alarm_times(n, deadline, wcet, test_time)
     stem = stem or f"alarms-{n}"
     rules = []
     for k in range(1, n + 1):
@@ -174,10 +168,10 @@ def alarms(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCET, test_time
     r = test_s + wcet_s
     plan = "\n".join([
         f"# alarms family, n = {n}: serve the lowest-numbered ringing alarm.",
-        f"# r = {_decimal(test_s)} + {_decimal(wcet_s)} s per TAP, each TAP once: "
-        f"R = (n + 1) * r = {_decimal((n + 1) * r)} s for every rule;",
-        f"# the latency bounds verify iff deadline > (2n - 1) * R = {_decimal(alarms_latency_threshold(n, wcet_s, test_s))} s"
-        f" (deadline here: {_decimal(deadline_s)} s).",
+        f"# r = {decimal_text(test_s)} + {decimal_text(wcet_s)} s per TAP, each TAP once: "
+        f"R = (n + 1) * r = {decimal_text((n + 1) * r)} s for every rule;",
+        f"# the latency bounds verify iff deadline > (2n - 1) * R = {decimal_text(alarms_latency_threshold(n, wcet_s, test_s))} s"
+        f" (deadline here: {decimal_text(deadline_s)} s).",
         f"domain: {stem}.circa",
         "controller:",
         *rules,
@@ -192,12 +186,7 @@ def alarms_domain_only(n: int, deadline: TimeLike, *, wcet: TimeLike = ALARM_WCE
                        stem: str | None = None) -> tuple[str, str]:
     """The alarms domain of size ``n`` and a plan with no controller (the
     planner synthesizes one), keeping the test time."""
-    _check_size(n, "n")
-    deadline_s = _time(deadline, "deadline")
-    wcet_s = _time(wcet, "wcet")
-    test_s = _time(test_time, "test_time")
-    if deadline_s <= 0 or wcet_s <= 0:
-        raise ValueError("deadline and wcet must be positive")
+    deadline_s, wcet_s, test_s = _alarm_times(n, deadline, wcet, test_time)
     stem = stem or f"alarms-{n}"
     plan = "\n".join([
         f"# alarms family, n = {n}, no controller: circa-verify synthesizes one.",
@@ -294,20 +283,13 @@ TEMPORAL part-falls-off-conveyor
   POSTCONDS: ((failure T))
   MIN-DELAY: 45 [seconds]
 """
-    if known:
-        text += f"""
-ACTION pickup-known-part-from-conveyor
+    for grip, types in (("known", known), ("unknown", unknown)):
+        if types:
+            text += f"""
+ACTION pickup-{grip}-part-from-conveyor
   PRECONDS: ((part-on-conveyor T) (part-in-gripper nil)
-             (type-of-conveyor-part {_one_of(known)}))
-  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper known) (robot-position over-conveyor))
-  WORST-CASE-EXEC-TIME: 1.0 [seconds]
-"""
-    if unknown:
-        text += f"""
-ACTION pickup-unknown-part-from-conveyor
-  PRECONDS: ((part-on-conveyor T) (part-in-gripper nil)
-             (type-of-conveyor-part {_one_of(unknown)}))
-  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper unknown) (robot-position over-conveyor))
+             (type-of-conveyor-part {_one_of(types)}))
+  POSTCONDS: ((part-on-conveyor nil) (part-in-gripper {grip}) (robot-position over-conveyor))
   WORST-CASE-EXEC-TIME: 1.0 [seconds]
 """
     text += """

@@ -43,186 +43,30 @@ Time is exact: every bound is an integer number of ticks of a grid at least
 as fine as 1 us that divides every bound of the plan; random draws are
 rounded to it. Runs are reproducible: run ``k`` of seed ``S`` uses its own
 ``random.Random`` seeded from ``(S, k)``.
+
+The report types are in :mod:`circa_verify.simulate.report`, the time grid
+in :mod:`circa_verify.simulate.timing`, the replay of a counterexample in
+:mod:`circa_verify.simulate.replay`; :mod:`circa_verify.reports.simulation`
+renders the report.
 """
 
 from __future__ import annotations
 
-import math
 import random
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Callable, Mapping, NamedTuple, Sequence
+from typing import Callable, NamedTuple
 
-from ..semantics.bounds import default_loop, response_bounds, rule_runtimes, rule_timings
 from ..language.errors import InputError
-from ..model import Kind, Plan, Transition
-from ..results import REASON_KINDS, Reason, Trace, TraceStep
 from ..language.times import format_time
+from ..model import Kind, Plan, Transition
+from ..results import Reason, Trace, TraceStep
+from ..semantics.bounds import default_loop, response_bounds, rule_runtimes
 from ..semantics.world import State, World
+from .report import TRANSITION_KINDS, Distributions, RuleResponse, SimulationReport
+from .timing import check_simulable, default_horizon, largest_finite_bound, plan_times, time_grid, to_ticks
 
-__all__ = [
-    "Distributions",
-    "RuleResponse",
-    "ReplayCheck",
-    "SimulationReport",
-    "simulate",
-    "default_horizon",
-    "largest_finite_bound",
-    "replay",
-    "replay_trace",
-    "trace_from_json",
-    "render_simulation",
-    "format_trace",
-]
-
-#: The coarsest time grid the simulator draws on (1 us).
-BASE_TICK = Fraction(1, 1_000_000)
-_KINDS = ("event", "temporal", "reliable-temporal", "action", "ghost")
-
-
-@dataclass(frozen=True)
-class Distributions:
-    """How the randomized world and RTS draw their delays (all settable).
-
-    ``event_mean``: mean of an event's exponential delay after it becomes
-    enabled. ``temporal_mean``: mean extra delay of a temporal after its
-    MIN-DELAY; ``temporal_shape`` ``"exponential"`` or ``"uniform"`` (on
-    ``[0, 2 * temporal_mean]``). Reliable temporals are uniform in their
-    bounds, action execution times uniform in ``(0, WCET]``.
-    ``bound_probability``: chance that a draw is exactly at a bound
-    (a temporal's MIN-DELAY, either bound of a reliable temporal, an action's
-    WCET, the previous slot's full length at the start).
-    """
-
-    event_mean: Fraction
-    temporal_mean: Fraction
-    temporal_shape: str = "exponential"
-    bound_probability: float = 0.05
-
-    def describe(self) -> str:
-        shape = "exponential" if self.temporal_shape == "exponential" else f"uniform on [0, {format_time(2 * self.temporal_mean)}]"
-        return (f"events: exponential, mean {format_time(self.event_mean)}; "
-                f"temporals: MIN-DELAY + {shape} extra, mean {format_time(self.temporal_mean)}; "
-                f"reliable temporals: uniform in [MIN-DELAY, MAX-DELAY]; actions: uniform in (0, WCET]; "
-                f"exactly at a bound with probability {self.bound_probability:g}")
-
-
-@dataclass(frozen=True)
-class RuleResponse:
-    """The worst observed response of one TAP against its bound ``R``.
-
-    A response is the time from the start of an episode of the rule
-    (SEMANTICS.md section 2) to its action taking effect, the world having
-    stayed in the rule's states all along. ``worst`` is None when no response
-    was observed. ``exceeded``: a response longer than ``R`` was seen (only
-    possible when the plan states an ``R`` below what its loop delivers).
-    """
-
-    rule: int
-    action: str
-    bound: Fraction
-    worst: Fraction | None
-    count: int
-
-    @property
-    def exceeded(self) -> bool:
-        return self.worst is not None and self.worst > self.bound
-
-
-@dataclass(frozen=True)
-class ReplayCheck:
-    """One step of a replay: what the simulated world checked, and whether
-    the step was possible there."""
-
-    step: int
-    transition: str
-    time: Fraction
-    ok: bool
-    message: str
-
-
-@dataclass(frozen=True)
-class SimulationReport:
-    """What a simulation (or a replay) saw.
-
-    ``traces`` holds the first failing runs (at most ``keep_traces`` of
-    them) as :class:`~circa_verify.results.Trace` objects with
-    ``engine="simulate"``, ``failing_runs`` the index of every failing run.
-    """
-
-    plan_path: str
-    runs: int
-    seed: int | None
-    horizon: Fraction
-    tick: Fraction
-    simulated_time: Fraction
-    transitions: tuple[tuple[str, int], ...]
-    tests: int
-    responses: tuple[RuleResponse, ...]
-    failures: int
-    failing_runs: tuple[int, ...]
-    traces: tuple[Trace, ...]
-    distributions: Distributions | None
-    reasons: tuple[tuple[str, int], ...] = ()
-    replay: tuple[ReplayCheck, ...] | None = None
-    replay_source: str | None = None
-    plan: Plan | None = field(default=None, compare=False, repr=False)
-
-    @property
-    def failed(self) -> bool:
-        return self.failures > 0
-
-    def transition_count(self, kind: str) -> int:
-        return dict(self.transitions).get(kind, 0)
-
-
-# -- time grid and defaults ------------------------------------------------------
-
-def _plan_times(plan: Plan) -> list[Fraction]:
-    times: list[Fraction] = [plan.schedule.test_time]
-    for t in plan.domain.transitions:
-        for value in (t.min_delay, t.max_delay, t.wcet):
-            if value is not None:
-                times.append(value)
-    times.extend(value for _, value in plan.response)
-    if plan.rules:
-        times.extend(response_bounds(plan))
-    return times
-
-
-def largest_finite_bound(plan: Plan) -> Fraction:
-    """The largest finite delay bound of the domain and plan: MIN-DELAY,
-    MAX-DELAY, WCET, test time and every response bound ``R``."""
-    return max(_plan_times(plan), default=Fraction(0))
-
-
-def default_horizon(plan: Plan) -> Fraction:
-    """Three times :func:`largest_finite_bound` (1 s if every bound is 0)."""
-    largest = largest_finite_bound(plan)
-    return 3 * largest if largest > 0 else Fraction(1)
-
-
-def _grid(values: Sequence[Fraction]) -> Fraction:
-    denominator = BASE_TICK.denominator
-    for value in values:
-        denominator = denominator * value.denominator // math.gcd(denominator, value.denominator)
-    return Fraction(1, denominator)
-
-
-def _ticks(value: Fraction, tick: Fraction) -> int:
-    scaled = value / tick
-    if scaled.denominator != 1:
-        raise ValueError(f"{value} is not on the grid {tick}")
-    return scaled.numerator
-
-
-def _check_plan(plan: Plan) -> None:
-    if plan.rules is None:
-        raise InputError(f"{plan.path} has no controller to simulate", hint="run 'circa-verify synth' first")
-    runtimes = rule_runtimes(plan.domain, plan.rules, plan.schedule.test_time)
-    for rule, runtime in zip(plan.rules, runtimes):
-        if runtime <= 0:
-            raise InputError(f"rule {rule.index} ({rule.action}) has runtime 0: the loop would stop time")
+__all__ = ["simulate"]
 
 
 # -- the simulation context: everything fixed for a plan ------------------------------
@@ -231,7 +75,7 @@ class _Context:
     """The plan compiled to integer ticks, shared by every run."""
 
     def __init__(self, plan: Plan, horizon: Fraction, dist: Distributions) -> None:
-        _check_plan(plan)
+        check_simulable(plan)
         self.plan = plan
         self.dist = dist
         rules = plan.rules or ()
@@ -239,18 +83,18 @@ class _Context:
         self.rules = rules
         self.loop = plan.schedule.loop or default_loop(len(rules))
         self.bounds = response_bounds(plan)
-        self.tick = _grid(_plan_times(plan) + [horizon])
+        self.tick = time_grid(plan_times(plan) + [horizon])
         tick = self.tick
-        self.horizon = _ticks(horizon, tick)
-        self.test_ticks = _ticks(plan.schedule.test_time, tick)
-        self.runtimes = [_ticks(r, tick) for r in rule_runtimes(plan.domain, rules, plan.schedule.test_time)]
+        self.horizon = to_ticks(horizon, tick)
+        self.test_ticks = to_ticks(plan.schedule.test_time, tick)
+        self.runtimes = [to_ticks(r, tick) for r in rule_runtimes(plan.domain, rules, plan.schedule.test_time)]
         self.nonvolitional: tuple[Transition, ...] = plan.domain.nonvolitional
         self.actions = [plan.domain.transition(rule.action) for rule in rules]
-        self.wcet = [_ticks(a.wcet or Fraction(0), tick) for a in self.actions]
+        self.wcet = [to_ticks(a.wcet or Fraction(0), tick) for a in self.actions]
         self.event_mean = float(dist.event_mean / tick)
         self.temporal_mean = float(dist.temporal_mean / tick)
-        self.dmin = {t.name: _ticks(t.dmin, tick) for t in self.nonvolitional}
-        self.dmax = {t.name: (None if t.dmax is None else _ticks(t.dmax, tick)) for t in self.nonvolitional}
+        self.dmin = {t.name: to_ticks(t.dmin, tick) for t in self.nonvolitional}
+        self.dmax = {t.name: (None if t.dmax is None else to_ticks(t.dmax, tick)) for t in self.nonvolitional}
         # INITIAL is a conjunction of literals, so the initial states are a
         # product of per-feature value sets: drawing each feature uniformly
         # from its set draws an initial state uniformly, without enumerating.
@@ -301,7 +145,8 @@ class _Context:
             return int(rng.expovariate(1.0 / self.event_mean)) if self.event_mean > 0 else 0
         if t.kind is Kind.RELIABLE:
             hi = self.dmax[t.name]
-            assert hi is not None
+            if hi is None:
+                raise RuntimeError(f"internal error: the reliable temporal {t.name} has no MAX-DELAY")
             if rng.random() < p:
                 return lo if rng.random() < 0.5 else hi
             return rng.randint(lo, hi)
@@ -433,7 +278,8 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
 
         if pick == _RTS:
             # the executing action takes effect now, in the world as it is now
-            assert executing is not None
+            if executing is None:
+                raise RuntimeError("internal error: the RTS acts with no action executing")
             rule = executing.rule
             action = ctx.actions[rule]
             ghost = executing.left
@@ -588,7 +434,8 @@ def _build_trace(ctx: _Context, run: _Run, engine: str = "simulate") -> Trace:
         previous_time = when
         if state is not None:
             previous_state = state
-    assert run.reason is not None
+    if run.reason is None:
+        raise RuntimeError("internal error: a trace is built only for a failing run")
     return Trace(engine=engine, initial=_pairs(world, run.initial) or (), steps=tuple(steps), reason=run.reason,
                  initial_rule=world.rule_of(run.initial))
 
@@ -647,7 +494,7 @@ def simulate(plan: Plan, *, runs: int, seed: int, horizon: Fraction | None = Non
         raise InputError(f"the horizon must be positive, not {format_time(horizon)}")
     dist = _distributions(plan, event_mean, temporal_mean, temporal_shape, bound_probability)
     ctx = _Context(plan, horizon, dist)
-    counts = {kind: 0 for kind in _KINDS}
+    counts = {kind: 0 for kind in TRANSITION_KINDS}
     reasons: dict[str, int] = {}
     tests = 0
     total_time = 0
@@ -686,426 +533,3 @@ def simulate(plan: Plan, *, runs: int, seed: int, horizon: Fraction | None = Non
         responses=responses, failures=len(failing), failing_runs=tuple(failing), traces=tuple(traces),
         distributions=dist, reasons=tuple(sorted(reasons.items())), plan=plan)
 
-
-# -- replay of a counterexample ----------------------------------------------------
-
-def trace_from_json(data: Mapping[str, Any]) -> Trace:
-    """A :class:`~circa_verify.results.Trace` from the JSON the renderer
-    writes (``circa-verify --format json``): either the verdict object (with
-    a ``trace`` member) or the trace itself. Times are exact decimal strings
-    or numbers; ``null`` is infinity."""
-    if not isinstance(data, Mapping):
-        raise InputError("the replay file is not a JSON object")
-    body: Any = data
-    for key in ("trace", "counterexample"):
-        if isinstance(body, Mapping) and isinstance(body.get(key), Mapping):
-            body = body[key]
-    if isinstance(body, Mapping) and isinstance(body.get("verdicts"), list) and body["verdicts"]:
-        return trace_from_json(body["verdicts"][0])
-    if isinstance(body, Mapping) and isinstance(body.get("results"), list) and body["results"]:
-        return trace_from_json(body["results"][0])
-    if not isinstance(body, Mapping) or not isinstance(body.get("steps"), list):
-        raise InputError("the replay file has no counterexample trace (no 'steps' list)",
-                         hint="write one with: circa-verify PLAN.yaml --engine zone --format json > TRACE.json")
-    steps = []
-    for number, item in enumerate(body["steps"], 1):
-        if not isinstance(item, Mapping) or "transition" not in item:
-            raise InputError(f"step {number} of the replay file has no transition")
-        steps.append(TraceStep(
-            transition=str(item["transition"]),
-            kind=str(item.get("kind", "")),
-            dmin=_json_time(item.get("dmin"), number),
-            dmax=_json_time(item.get("dmax"), number),
-            state=_json_state(item.get("state", item.get("after"))),
-            changed=tuple(_json_changed(item.get("changed", ()))),
-            delay=_json_time(item.get("delay"), number),
-            ghost=item.get("ghost") if isinstance(item.get("ghost"), str) else None,
-            rule=item.get("rule") if isinstance(item.get("rule"), int) else None,
-            note=str(item.get("note", "") or ""),
-        ))
-    reason_data = body.get("reason") if isinstance(body.get("reason"), Mapping) else {}
-    kind = str(reason_data.get("kind", "failure-outcome"))
-    if kind not in REASON_KINDS:
-        kind = "failure-outcome"
-    rules = reason_data.get("rules") or ()
-    reason = Reason(
-        kind, str(reason_data.get("message", "") or ""),
-        transition=reason_data.get("transition") if isinstance(reason_data.get("transition"), str) else None,
-        rules=tuple(r for r in rules if isinstance(r, int)) if isinstance(rules, list) else (),
-        left=_json_time(reason_data.get("left"), 0) if reason_data.get("left") is not None else None,
-        right=_json_time(reason_data.get("right"), 0) if reason_data.get("right") is not None else None,
-        left_label=str(reason_data.get("left_label") or ""),
-        right_label=str(reason_data.get("right_label") or ""),
-        precondition=reason_data.get("precondition") if isinstance(reason_data.get("precondition"), str) else None)
-    return Trace(engine=str(body.get("engine", data.get("engine", "zone"))),
-                 initial=_json_state(body.get("initial")) or (), steps=tuple(steps), reason=reason,
-                 initial_rule=body.get("initial_rule") if isinstance(body.get("initial_rule"), int) else None)
-
-
-def _json_time(value: Any, number: int) -> Fraction | None:
-    if value is None or value == "inf":
-        return None
-    if isinstance(value, bool):
-        raise InputError(f"step {number}: {value!r} is not a time")
-    if isinstance(value, int):
-        return Fraction(value)
-    if isinstance(value, float):
-        return Fraction(str(value))
-    if isinstance(value, Mapping):  # {"num": .., "den": ..} or {"seconds": ".."}
-        if "num" in value and "den" in value:
-            return Fraction(int(value["num"]), int(value["den"]))
-        if "seconds" in value:
-            return _json_time(value["seconds"], number)
-    if isinstance(value, str):
-        from ..language.times import parse_time_text
-
-        text = value.strip().replace(" ", "")
-        try:
-            if "/" in text:
-                return Fraction(text)
-            return parse_time_text(text)
-        except (ValueError, ZeroDivisionError):
-            pass
-    raise InputError(f"step {number}: {value!r} is not a time")
-
-
-def _json_state(value: Any) -> tuple[tuple[str, str], ...] | None:
-    if value is None or value == "FAILURE":
-        return None
-    if isinstance(value, Mapping):
-        return tuple((str(k), str(v)) for k, v in value.items())
-    if isinstance(value, list):
-        return tuple((str(k), str(v)) for k, v in value)
-    raise InputError(f"{value!r} is not a state")
-
-
-def _json_changed(value: Any):
-    if isinstance(value, Mapping):
-        for feature, change in value.items():
-            if isinstance(change, Mapping):
-                yield (str(feature), str(change.get("old", change.get("from"))), str(change.get("new", change.get("to"))))
-            elif isinstance(change, (list, tuple)) and len(change) == 2:
-                yield (str(feature), str(change[0]), str(change[1]))
-        return
-    for item in value or ():
-        if isinstance(item, Mapping):
-            yield (str(item.get("feature")), str(item.get("old", item.get("from"))), str(item.get("new", item.get("to"))))
-        elif isinstance(item, (list, tuple)) and len(item) == 3:
-            yield tuple(str(x) for x in item)
-
-
-def replay(plan: Plan, trace_json: Mapping[str, Any]) -> SimulationReport:
-    """Drive the simulated world along a counterexample read from the JSON of
-    ``circa-verify --engine zone --format json``; see :func:`replay_trace`."""
-    return replay_trace(plan, trace_from_json(trace_json))
-
-
-def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
-    """Drive the simulated world along ``trace`` (its delays are real) and
-    show the failure happen.
-
-    Each step is checked in the world of SEMANTICS.md sections 1 and 2, with
-    this module's own clocks: a nonvolitional transition must be enabled with
-    its clock at least MIN-DELAY, no reliable temporal may be overdue, an
-    action must be the current rule's and land within ``R`` of its episode
-    (a ghost: within ``R`` of the episode it was started in, and only after
-    the world left that rule's states), and the step's outcome must be one
-    the transition has. The report counts one failure iff every step was
-    possible and the world ended in ``FAILURE`` or an ambiguous state.
-    """
-    _check_plan(plan)
-    rules = plan.rules or ()
-    world = World(plan.domain, rules)
-    bounds = response_bounds(plan)
-    checks: list[ReplayCheck] = []
-    counts = {kind: 0 for kind in _KINDS}
-    responses: dict[int, tuple[Fraction, int]] = {}
-
-    def state_of(pairs: tuple[tuple[str, str], ...]) -> State:
-        try:
-            values = {name: value for name, value in pairs}
-            return world.encode({name: values[name] for name in world.names})
-        except KeyError as error:
-            missing = error.args[0] if error.args else "?"
-            raise InputError(f"the trace's state {dict(pairs)} does not fit {plan.domain.path}: {missing} is missing "
-                             f"from it or unknown to the domain",
-                             hint="replay a counterexample of this plan's domain (check --plan names the plan)") from None
-
-    state: State | None = state_of(trace.initial)
-    now = Fraction(0)
-    ok = True
-    if not world.satisfies(state, world.compile(plan.domain.initial)):
-        ok = False
-        checks.append(ReplayCheck(0, "start", now, False, f"{world.describe(state)} is not an initial state"))
-    else:
-        checks.append(ReplayCheck(0, "start", now, True, f"initial state {world.describe(state)}"))
-    since: dict[str, Fraction] = {t.name: now for t in plan.domain.nonvolitional if world.enabled(t, state)}
-    region = world.rule_of(state)
-    episode = now
-    ghost: tuple[int, Fraction] | None = None  # (rule, its episode start)
-    longest: dict[int, Fraction] = {}          # the longest episode per rule
-    reached = False
-    reason = trace.reason
-    steps_out: list[TraceStep] = []
-    if world.ambiguity(state) is not None:
-        reached = True
-    for number, step in enumerate(trace.steps, 1):
-        if not ok or reached:
-            break
-        if step.delay is None:
-            ok = False
-            checks.append(ReplayCheck(number, step.transition, now, False,
-                                      "the step has no delay: only a zone-engine trace (exact delays) can be replayed"))
-            break
-        if step.delay < 0:
-            ok = False
-            checks.append(ReplayCheck(number, step.transition, now, False, f"negative delay {step.delay}"))
-            break
-        now += step.delay
-        assert state is not None
-        problems = []
-        if region is not None:
-            longest[region] = max(longest.get(region, Fraction(0)), now - episode)
-        for t in world.enabled_reliable(state):
-            if t.dmax is not None and now - since[t.name] > t.dmax:
-                problems.append(f"{t.name} is overdue (clock {format_time(now - since[t.name])} > MAX-DELAY {format_time(t.dmax)})")
-        if region is not None and now - episode > bounds[region]:
-            problems.append(f"rule {region}'s response bound is exceeded (episode {format_time(now - episode)} > R {format_time(bounds[region])})")
-        if ghost is not None and now - ghost[1] > bounds[ghost[0]]:
-            problems.append(f"the ghost of rule {ghost[0]} is overdue")
-        try:
-            t = plan.domain.transition(step.transition)
-        except KeyError:
-            ok = False
-            checks.append(ReplayCheck(number, step.transition, now, False, f"{plan.domain.path} has no transition {step.transition}"))
-            break
-        is_ghost = step.kind == "ghost"
-        if t.volitional:
-            if is_ghost:
-                if ghost is None or rules[ghost[0]].action != t.name:
-                    problems.append(f"no ghost of {t.name} is pending")
-            elif ghost is not None:
-                problems.append(f"a ghost of {rules[ghost[0]].action} is pending: no other action can run")
-            elif region is None or rules[region].action != t.name:
-                current = "no rule applies" if region is None else f"the current action is {rules[region].action}"
-                problems.append(f"{t.name} is not the current action ({current})")
-        else:
-            if not world.enabled(t, state):
-                problems.append(f"{t.name} is not enabled in {world.describe(state)}")
-            elif now - since[t.name] < t.dmin:
-                problems.append(f"{t.name}'s clock is {format_time(now - since[t.name])} < MIN-DELAY {format_time(t.dmin)}")
-        # the successor: the trace's state must be one of the outcomes
-        candidates = world.outcomes(t, state)
-        if t.volitional and not world.enabled(t, state):
-            candidates = (None,)
-        wanted = None if step.state is None else state_of(step.state)
-        if wanted not in candidates:
-            problems.append(f"{world.describe(wanted)} is not an outcome of {t.name} in {world.describe(state)}")
-        clock_text = ""
-        if not t.volitional:
-            clock_text = f"clock {format_time(now - since.get(t.name, now))}, MIN-DELAY {format_time(t.dmin)}"
-        elif is_ghost and ghost is not None:
-            clock_text = f"{format_time(now - ghost[1])} after its episode began, R {format_time(bounds[ghost[0]])}"
-        elif region is not None:
-            clock_text = f"{format_time(now - episode)} into the episode, R {format_time(bounds[region])}"
-        if problems:
-            ok = False
-            checks.append(ReplayCheck(number, t.name, now, False, "; ".join(problems)))
-            break
-        checks.append(ReplayCheck(number, t.name, now, True, clock_text or "possible"))
-        kind = "ghost" if is_ghost else t.kind.value
-        counts[kind] = counts.get(kind, 0) + 1
-        old_region = region
-        steps_out.append(step)
-        if wanted is None:
-            reached = True
-            state = None
-            break
-        if t.volitional and not is_ghost and region is not None:
-            worst, count = responses.get(region, (Fraction(0), 0))
-            responses[region] = (max(worst, now - episode), count + 1)
-        for u in plan.domain.nonvolitional:
-            if not world.enabled(u, wanted):
-                since.pop(u.name, None)
-            elif u.name == t.name or u.name not in since:
-                since[u.name] = now
-        state = wanted
-        region = world.rule_of(state)
-        if is_ghost:
-            ghost = None
-            if region != old_region:
-                episode = now
-        elif t.volitional:
-            episode = now
-        else:
-            if region != old_region:
-                if ghost is None and old_region is not None and step.ghost:
-                    ghost = (old_region, episode)   # the action in flight lands later
-                episode = now
-        if world.ambiguity(state) is not None:
-            reached = True
-    if ok and not reached and len(steps_out) == len(trace.steps):
-        checks.append(ReplayCheck(len(trace.steps), "end", now, False,
-                                  f"the trace ends in {world.describe(state)}: no failure reached"))
-    if ok:
-        loop_bounds = [t.response for t in rule_timings(plan.domain, rules, plan.schedule, None)]
-        for i, duration in sorted(longest.items()):
-            if duration > loop_bounds[i]:
-                checks.append(ReplayCheck(len(trace.steps), "note", now, True,
-                                          f"rule {i} ({rules[i].action}) waits {format_time(duration)} in this run: "
-                                          f"allowed by its stated R = {format_time(bounds[i])}, though its TAP loop "
-                                          f"alone responds within {format_time(loop_bounds[i])}"))
-    failed = ok and reached
-    out_trace = Trace("simulate-replay", trace.initial, tuple(steps_out), reason, trace.initial_rule) if failed else None
-    rr = tuple(RuleResponse(i, r.action, bounds[i], responses[i][0] if i in responses else None,
-                            responses.get(i, (0, 0))[1]) for i, r in enumerate(rules))
-    return SimulationReport(
-        plan_path=plan.path, runs=1, seed=None, horizon=now, tick=_grid(_plan_times(plan)), simulated_time=now,
-        transitions=tuple(counts.items()), tests=0, responses=rr, failures=1 if failed else 0,
-        failing_runs=(0,) if failed else (), traces=(out_trace,) if out_trace else (), distributions=None,
-        reasons=((reason.kind, 1),) if failed else (), replay=tuple(checks), replay_source=trace.engine, plan=plan)
-
-
-# -- the summary ----------------------------------------------------------------------
-
-def _table(rows: Sequence[Sequence[str]]) -> list[str]:
-    widths = [max(len(row[c]) for row in rows) for c in range(len(rows[0]))]
-    lines = []
-    for k, row in enumerate(rows):
-        lines.append(("  " + "  ".join(cell.ljust(widths[c]) if c == 0 else cell.rjust(widths[c])
-                                       for c, cell in enumerate(row))).rstrip())
-        if k == 0:
-            lines.append(("  " + "  ".join("-" * w for w in widths)).rstrip())
-    return lines
-
-
-def simulation_data(report: SimulationReport) -> dict:
-    """The report as JSON-ready data (``--format json``): the summary, the
-    worst response per TAP, and each kept failing run as the verifier's
-    trace JSON (times exact strings)."""
-    from ..reports.text import trace_to_data
-
-    data = {
-        "plan": report.plan_path,
-        "runs": report.runs,
-        "seed": report.seed,
-        "horizon": str(report.horizon),
-        "simulated_time": str(report.simulated_time),
-        "tests": report.tests,
-        "transitions": dict(report.transitions),
-        "failures": report.failures,
-        "failing_runs": list(report.failing_runs),
-        "reasons": dict(report.reasons),
-        "responses": [{"rule": r.rule, "action": r.action, "bound": str(r.bound),
-                       "worst": None if r.worst is None else str(r.worst), "count": r.count,
-                       "exceeded": r.exceeded} for r in report.responses],
-        "traces": [trace_to_data(trace) for trace in report.traces],
-    }
-    if report.replay is not None:
-        data["replay"] = [{"step": c.step, "transition": c.transition, "time": str(c.time), "ok": c.ok,
-                           "message": c.message} for c in report.replay]
-    return data
-
-
-def render_simulation_line(report: SimulationReport) -> str:
-    """The outcome in one line (``--quiet``)."""
-    if report.replay is not None:
-        return (f"{report.plan_path}: replay: failure reached at {format_time(report.simulated_time)}"
-                if report.failed else f"{report.plan_path}: replay: the failure did NOT happen")
-    if not report.failures:
-        return f"{report.plan_path}: no failure seen in {report.runs} runs (seed {report.seed})"
-    first = report.failing_runs[0] if report.failing_runs else "?"
-    return (f"{report.plan_path}: FAILURE seen in {report.failures} of {report.runs} runs "
-            f"(seed {report.seed}, first in run {first})")
-
-
-def render_simulation(report: SimulationReport, *, plan: Plan | None = None, traces: bool = True,
-                      trace_renderer: Callable[[Trace], str] | None = None) -> str:
-    """The summary table of a simulation (or a replay), then each kept
-    failing run as a trace in the verifier's format."""
-    lines: list[str] = []
-    if report.replay is not None:
-        lines.append(f"{report.plan_path}: replay of a {report.replay_source} counterexample in the simulated world")
-        for check in report.replay:
-            mark = "ok " if check.ok else "NO "
-            lines.append(f"  {mark} step {check.step:>2} at {format_time(check.time):>10}  {check.transition}: {check.message}")
-        if report.failed:
-            lines.append(f"  failure reached at {format_time(report.simulated_time)}: {report.traces[0].reason.message}")
-        else:
-            lines.append("  the failure did NOT happen in the simulated world")
-    else:
-        lines.append(f"{report.plan_path}: simulated {report.runs} runs (seed {report.seed}, "
-                     f"horizon {format_time(report.horizon)} per run, time grid {format_time(report.tick)})")
-        if report.distributions is not None:
-            lines.append(f"  {report.distributions.describe()}")
-        rows = [("what", "value"),
-                ("runs", str(report.runs)),
-                ("simulated time", format_time(report.simulated_time)),
-                ("TAP tests", str(report.tests))]
-        for kind, count in report.transitions:
-            rows.append((f"{kind}s fired" if kind != "ghost" else "ghost landings", str(count)))
-        rows.append(("failures", str(report.failures)))
-        for kind, count in report.reasons:
-            rows.append((f"  {kind}", str(count)))
-        lines.extend(_table(rows))
-    if report.responses and (report.replay is None or any(r.count for r in report.responses)):
-        lines.append("")
-        lines.append("  worst observed response per TAP (episode start to action), against its bound R:")
-        exceeded = [r for r in report.responses if r.exceeded]
-        rows = [("rule", "action", "responses", "worst", "R") + (("",) if exceeded else ())]
-        for r in report.responses:
-            rows.append((str(r.rule), r.action, str(r.count), format_time(r.worst) if r.worst is not None else "-",
-                         format_time(r.bound)) + (("EXCEEDS R" if r.exceeded else "",) if exceeded else ()))
-        lines.extend(_table(rows))
-        for r in exceeded:
-            lines.append(f"  warning: rule {r.rule} ({r.action}) responded after {format_time(r.worst)}, later than "
-                         f"its R = {format_time(r.bound)}: the loop does not deliver the response bound the plan "
-                         f"states, so a verdict that assumes it does not hold for this loop")
-    if report.replay is None:
-        lines.append("")
-        if report.failures:
-            shown = ", ".join(str(k) for k in report.failing_runs[:10])
-            more = "" if report.failures <= 10 else f" and {report.failures - 10} more"
-            lines.append(f"FAILURE SEEN in {report.failures} of {report.runs} runs (runs {shown}{more})")
-            if traces and report.traces and report.failures > len(report.traces):
-                lines.append(f"  the first {len(report.traces)} failing runs follow; run k alone repeats with "
-                             f"--seed {report.seed} (simulate(..., first_run=k, runs=1))")
-        else:
-            lines.append(f"no failure seen in {report.runs} runs (a simulation proves nothing; the engines do)")
-    if traces and report.traces:
-        render = trace_renderer or _default_trace_renderer(plan or report.plan)
-        label = "replayed run" if report.replay is not None else "run"
-        for k, trace in enumerate(report.traces):
-            lines.append("")
-            index = report.failing_runs[k] if k < len(report.failing_runs) else k
-            lines.append(f"{label} {index}:")
-            lines.append(render(trace).rstrip("\n"))
-    return "\n".join(lines) + "\n"
-
-
-def _default_trace_renderer(plan: Plan | None) -> Callable[[Trace], str]:
-    """The shared text renderer (:func:`circa_verify.reports.text.render_trace`),
-    so a simulated run prints exactly like an engine's counterexample."""
-    if plan is not None:
-        try:
-            from ..reports.text import render_trace
-        except ImportError:
-            render_trace = None
-        if render_trace is not None:
-            return lambda trace: render_trace(plan, trace)
-    return format_trace
-
-
-def format_trace(trace: Trace) -> str:
-    """A plain rendering of a trace (used until the shared renderer exists)."""
-    lines = [f"counterexample ({trace.engine}), from the initial state "
-             + ", ".join(f"{f}={v}" for f, v in trace.initial)]
-    for number, step in enumerate(trace.steps, 1):
-        delay = "" if step.delay is None else f"after {format_time(step.delay)}: "
-        change = ", ".join(f"{f} {a} -> {b}" for f, a, b in step.changed)
-        target = "FAILURE" if step.state is None else (change or "no change")
-        lines.append(f"  {number:>2}. {delay}{step.transition} [{step.kind}] -> {target}")
-        if step.note:
-            lines.append(f"      {step.note}")
-    lines.append(f"  why: {trace.reason.kind}: {trace.reason.message}")
-    return "\n".join(lines)
