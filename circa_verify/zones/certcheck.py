@@ -23,6 +23,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
+from ..language.times import parse_exact_text
 from ..semantics.bounds import response_bounds
 from ..model import Plan
 from ..semantics.world import World
@@ -50,12 +51,11 @@ def _evidence(cert: Any) -> dict:
 
 
 def _time(text: Any, where: str) -> Fraction:
-    if not isinstance(text, str):
-        raise _Invalid(f"{where}: a time must be a string such as \"29999/1000\", not {text!r}")
+    """A time of the evidence, in the one exact JSON form of :mod:`circa_verify.language.times`."""
     try:
-        return Fraction(text)
-    except (ValueError, ZeroDivisionError):
-        raise _Invalid(f"{where}: {text!r} is not an exact number") from None
+        return parse_exact_text(text)
+    except ValueError as error:
+        raise _Invalid(f"{where}: {error}") from None
 
 
 def _apply_invariant(zone: QZone, index: dict[str, int], bounds) -> bool:
@@ -91,7 +91,9 @@ def _check(cert: dict, plan: Plan) -> dict[str, int]:
     if evidence.get("clocks") != clocks:
         raise _Invalid(f"the certificate's clocks {evidence.get('clocks')} are not the plan's {clocks}")
     stated_response = evidence.get("response")
-    if stated_response is not None and [Fraction(str(r)) for r in stated_response] != list(response):
+    if not (stated_response is None or isinstance(stated_response, list)):
+        raise _Invalid(f"the stated response bounds {stated_response!r} are not a list")
+    if stated_response is not None and [_time(r, "response") for r in stated_response] != list(response):
         raise _Invalid(f"stale: the certificate assumes R = {stated_response}, the plan gives "
                        f"{[str(r) for r in response]}")
     index = {"0": 0} | {name: k + 1 for k, name in enumerate(clocks)}
