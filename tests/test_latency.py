@@ -204,7 +204,7 @@ def test_fine_grained_times_take_either_bound_computation(monkeypatch, explicit_
     """Many threshold sets (R = 30 ms against deadlines in seconds): the
     bounds on enumerated nodes and on threshold sets give the same verdict,
     the reference's."""
-    import circa_verify.latency.engine as latency
+    import circa_verify.latency.timed as latency
     from alarms import alarms_plan
 
     monkeypatch.setattr(latency, "EXPLICIT_NODES", explicit_nodes)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 
-import circa_verify.latency.engine as latency
+import circa_verify.latency.timed as latency
 from circa_verify.certify.certificate import write_certificate
 from circa_verify.certify.checker import check_certificate
 from circa_verify.latency.engine import verify_latency

@@ -38,13 +38,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
+import itertools
+from typing import Callable, Iterable, Iterator, Sequence
 
-import networkx as nx
-
+from . import definitions
 from .bounds import response_bounds
+from .definitions import enabling_edges, is_preempted, latency_lower_bounds, node_dwell, plan_dwell_terms
+from .regions import StateRegions
 from ..model import Plan, Transition
-from ..language.times import format_time, time_lt
+from ..language.times import format_time
 from .world import State, World
 
 __all__ = [
@@ -56,8 +58,6 @@ __all__ = [
     "dwell",
     "node_arcs",
     "CubeT",
-    "latency_lower_bounds",
-    "latency_weights",
     "iter_states_of",
 ]
 
@@ -151,29 +151,13 @@ class PlanGraph:
         return None
 
 
-# -- the definitions, on explicit states ------------------------------------
+# -- the definitions, read on explicit states ---------------------------------
 
 def dwell(world: World, response: Sequence[Fraction], state: State, ghost: int | None) -> tuple[Fraction | None, str]:
-    """``D_max`` of the finest node ``(state, ghost)`` and its source.
-
-    SEMANTICS.md section 4: the least of ``R`` of the rule that applies,
-    ``dmax`` of every enabled reliable temporal and ``R`` of the pending
-    ghost; ``inf`` when there is none of them.
-    """
-    candidates: list[tuple[Fraction, str]] = []
-    rule = world.rule_of(state)
-    if rule is not None:
-        candidates.append((response[rule], f"R({world.rules[rule].action})"))
-    for reliable in world.enabled_reliable(state):
-        if reliable.max_delay is None:
-            raise ValueError(f"reliable temporal {reliable.name} has no MAX-DELAY")
-        candidates.append((reliable.max_delay, f"dmax({reliable.name})"))
-    if ghost is not None:
-        candidates.append((response[ghost], f"R({world.rules[ghost].action}) of the pending ghost"))
-    if not candidates:
-        return None, "D_max (no rule applies)"
-    best = min(value for value, _ in candidates)
-    return best, next(source for value, source in candidates if value == best)
+    """``D_max`` of the finest node ``(state, ghost)`` and its source
+    (:func:`circa_verify.semantics.definitions.node_dwell` on one state)."""
+    terms = plan_dwell_terms(world.domain, [rule.action for rule in world.rules], response)
+    return node_dwell(StateRegions(world), state, terms, world.rule_of(state), ghost)
 
 
 Node = tuple[State, int | None]
@@ -181,101 +165,25 @@ Node = tuple[State, int | None]
 ArcT = tuple[str, str, "Node | None", str]
 
 
-def node_arcs(world: World, node: Node, allowed: Callable[[Transition], bool]) -> list[ArcT]:
-    """The arcs out of the finest node ``(s, g)`` (SEMANTICS.md sections 3-4).
+def node_arcs(world: World, node: Node, allowed: Callable[[Transition], bool],
+              regions: StateRegions | None = None) -> list[ArcT]:
+    """The arcs out of the finest node ``(s, g)``
+    (:func:`circa_verify.semantics.definitions.node_arcs` on one state).
 
     ``allowed(t)`` says whether nonvolitional ``t`` is not preempted here.
     """
     state, ghost = node
-    rule = world.rule_of(state)
-    out: list[ArcT] = []
-    for t in world.domain.nonvolitional:
-        if not world.enabled(t, state) or not allowed(t):
-            continue
-        for succ in world.outcomes(t, state):
-            if succ is None:
-                out.append((t.name, t.kind.value, None, "failure-outcome"))
-            elif ghost is not None:
-                out.append((t.name, t.kind.value, (succ, ghost), ""))
-            else:
-                out.append((t.name, t.kind.value, (succ, None), ""))
-                if rule is not None and world.rule_of(succ) != rule:
-                    out.append((t.name, t.kind.value, (succ, rule), "ghost-created"))
-    acting = rule if ghost is None else ghost
-    if acting is not None:
-        action = world.action_of(acting)
-        kind = "action" if ghost is None else "ghost"
-        if not world.enabled(action, state):
-            out.append((action.name, kind, None, "inappropriate"))
-        else:
-            for succ in world.outcomes(action, state):
-                out.append((action.name, kind, None if succ is None else (succ, None),
-                            "failure-outcome" if succ is None else ""))
-    return out
-
-
-def latency_weights(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
-                    dwells: Mapping[Hashable, Fraction | None]) -> tuple[dict[Hashable, Fraction | None], nx.DiGraph]:
-    """``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)`` for every node of
-    ``enabled`` (None: infinite, when a cycle of enabling predecessors or an
-    infinite dwell reaches ``n``), and the enabling-predecessor graph."""
-    enabled = set(enabled)
-    graph = nx.DiGraph()
-    graph.add_nodes_from(enabled)
-    graph.add_edges_from((p, n) for p, n in edges if p in enabled and n in enabled)
-    seeds = {n for n in enabled if dwells[n] is None}
-    for component in nx.strongly_connected_components(graph):
-        if len(component) > 1 or any(graph.has_edge(n, n) for n in component):
-            seeds |= component
-    infinite = set(seeds)
-    stack = list(seeds)
-    while stack:
-        for successor in graph.successors(stack.pop()):
-            if successor not in infinite:
-                infinite.add(successor)
-                stack.append(successor)
-    weight: dict[Hashable, Fraction | None] = {n: None for n in infinite}
-    for n in nx.topological_sort(graph.subgraph(enabled - infinite)):
-        preds = [weight[p] for p in graph.predecessors(n)]
-        here = dwells[n]
-        if here is None:
-            raise ValueError("an infinite dwell outside the infinite set")
-        weight[n] = here + (max(preds) if preds else Fraction(0))  # type: ignore[type-var]
-    return weight, graph
-
-
-def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
-                         dwells: Mapping[Hashable, Fraction | None], dmin: Fraction) -> dict[Hashable, Fraction]:
-    """``L_min(t, n)`` for every node ``n`` in ``enabled`` (the nodes where
-    ``t`` is possibly enabled), given the enabling-predecessor edges
-    ``p -> n`` (arcs labelled other than ``t`` between such nodes).
-
-    ``W(n) = D_max(n) + max over ep(t, n) of W(p)`` (infinite when a cycle of
-    enabling predecessors, or an infinite dwell, reaches ``n``); then
-    ``L_min(t, n) = dmin(t)`` without enabling predecessors, else
-    ``max(0, dmin(t) - max_p W(p))``: the seed's depth-first search with its
-    path-cost termination, computed once per node.
-    """
-    enabled = set(enabled)
-    weight, graph = latency_weights(enabled, edges, dwells)
-    lmin: dict[Hashable, Fraction] = {}
-    for n in enabled:
-        preds = [weight[p] for p in graph.predecessors(n)]
-        if not preds:
-            lmin[n] = dmin
-        elif any(w is None for w in preds):
-            lmin[n] = Fraction(0)
-        else:
-            lmin[n] = max(Fraction(0), dmin - max(preds))  # type: ignore[type-var]
-    return lmin
+    arcs = definitions.node_arcs(regions or StateRegions(world), state, world.rule_of(state), ghost,
+                                 world.domain.nonvolitional, world.action_of, allowed)
+    return [(arc.transition, arc.kind, None if arc.image is None else (arc.image, arc.ghost), arc.why)
+            for arc in arcs]
 
 
 def _bounds_for(world: World, dwells: dict[Node, Fraction | None], nodes: Iterable[Node],
                 arcs: set[tuple[Node, str, str, "Node | None", str]], t: Transition) -> dict[Node, Fraction]:
     """``L_min(t, n)`` for every finest node where ``t`` is enabled."""
     enabled = {n for n in nodes if world.enabled(t, n[0])}
-    edges = [(source, target) for source, name, kind, target, _why in arcs
-             if target is not None and not (name == t.name and kind == t.kind.value)]
+    edges = enabling_edges(t, ((source, name, kind, target) for source, name, kind, target, _why in arcs), enabled)
     return latency_lower_bounds(enabled, edges, dwells, t.dmin)
 
 
@@ -303,22 +211,24 @@ def explicit_plan_graph(plan: Plan) -> PlanGraph:
     dwells: dict[Node, Fraction | None] = {}
     sources: dict[Node, str] = {}
     timed = [t for t in world.domain.nonvolitional if t.dmin > 0]
+    regions = StateRegions(world)
+    terms = plan_dwell_terms(world.domain, [rule.action for rule in plan.rules], response)
     rounds = 0
     while True:
         rounds += 1
         for n in nodes:
             if n not in dwells:
-                dwells[n], sources[n] = dwell(world, response, n[0], n[1])
+                dwells[n], sources[n] = node_dwell(regions, n[0], terms, world.rule_of(n[0]), n[1])
         lmins = {t.name: _bounds_for(world, dwells, nodes, arcs, t) for t in timed}
 
         def allowed_at(n: Node) -> Callable[[Transition], bool]:
             def allowed(t: Transition) -> bool:
                 if t.dmin == 0:
                     return True
-                return not time_lt(dwells[n], lmins[t.name][n])
+                return not is_preempted(dwells[n], lmins[t.name][n])
             return allowed
 
-        new = {(n, *arc) for n in nodes for arc in node_arcs(world, n, allowed_at(n))}
+        new = {(n, *arc) for n in nodes for arc in node_arcs(world, n, allowed_at(n), regions)}
         if new <= arcs:
             break
         arcs |= new
@@ -339,7 +249,7 @@ def explicit_plan_graph(plan: Plan) -> PlanGraph:
         key=lambda a: (a.source, -1 if a.target is None else a.target, a.transition, a.kind, a.why),
     ))
     bounds = tuple(
-        Bound(t.name, ids[n], lmin, dwells[n], time_lt(dwells[n], lmin))
+        Bound(t.name, ids[n], lmin, dwells[n], is_preempted(dwells[n], lmin))
         for t in timed for n, lmin in sorted(lmins[t.name].items(), key=lambda item: ids[item[0]])
     )
     bounds = tuple(sorted(bounds, key=lambda b: (b.node, b.transition)))
@@ -353,8 +263,6 @@ def explicit_plan_graph(plan: Plan) -> PlanGraph:
 
 def iter_states_of(cube: CubeT, features: Sequence[tuple[str, tuple[str, ...]]]) -> Iterator[dict[str, str]]:
     """Every total state of a cube (features it omits range over their domain)."""
-    import itertools
-
     allowed = dict(cube)
     names = [name for name, _ in features]
     choices = [allowed.get(name, values) for name, values in features]

@@ -94,6 +94,17 @@ class World:
             results.append(tuple(successor))
         return tuple(results)
 
+    def successor(self, transition: Transition | str, outcome: int, state: State) -> State | None:
+        """The successor of one outcome (by its number), ``None`` for ``failure``."""
+        name = transition if isinstance(transition, str) else transition.name
+        effect = self._effects[name][outcome]
+        if effect is None:
+            return None
+        successor = list(state)
+        for k, value in effect:
+            successor[k] = value
+        return tuple(successor)
+
     def enabled_nonvolitional(self, state: State) -> tuple[Transition, ...]:
         return tuple(t for t in self.domain.nonvolitional if self.enabled(t, state))
 

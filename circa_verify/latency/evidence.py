@@ -1,0 +1,132 @@
+"""The latency engine's evidence: the finest plan graph, grouped.
+
+SEMANTICS.md sections 4 and 5. When the finest symbolic partition decided
+(:mod:`circa_verify.latency.timed`), :func:`finest_evidence` writes its plan
+graph with nodes grouped by everything a certificate's local conditions read
+(rule, ghost, enabled timed and reliable transitions, ``D_max`` and
+``L_min`` of every enabled timed transition); :func:`arc_count` counts the
+finest graph's arcs for the statistics.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from ..model import Kind
+from ..semantics.definitions import is_preempted
+from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
+from .coarse import node_cubes
+from .loop import GHOST, Loop, Set
+from .timed import Fixpoint, TimedBounds
+
+__all__ = ["finest_evidence", "arc_count"]
+
+
+def finest_evidence(loop: Loop, fix: Fixpoint) -> PlanGraph:
+    """The finest plan graph with nodes grouped by everything its local
+    conditions read: rule, ghost, enabled timed and reliable transitions,
+    ``D_max`` and ``L_min`` of every enabled timed transition."""
+    sp = loop.space
+    blocks: list[tuple[tuple, Set]] = []
+    for r in list(range(len(loop.rules))) + [None]:
+        region = loop.norule if r is None else loop.region[r]
+        for g in [None] + list(range(len(loop.rules))):
+            part = sp.intersect(sp.intersect(fix.reached, region), loop.none if g is None else loop.ghost_is[g])
+            if not sp.is_empty(part):
+                blocks.append(((("rule", r), ("ghost", g)), part))
+
+    def split(pieces: list[tuple[Fraction | str, Set]]) -> None:
+        nonlocal blocks
+        out = []
+        for key, part in blocks:
+            for label, piece in pieces:
+                inter = sp.intersect(part, piece)
+                if not sp.is_empty(inter):
+                    out.append((key + ((label,),), inter))
+        blocks = out
+
+    split([(d, part) for d, part in loop.dwell_classes] + [("inf", loop.infinite)])
+    for rel in loop.domain.by_kind(Kind.RELIABLE):
+        split([("on", loop.pre[rel.name]), ("off", sp.complement(loop.pre[rel.name]))])
+    lmin_classes: dict[str, list[tuple[Fraction, Set]]] = {}
+    for t in loop.timed:
+        bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+        table = bounds.lmin_classes()
+        enabled = bounds.enabled
+        lmin_classes[t.name] = table
+        split([(value, piece) for value, piece in table] + [("off", sp.complement(enabled))])
+    blocks.sort(key=lambda item: repr(item[0]))
+    # node facts
+    nodes = []
+    for k, (key, part) in enumerate(blocks):
+        sample = sp.pick(part)
+        if sample is None:
+            raise RuntimeError("an empty evidence node (internal error)")
+        ghost = None if sample[GHOST] == "none" else int(sample[GHOST])
+        state = loop.world.encode({f.name: sample[f.name] for f in loop.domain.features})
+        d, source = loop.dwell_of(state, ghost)
+        initial = not sp.is_empty(sp.intersect(part, loop.init))
+        nodes.append(PlanNode(id=k, cubes=node_cubes(loop, part), ghost=ghost, rule=loop.world.rule_of(state),
+                              dmax=d, dmax_source=source, initial=initial))
+    arcs: set[tuple[int, int, str, str, str]] = set()
+
+    def targets(image: Set) -> list[int]:
+        return [j for j, (_, part) in enumerate(blocks) if not sp.is_empty(sp.intersect(part, image))]
+
+    bounds = []
+    for k, (key, part) in enumerate(blocks):
+        for t in loop.nonvolitional:
+            src = loop.allowed(t, part, fix.unpreempted)
+            if sp.is_empty(src):
+                continue
+            tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
+            for o in t.outcomes:
+                if o.failure:
+                    continue
+                arcs.update((k, j, t.name, t.kind.value, "") for j in targets(sp.image(src, o.as_dict())))
+                created = sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag)
+                arcs.update((k, j, t.name, t.kind.value, "ghost-created") for j in targets(created))
+        for name in loop.actions:
+            src = sp.intersect(sp.intersect(part, loop.acting[name]), loop.pre[name])
+            if sp.is_empty(src):
+                continue
+            kind = "action" if nodes[k].ghost is None else "ghost"
+            for o in loop.domain.transition(name).outcomes:
+                if not o.failure:
+                    arcs.update((k, j, name, kind, "") for j in targets(sp.image(src, {**o.as_dict(), GHOST: "none"})))
+        for t in loop.timed:
+            for value, piece in lmin_classes[t.name]:
+                if not sp.is_empty(sp.intersect(part, piece)):
+                    bounds.append(Bound(t.name, k, value, nodes[k].dmax, is_preempted(nodes[k].dmax, value)))
+                    break
+    plan_arcs = tuple(sorted((PlanArc(s, d, name, kind, why) for s, d, name, kind, why in arcs),
+                             key=lambda a: (a.source, a.target, a.transition, a.kind, a.why)))
+    return PlanGraph(
+        features=tuple((f.name, tuple(f.values)) for f in loop.domain.features),
+        response=loop.response, nodes=tuple(nodes), arcs=plan_arcs,
+        bounds=tuple(sorted(bounds, key=lambda b: (b.node, b.transition))), finest=True,
+        rule_actions=tuple(rule.action for rule in loop.rules),
+    )
+
+
+def arc_count(loop: Loop, fix: Fixpoint) -> int:
+    """Arcs of the finest graph: one per source node, label and outcome."""
+    sp = loop.space
+    total = 0
+    for t in loop.nonvolitional:
+        src = loop.allowed(t, fix.reached, fix.unpreempted)
+        if sp.is_empty(src):
+            continue
+        tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
+        for o in t.outcomes:
+            total += sp.count(src)
+            if not o.failure and not sp.is_empty(tsrc):
+                total += sp.count(sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag))
+    for name in loop.actions:
+        acting = sp.intersect(fix.reached, loop.acting[name])
+        ok = sp.intersect(acting, loop.pre[name])
+        total += sp.count(sp.difference(acting, loop.pre[name]))
+        total += sp.count(ok) * len(loop.domain.transition(name).outcomes)
+    return total
+
+

@@ -1,0 +1,365 @@
+"""The definitions of SEMANTICS.md section 4, each written once.
+
+Seed, "Definitions" and "Algorithm". Every engine that builds a plan graph
+reads its nodes through these functions: the explicit finest graph
+(:mod:`circa_verify.semantics.plangraph`), the latency engine's coarse
+blocks and finest symbolic partition (:mod:`circa_verify.latency`), and
+the planner's cubes. A change to the meaning (how a pending ghost bounds the
+dwell, which arcs a node has, a tie rule) is made here and nowhere else.
+
+A node is a *region* (its set of world states) with the rule that applies
+on it and its pending ghost. What a region must offer is
+:class:`RegionAlgebra`; three representations provide it: explicit states
+(:class:`circa_verify.semantics.regions.StateRegions`), feature cubes of
+per-feature bit masks (:class:`circa_verify.semantics.regions.CubeRegions`)
+and BDD node sets (:class:`circa_verify.latency.loop.SymbolicRegions`).
+
+One function per definition:
+
+- ``R``: :func:`circa_verify.semantics.bounds.response_bounds` (section 2);
+- possibly / necessarily enabled: :func:`possibly_enabled`,
+  :func:`necessarily_enabled`;
+- ``D_max``: :func:`node_dwell`, from the candidates :func:`dwell_terms`
+  lists once; the by-value form :func:`dwell_classes` (all nodes
+  partitioned by ``D_max`` with a few set operations) is computed from the
+  same candidates;
+- the arcs out of a node (ghost creation, inappropriate actions, failure
+  outcomes): :func:`node_arcs`;
+- enabling predecessors: :func:`enabling_edges` (the label test
+  :func:`is_enabling_label`);
+- ``W`` and ``L_min``: :func:`latency_weights`, :func:`lmin_from_weights`
+  (the one formula, which the symbolic threshold form reads too) and
+  :func:`latency_lower_bounds`; preemption: :func:`is_preempted`.
+
+Section 3's edges have their own home, :mod:`circa_verify.semantics.closedloop`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Callable, Generic, Hashable, Iterable, Iterator, Mapping, Protocol, Sequence, TypeVar
+
+import networkx as nx
+
+from ..language.times import time_lt
+from ..model import Domain, Kind, Transition
+
+__all__ = [
+    "RegionAlgebra",
+    "SetAlgebra",
+    "possibly_enabled",
+    "necessarily_enabled",
+    "DwellTerm",
+    "dwell_terms",
+    "plan_dwell_terms",
+    "term_applies",
+    "node_dwell",
+    "dwell_classes",
+    "Arc",
+    "node_arcs",
+    "is_enabling_label",
+    "enabling_edges",
+    "latency_weights",
+    "lmin_from_weights",
+    "latency_lower_bounds",
+    "is_preempted",
+]
+
+Region = TypeVar("Region")
+S = TypeVar("S")
+
+
+class RegionAlgebra(Protocol[Region]):
+    """What a node's state set offers the definitions of section 4.
+
+    ``enabled_part``, ``image`` and ``leaving`` may return an empty region;
+    ``is_empty`` says so.
+    """
+
+    def meets(self, region: Region, transition: Transition) -> bool:
+        """Some state of ``region`` satisfies ``pre(transition)``."""
+
+    def within(self, region: Region, transition: Transition) -> bool:
+        """Every state of ``region`` satisfies ``pre(transition)``."""
+
+    def enabled_part(self, region: Region, transition: Transition) -> Region:
+        """The states of ``region`` that satisfy ``pre(transition)``."""
+
+    def image(self, part: Region, transition: Transition, outcome: int, ghost: int | None) -> Region:
+        """The successors of ``part`` (inside ``pre(transition)``) by the
+        transition's non-failure outcome number ``outcome``, as nodes with
+        pending ghost ``ghost``."""
+
+    def leaving(self, region: Region, rule: int) -> Region:
+        """The states of ``region`` where rule ``rule`` does not apply."""
+
+    def is_empty(self, region: Region) -> bool:
+        ...
+
+
+class SetAlgebra(Protocol[S]):
+    """Set operations on node sets (what :mod:`circa_verify.symbolic` offers)."""
+
+    full: S
+    empty: S
+
+    def union(self, a: S, b: S) -> S: ...
+
+    def intersect(self, a: S, b: S) -> S: ...
+
+    def difference(self, a: S, b: S) -> S: ...
+
+    def is_empty(self, a: S) -> bool: ...
+
+
+# -- possibly and necessarily enabled ---------------------------------------------
+
+def possibly_enabled(algebra: RegionAlgebra[Region], region: Region, transition: Transition) -> bool:
+    """``t`` is possibly enabled in a node: in some of its states."""
+    return algebra.meets(region, transition)
+
+
+def necessarily_enabled(algebra: RegionAlgebra[Region], region: Region, transition: Transition) -> bool:
+    """``t`` is necessarily enabled in a node: in every one of its states."""
+    return algebra.within(region, transition)
+
+
+# -- D_max ------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class DwellTerm:
+    """One candidate of ``D_max``: ``R`` of a rule that applies (``bounds``
+    ``"rule"``, ``key`` the rule), ``dmax`` of a reliable temporal
+    necessarily enabled (``"reliable"``, ``key`` the transition), or ``R``
+    of a pending ghost (``"ghost"``, ``key`` the ghost's rule)."""
+
+    bounds: str
+    key: object
+    value: Fraction
+    source: str
+
+
+def dwell_terms(rule_bounds: Mapping[int, tuple[Fraction | None, str]],
+                reliables: Iterable[Transition]) -> tuple[DwellTerm, ...]:
+    """Every candidate of ``D_max``, in the order that breaks ties: the
+    rule's ``R``, each reliable's ``dmax`` (domain order), the ghost's ``R``.
+
+    ``rule_bounds`` maps a rule (however a representation names it: a rule
+    index, or the planner's action) to its ``R`` and action name; an ``R``
+    of None bounds nothing.
+    """
+    rules, ghosts, dmaxes = [], [], []
+    for key, (bound, action) in rule_bounds.items():
+        if bound is None:
+            continue
+        rules.append(DwellTerm("rule", key, bound, f"R({action})"))
+        ghosts.append(DwellTerm("ghost", key, bound, f"R({action}) of the pending ghost"))
+    for reliable in reliables:
+        if reliable.max_delay is None:
+            raise ValueError(f"reliable temporal {reliable.name} has no MAX-DELAY")
+        dmaxes.append(DwellTerm("reliable", reliable, reliable.max_delay, f"dmax({reliable.name})"))
+    return tuple(rules + dmaxes + ghosts)
+
+
+def plan_dwell_terms(domain: Domain, rule_actions: Sequence[str],
+                     response: Sequence[Fraction]) -> tuple[DwellTerm, ...]:
+    """:func:`dwell_terms` of a plan: rules by index, with their ``R``."""
+    return dwell_terms({i: (response[i], action) for i, action in enumerate(rule_actions)},
+                       domain.by_kind(Kind.RELIABLE))
+
+
+def term_applies(term: DwellTerm, rule: object | None, ghost: object | None,
+                 necessarily: Callable[[Transition], bool]) -> bool:
+    """Whether a candidate bounds the dwell of a node with this rule, pending
+    ghost and necessarily enabled reliables."""
+    if term.bounds == "rule":
+        return rule is not None and term.key == rule
+    if term.bounds == "ghost":
+        return ghost is not None and term.key == ghost
+    return necessarily(term.key)  # type: ignore[arg-type]
+
+
+def node_dwell(algebra: RegionAlgebra[Region], region: Region, terms: Sequence[DwellTerm],
+               rule: object | None, ghost: object | None) -> tuple[Fraction | None, str]:
+    """``D_max`` of the node ``(region, rule, ghost)`` and its source.
+
+    SEMANTICS.md section 4: the least of ``R`` of the rule that applies,
+    ``dmax`` of every reliable temporal necessarily enabled and ``R`` of the
+    pending ghost; ``inf`` (None) when there is none of them. A tie names
+    the first candidate of :func:`dwell_terms`.
+    """
+    best: DwellTerm | None = None
+    for term in terms:
+        if term_applies(term, rule, ghost, lambda t: necessarily_enabled(algebra, region, t)):
+            if best is None or term.value < best.value:
+                best = term
+    if best is None:
+        return None, "D_max (no rule applies)"
+    return best.value, best.source
+
+
+def dwell_classes(terms: Sequence[DwellTerm], where: Callable[[DwellTerm], S],
+                  sets: SetAlgebra[S]) -> tuple[list[tuple[Fraction, S]], S]:
+    """:func:`node_dwell` by value, on single-state nodes: ``(d, nodes with
+    D_max = d)`` ascending, and the nodes with infinite dwell.
+
+    ``where(term)`` is the set of nodes a candidate applies to (on a single
+    state, necessarily enabled is enabled). ``D_max(n) >= d`` iff no
+    candidate below ``d`` applies to ``n``.
+    """
+    values = sorted({term.value for term in terms})
+
+    def at_least(d: Fraction | None) -> S:
+        result = sets.full
+        for term in terms:
+            if d is None or term.value < d:
+                result = sets.difference(result, where(term))
+        return result
+
+    infinite = at_least(None)
+    levels = [at_least(d) for d in values]
+    classes: list[tuple[Fraction, S]] = []
+    for k, d in enumerate(values):
+        upper = levels[k + 1] if k + 1 < len(values) else infinite
+        part = sets.difference(levels[k], upper)
+        if not sets.is_empty(part):
+            classes.append((d, part))
+    return classes, infinite
+
+
+# -- arcs -------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Arc(Generic[Region]):
+    """An arc out of a node before its targets are looked up: to every node
+    that meets ``image`` and carries ``ghost``; ``image`` None is FAILURE.
+    ``kind`` is the transition's kind, ``action`` or ``ghost``; ``why`` is
+    ``failure-outcome``, ``inappropriate``, ``ghost-created`` or empty."""
+
+    transition: str
+    kind: str
+    why: str
+    image: Region | None
+    ghost: int | None
+
+
+def node_arcs(algebra: RegionAlgebra[Region], region: Region, rule: int | None, ghost: int | None,
+              nonvolitional: Iterable[Transition], action_of: Callable[[int], Transition],
+              allowed: Callable[[Transition], bool]) -> Iterator[Arc[Region]]:
+    """The arcs out of the node ``(region, rule, ghost)`` (SEMANTICS.md s. 4).
+
+    Every possibly enabled nonvolitional ``t`` with ``allowed(t)`` (not
+    preempted), one arc per outcome: a failure outcome to FAILURE; out of
+    ``(S, g)`` the ghost is kept; out of ``(S, none)`` where rule ``i``
+    applies, both to ``(S', none)`` and, into states where ``i`` does not
+    apply, to ``(S', i)`` (``ghost-created``). Then the acting rule's action
+    (the current one, none while a ghost is pending; or the pending ghost):
+    to FAILURE where it is not necessarily enabled (``inappropriate``), and
+    one arc per outcome from where it is enabled, to ``(S', none)``.
+    """
+    for t in nonvolitional:
+        if not possibly_enabled(algebra, region, t) or not allowed(t):
+            continue
+        part = algebra.enabled_part(region, t)
+        for k, outcome in enumerate(t.outcomes):
+            if outcome.failure:
+                yield Arc(t.name, t.kind.value, "failure-outcome", None, None)
+            elif ghost is not None:
+                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, ghost), ghost)
+            else:
+                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, None), None)
+                if rule is not None:
+                    created = algebra.leaving(algebra.image(part, t, k, rule), rule)
+                    if not algebra.is_empty(created):
+                        yield Arc(t.name, t.kind.value, "ghost-created", created, rule)
+    acting = rule if ghost is None else ghost
+    if acting is None:
+        return
+    action = action_of(acting)
+    kind = "action" if ghost is None else "ghost"
+    if not necessarily_enabled(algebra, region, action):
+        yield Arc(action.name, kind, "inappropriate", None, None)
+    if possibly_enabled(algebra, region, action):
+        part = algebra.enabled_part(region, action)
+        for k, outcome in enumerate(action.outcomes):
+            if outcome.failure:
+                yield Arc(action.name, kind, "failure-outcome", None, None)
+            else:
+                yield Arc(action.name, kind, "", algebra.image(part, action, k, None), None)
+
+
+# -- enabling predecessors, W and L_min -----------------------------------------------
+
+def is_enabling_label(t: Transition, label: str, kind: str) -> bool:
+    """An arc so labelled can make its source an enabling predecessor for
+    ``t``: it is labelled other than ``t``."""
+    return not (label == t.name and kind == t.kind.value)
+
+
+def enabling_edges(t: Transition, arcs: Iterable[tuple[Hashable, str, str, Hashable | None]],
+                   enabled: Iterable[Hashable]) -> list[tuple[Hashable, Hashable]]:
+    """``p -> n`` for every ``p in ep(t, n)``: an arc ``p -> n`` labelled other
+    than ``t``, ``t`` possibly enabled at both (``enabled``); ``arcs`` are
+    ``(source, label, kind, target)``, target None for FAILURE."""
+    enabled = set(enabled)
+    return [(source, target) for source, label, kind, target in arcs
+            if target is not None and source in enabled and target in enabled
+            and is_enabling_label(t, label, kind)]
+
+
+def latency_weights(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
+                    dwells: Mapping[Hashable, Fraction | None]) -> tuple[dict[Hashable, Fraction | None], nx.DiGraph]:
+    """``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)`` for every node of
+    ``enabled`` (None: infinite, when a cycle of enabling predecessors or an
+    infinite dwell reaches ``n``), and the enabling-predecessor graph."""
+    enabled = set(enabled)
+    graph = nx.DiGraph()
+    graph.add_nodes_from(enabled)
+    graph.add_edges_from((p, n) for p, n in edges if p in enabled and n in enabled)
+    seeds = {n for n in enabled if dwells[n] is None}
+    for component in nx.strongly_connected_components(graph):
+        if len(component) > 1 or any(graph.has_edge(n, n) for n in component):
+            seeds |= component
+    infinite = set(seeds)
+    stack = list(seeds)
+    while stack:
+        for successor in graph.successors(stack.pop()):
+            if successor not in infinite:
+                infinite.add(successor)
+                stack.append(successor)
+    weight: dict[Hashable, Fraction | None] = {n: None for n in infinite}
+    for n in nx.topological_sort(graph.subgraph(enabled - infinite)):
+        preds = [weight[p] for p in graph.predecessors(n)]
+        here = dwells[n]
+        if here is None:
+            raise ValueError("an infinite dwell outside the infinite set")
+        weight[n] = here + (max(preds) if preds else Fraction(0))  # type: ignore[type-var]
+    return weight, graph
+
+
+def lmin_from_weights(dmin: Fraction, predecessor_weights: Sequence[Fraction | None]) -> Fraction:
+    """``L_min(t, n)`` from ``W(t, p)`` of the enabling predecessors of ``n``
+    (None: infinite): ``dmin(t)`` without any, else
+    ``max(0, dmin(t) - max_p W(t, p))`` (the seed's depth-first search, which
+    stops with 0 once the path cost reaches ``dmin``)."""
+    if not predecessor_weights:
+        return dmin
+    if any(w is None for w in predecessor_weights):
+        return Fraction(0)
+    return max(Fraction(0), dmin - max(predecessor_weights))  # type: ignore[type-var]
+
+
+def latency_lower_bounds(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]],
+                         dwells: Mapping[Hashable, Fraction | None], dmin: Fraction) -> dict[Hashable, Fraction]:
+    """``L_min(t, n)`` for every node ``n`` in ``enabled`` (the nodes where
+    ``t`` is possibly enabled), given the enabling-predecessor edges
+    ``p -> n`` (:func:`enabling_edges`)."""
+    weights, graph = latency_weights(enabled, edges, dwells)
+    return {n: lmin_from_weights(dmin, [weights[p] for p in graph.predecessors(n)]) for n in graph.nodes}
+
+
+def is_preempted(dwell: Fraction | None, lmin: Fraction) -> bool:
+    """``t`` is preempted at a node iff ``D_max < L_min`` (strict; an
+    infinite dwell preempts nothing)."""
+    return time_lt(dwell, lmin)
