@@ -11,6 +11,21 @@ what its definition allows from the stated arcs, every stated preemption
 inequality true. It calls none of the verifier's search or bound code, so a
 bug there cannot vouch for itself. Zone-engine certificates go to
 :func:`circa_verify.zones.certcheck.check_zone_certificate`.
+
+**A deliberate second copy.** Every definition of SEMANTICS.md sections 2
+and 4 has one home, :mod:`circa_verify.semantics.definitions` (``R`` in
+:mod:`circa_verify.semantics.bounds`), which the latency engine and the
+explicit plan graph (:mod:`circa_verify.semantics.plangraph`, which the TAP
+compiler reads) call. This module re-derives ``R``, ``D_max``, possibly
+and necessarily enabled, the enabling-predecessor constraint on ``L_min``,
+the preemption test and the arcs out of a node on its own, on purpose: a
+certificate must not be checked by the code that made it. The two copies
+are held together by ``tests/test_semantics_core.py``, which checks on
+random plans that this module computes the core's ``R`` and ``D_max`` at
+every node of the finest plan graph (a wrong one is rejected, naming the
+core's value) and accepts exactly the core's ``L_min`` (none larger); a
+change to the semantics is made in the core and here, and that test fails
+until both agree.
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from ..model import Kind
-from ..semantics.definitions import is_preempted
+from ..model import Kind, Transition
+from ..semantics.definitions import is_preempted, node_arcs
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
 from .coarse import node_cubes
 from .loop import GHOST, Loop, Set
@@ -75,25 +75,20 @@ def finest_evidence(loop: Loop, fix: Fixpoint) -> PlanGraph:
 
     bounds = []
     for k, (key, part) in enumerate(blocks):
-        for t in loop.nonvolitional:
-            src = loop.allowed(t, part, fix.unpreempted)
-            if sp.is_empty(src):
-                continue
-            tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
-            for o in t.outcomes:
-                if o.failure:
-                    continue
-                arcs.update((k, j, t.name, t.kind.value, "") for j in targets(sp.image(src, o.as_dict())))
-                created = sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag)
-                arcs.update((k, j, t.name, t.kind.value, "ghost-created") for j in targets(created))
-        for name in loop.actions:
-            src = sp.intersect(sp.intersect(part, loop.acting[name]), loop.pre[name])
-            if sp.is_empty(src):
-                continue
-            kind = "action" if nodes[k].ghost is None else "ghost"
-            for o in loop.domain.transition(name).outcomes:
-                if not o.failure:
-                    arcs.update((k, j, name, kind, "") for j in targets(sp.image(src, {**o.as_dict(), GHOST: "none"})))
+        def allowed(t: Transition, part: Set = part) -> bool:
+            """Not preempted on the block (uniform: blocks are split by D_max and L_min)."""
+            if t.dmin == 0:
+                return True
+            enabled = sp.intersect(part, loop.pre[t.name])
+            kept = sp.intersect(enabled, fix.unpreempted[t.name])
+            if not sp.is_empty(kept) and not sp.equal(kept, enabled):
+                raise RuntimeError("preemption is not uniform on an evidence node (internal error)")
+            return not sp.is_empty(kept)
+
+        for arc in node_arcs(loop.regions, part, nodes[k].rule, nodes[k].ghost, loop.nonvolitional,
+                             loop.world.action_of, allowed):
+            if arc.image is not None:
+                arcs.update((k, j, arc.transition, arc.kind, arc.why) for j in targets(arc.image))
         for t in loop.timed:
             for value, piece in lmin_classes[t.name]:
                 if not sp.is_empty(sp.intersect(part, piece)):

@@ -53,6 +53,7 @@ __all__ = [
     "DwellTerm",
     "dwell_terms",
     "plan_dwell_terms",
+    "action_dwell_terms",
     "term_applies",
     "node_dwell",
     "dwell_classes",
@@ -169,6 +170,14 @@ def plan_dwell_terms(domain: Domain, rule_actions: Sequence[str],
                        domain.by_kind(Kind.RELIABLE))
 
 
+def action_dwell_terms(domain: Domain, response: Sequence[Fraction | None]) -> tuple[DwellTerm, ...]:
+    """:func:`dwell_terms` with rules named by their action's transition
+    index, as the planner names them (one TAP per action); ``response`` is
+    by transition index (None where a transition is no action)."""
+    return dwell_terms({k: (response[k], t.name) for k, t in enumerate(domain.transitions) if t.volitional},
+                       domain.by_kind(Kind.RELIABLE))
+
+
 def term_applies(term: DwellTerm, rule: object | None, ghost: object | None,
                  necessarily: Callable[[Transition], bool]) -> bool:
     """Whether a candidate bounds the dwell of a node with this rule, pending
@@ -189,9 +198,12 @@ def node_dwell(algebra: RegionAlgebra[Region], region: Region, terms: Sequence[D
     pending ghost; ``inf`` (None) when there is none of them. A tie names
     the first candidate of :func:`dwell_terms`.
     """
+    def necessarily(t: Transition) -> bool:
+        return necessarily_enabled(algebra, region, t)
+
     best: DwellTerm | None = None
     for term in terms:
-        if term_applies(term, rule, ghost, lambda t: necessarily_enabled(algebra, region, t)):
+        if term_applies(term, rule, ghost, necessarily):
             if best is None or term.value < best.value:
                 best = term
     if best is None:

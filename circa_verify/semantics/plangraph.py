@@ -13,7 +13,10 @@ verdict relied on.
 
 :func:`explicit_plan_graph` builds the *finest* plan graph by enumerating
 states (one node per reachable ``(state, ghost)``): fine for small domains,
-drawings and tests. The symbolic engine (:mod:`circa_verify.latency.engine`) builds
+drawings and tests. It computes nothing of its own: ``D_max``, the arcs,
+the enabling predecessors and ``L_min`` are those of
+:mod:`circa_verify.semantics.definitions`, read on explicit states
+(:class:`circa_verify.semantics.regions.StateRegions`). The symbolic engine (:mod:`circa_verify.latency.engine`) builds
 the same kind of object with nodes that group many states.
 
 Structure (all tuples, deterministic order):

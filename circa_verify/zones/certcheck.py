@@ -13,7 +13,9 @@ inductive invariant, hence a proof of safety, iff
    ambiguous state.
 
 This module shares no code with the engine's search or with
-:mod:`circa_verify.semantics.closedloop`: edges come from :mod:`.reference`, zones are
+:mod:`circa_verify.semantics.closedloop`: edges come from :mod:`.reference` (the
+deliberate second copy of section 3, tested against the one home in
+``tests/test_closedloop.py``), zones are
 the exact-rational :class:`.qdbm.QZone`, and ``R`` is recomputed with
 :func:`circa_verify.semantics.bounds.response_bounds`.
 """

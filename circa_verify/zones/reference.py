@@ -7,6 +7,11 @@ the checker re-derives). It speaks of the *logical* clocks of section 3:
 ``x(t)`` per clocked nonvolitional transition, ``y`` (the episode) and ``z``
 (the ghost's episode), and a ghost's creation is the copy ``z := y``
 followed by ``y := 0``, exactly as the section words it.
+
+Section 3's edges have one home, :mod:`circa_verify.semantics.closedloop`;
+this is the one deliberate second copy (a run or a certificate must not be
+checked by the code that made it). ``tests/test_closedloop.py`` checks that
+the two give the same edges and invariants on every model.
 """
 
 from __future__ import annotations

@@ -2,7 +2,9 @@
 
 Independent of the zone code and of :mod:`circa_verify.semantics.closedloop`: clock
 valuations are plain :class:`~fractions.Fraction` values, and the edges come
-from the plain re-derivation in :mod:`.reference`. A run is a
+from the plain re-derivation in :mod:`.reference` (the checkers' deliberate
+second copy of section 3, tested against the one home,
+:mod:`circa_verify.semantics.closedloop`, in ``tests/test_closedloop.py``). A run is a
 :class:`~circa_verify.results.Trace` whose steps carry the delay before each
 step; the replay checks that it starts in an initial state with every clock
 at 0, that each delay keeps every invariant, that each step is an edge of
