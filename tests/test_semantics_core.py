@@ -8,7 +8,8 @@ re-derivation agrees with them.
    and BDD node sets (:class:`~circa_verify.latency.loop.SymbolicRegions`)
    give the same ``D_max``, possibly / necessarily enabled and arcs; the
    latency engine's bulk forms (``D_max`` by value, the image of a node set
-   under every arc) equal the per-node definitions.
+   under every arc, the nodes with an arc to FAILURE) equal the per-node
+   definitions.
 2. The certificate checker (:mod:`circa_verify.certify.checker`), which
    re-derives ``R``, ``D_max`` and the ``L_min`` constraints on purpose,
    agrees with the core on the finest plan graph: the same ``R``, the same
@@ -121,6 +122,9 @@ def test_three_representations_read_a_single_node_alike(plan):
                     if a.image is not None:
                         expected |= _as_nodes(loop, world, a.image)
                 assert _as_nodes(loop, world, post) == expected, (state, ghost)
+                # and its nodes with an arc to FAILURE are the core's
+                failing = any(a.image is None for a in bdd_arcs) or world.ambiguity(state) is not None
+                assert (not loop.space.is_empty(loop.bad(node, full))) == failing, (state, ghost)
 
 
 @st.composite
