@@ -58,7 +58,6 @@ __all__ = [
     "Bound",
     "PlanGraph",
     "explicit_plan_graph",
-    "dwell",
     "node_arcs",
     "CubeT",
     "iter_states_of",
@@ -155,13 +154,6 @@ class PlanGraph:
 
 
 # -- the definitions, read on explicit states ---------------------------------
-
-def dwell(world: World, response: Sequence[Fraction], state: State, ghost: int | None) -> tuple[Fraction | None, str]:
-    """``D_max`` of the finest node ``(state, ghost)`` and its source
-    (:func:`circa_verify.semantics.definitions.node_dwell` on one state)."""
-    terms = plan_dwell_terms(world.domain, [rule.action for rule in world.rules], response)
-    return node_dwell(StateRegions(world), state, terms, world.rule_of(state), ghost)
-
 
 Node = tuple[State, int | None]
 #: an arc of the finest graph: (transition, kind, target or None for FAILURE, why)
