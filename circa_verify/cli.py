@@ -11,24 +11,32 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import importlib
 import json
 import os
 import sys
 import tempfile
-import time
 import traceback
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
 
-from . import __version__
+from . import __version__, api
+from .api import BACKENDS, ENGINES, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
+from .language.lint import lint_data, lint_file, render_lint
+from .language.times import parse_time_text
+from .reports.ci_formats import input_problem, no_plan_problem, render_junit, render_sarif
+from .reports.dot import render_dot
+from .reports.pictures import dot_to_svg
+from .reports.text import render_verdict
+from .reports.timeline import render_timeline_svg
+from .semantics.plangraph import explicit_plan_graph
+from .simulate.engine import render_simulation, render_simulation_line, simulation_data
+from .synthesis.dap import no_plan_data, render_no_plan, render_synthesis, synthesized_plan_text
+from .synthesis.taps import render_taps, tap_plan_text
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
-ENGINES = ("latency", "zone")
-BACKENDS = ("auto", "cudd", "autoref", "pyeda")
 FORMATS = ("text", "json", "sarif", "junit")
 COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate")
 
@@ -66,16 +74,6 @@ class _ArgumentParser(argparse.ArgumentParser):
 
 class _UsageError(Exception):
     pass
-
-
-def _engine_module(name: str, feature: str):
-    """Import an engine module, or say plainly that it is not available."""
-    try:
-        return importlib.import_module(f"circa_verify.{name}")
-    except ModuleNotFoundError as error:
-        if error.name and error.name.startswith("circa_verify"):
-            raise EngineUnavailable(f"{feature} is not available in this version of circa_verify") from error
-        raise
 
 
 # -- shared options --------------------------------------------------------
@@ -143,7 +141,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     export = sub.add_parser("export", help="the closed loop as a UPPAAL or TChecker model")
     export.add_argument("plan", metavar="PLAN.yaml")
-    export.add_argument("--to", required=True, choices=("uppaal", "tchecker"))
+    export.add_argument("--to", required=True, choices=EXPORT_FORMATS)
     export.add_argument("-o", "--output", required=True, metavar="FILE")
     export.add_argument("--force", action="store_true", help="overwrite an existing output file")
     _common(export, engine=False, fmt=False)
@@ -234,40 +232,16 @@ def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[s
 
 # -- commands --------------------------------------------------------------
 
-def _load_plan(path: str):
-    from .language.plan import load_plan
+def _zone_progress(engine: str) -> Callable[[int, int], None] | None:
+    """The zone search's progress line, on a terminal only."""
+    if engine != "zone" or not sys.stderr.isatty():
+        return None
 
-    return load_plan(path)
+    def progress(explored: int, waiting: int) -> None:
+        sys.stderr.write(f"\r  zone search: {explored} zones explored, {waiting} waiting ")
+        sys.stderr.flush()
 
-
-def _engine_for(plan, args) -> str:
-    return args.engine or plan.engine or "latency"
-
-
-def _run_engine(plan, engine: str, backend: str, evidence: bool):
-    if engine == "latency":
-        module = _engine_module("latency.engine", "the latency engine")
-        return module.verify_latency(plan, backend=backend, evidence=evidence)
-    module = _engine_module("zones.engine", "the zone engine (--engine zone)")
-    progress = None
-    if sys.stderr.isatty():
-        def progress(explored: int, waiting: int) -> None:
-            sys.stderr.write(f"\r  zone search: {explored} zones explored, {waiting} waiting ")
-            sys.stderr.flush()
-    verdict = module.verify_zone(plan, evidence=evidence, progress=progress)
-    if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
-        sys.stderr.write("\n")
-    return verdict
-
-
-def _synthesized(plan, args, out: _Output):
-    """A plan without a controller is planned first (INTERFACE.md s. 3)."""
-    dap = _engine_module("synthesis.dap", "the planner (a plan without a controller)")
-    out.info(f"{plan.path}: no controller: synthesizing one")
-    result = dap.synthesize(plan.domain, backend=args.backend, test_time=plan.schedule.test_time)
-    if result.plan is None:
-        return None, result
-    return dap.with_plan_settings(result.plan, plan), result
+    return progress
 
 
 def _cmd_verify(args, out: _Output) -> int:
@@ -284,8 +258,6 @@ def _cmd_verify(args, out: _Output) -> int:
             # reports, pictures and certificates are rewritten freely; a domain or plan never is
             raise InputError(f"refusing to write over {option}: it looks like a domain or plan file",
                              hint="name the report .txt, .json, .sarif or .xml, and the certificate .cert.json")
-    from .reports.text import render_verdict
-
     items = []
     worst = EXIT_OK
     reports: list[str] = []
@@ -296,12 +268,10 @@ def _cmd_verify(args, out: _Output) -> int:
     problems = []
     for path in args.plans:
         try:
-            plan = _load_plan(path)
+            plan = api.load_plan(path)
         except InputError as error:
             # one bad plan does not stop the others: report it, go on, exit 2
             out.error(error)
-            from .reports.ci_formats import input_problem
-
             problems.append(input_problem(path, error))
             if args.format == "json":
                 reports.append(json.dumps(_problem_data(problems[-1]), indent=2, sort_keys=True))
@@ -312,20 +282,19 @@ def _cmd_verify(args, out: _Output) -> int:
         for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
             if option:
                 _refuse_inputs(option, [plan.domain.path])  # before the search, not after it
-        synthesized = plan.rules is None
-        if synthesized:
-            planned, synthesis = _synthesized(plan, args, out)
-            dap = _engine_module("synthesis.dap", "the planner")
-            if planned is None:
-                from .reports.ci_formats import no_plan_problem
-
+        target = plan
+        if plan.rules is None:
+            # a plan without a controller is planned first (INTERFACE.md s. 3)
+            out.info(f"{plan.path}: no controller: synthesizing one")
+            synthesis = api.synthesize(plan, backend=args.backend)
+            if synthesis.plan is None:
                 why = synthesis.why
-                text = f"{plan.path}: " + dap.render_no_plan(synthesis)
+                text = f"{plan.path}: " + render_no_plan(synthesis)
                 problems.append(no_plan_problem(plan, why.message if why else "no controller found", text,
                                                 why.transition if why else None))
                 if args.format == "json":
                     data = _problem_data(problems[-1])
-                    data["why"] = dap.no_plan_data(synthesis)
+                    data["why"] = no_plan_data(synthesis)
                     reports.append(json.dumps(data, indent=2, sort_keys=True))
                 elif args.format == "text":
                     reports.append(text.splitlines()[0] if args.quiet else text)
@@ -334,34 +303,29 @@ def _cmd_verify(args, out: _Output) -> int:
                 worst = max(worst, EXIT_VIOLATION)
                 continue
             if streaming and not args.quiet:
-                out.result(dap.render_synthesis(synthesis))
-            plan = planned
-        engine = _engine_for(plan, args)
+                out.result(render_synthesis(synthesis))
+            target, plan = synthesis, synthesis.plan
+        engine = api.engine_for(plan, args.engine)
         cert_path = _certificate_path(plan, engine, args, out)
         if cert_path:
             _check_output(cert_path, protect=[path, plan.domain.path])
-        started = time.perf_counter()
-        verdict = _run_engine(plan, engine, args.backend, evidence=bool(cert_path))
-        verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
+        progress = _zone_progress(engine)
+        verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path), progress=progress)
+        if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
+            sys.stderr.write("\n")
         items.append((plan, verdict))
         if args.format in ("text", "json"):
             reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
             if streaming:
                 out.result(reports.pop())
         if verdict.verified and cert_path:
-            from .certify.certificate import write_certificate
-
-            write_certificate(plan, verdict, cert_path, synthesized=synthesized)
+            api.write_certificate(verdict, cert_path)
             out.info(f"certificate written to {cert_path}")
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)
     if args.format == "sarif":
-        from .reports.ci_formats import render_sarif
-
         reports = [render_sarif(items, problems=problems)]
     elif args.format == "junit":
-        from .reports.ci_formats import render_junit
-
         reports = [render_junit(items, problems=problems)]
     elif args.format == "json" and len(args.plans) > 1:
         reports = ["[\n" + ",\n".join(r.rstrip("\n") for r in reports) + "\n]"]
@@ -398,7 +362,7 @@ def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
         return None
     if args.cert:
         return args.cert
-    named = _plan_certificate_path(plan)
+    named = api.certificate_path(plan)
     if named and engine != (plan.engine or "latency"):
         out.info(f"{plan.path}: the {engine} engine's proof is not written over {named} "
                  f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
@@ -406,19 +370,10 @@ def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
     return named
 
 
-def _plan_certificate_path(plan) -> str | None:
-    if not plan.certificate:
-        return None
-    return os.path.normpath(Path(plan.path).parent / plan.certificate)
-
-
 def _pictures(plan, verdict, args, out: _Output) -> None:
     if not (args.dot or args.svg or args.timeline):
         return
     if args.dot or args.svg:
-        from .reports.dot import render_dot
-        from .semantics.plangraph import explicit_plan_graph
-
         if verdict.engine == "latency":
             dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
         else:
@@ -432,8 +387,6 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
             _write_file(args.dot, dot_text, protect=[plan.path, plan.domain.path])
             out.info(f"plan graph written to {args.dot}")
         if args.svg:
-            from .reports.pictures import dot_to_svg
-
             try:
                 svg_text = dot_to_svg(dot_text)
             except EngineUnavailable as error:
@@ -445,16 +398,12 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
         if verdict.trace is None:
             out.info("no counterexample: no timeline to draw")
         else:
-            from .reports.timeline import render_timeline_svg
-
             _write_file(args.timeline, render_timeline_svg(verdict.trace, plan), protect=[plan.path, plan.domain.path])
             out.info(f"timeline written to {args.timeline}")
 
 
 def _cmd_lint(args, out: _Output) -> int:
     """Each file on its own: a bad one is reported (exit 2), the rest summarized."""
-    from .language.lint import lint_data, lint_file, render_lint
-
     bad_input = False
     summaries = []
     for path in args.files:
@@ -477,52 +426,9 @@ def _cmd_lint(args, out: _Output) -> int:
     return EXIT_BAD_INPUT if bad_input else EXIT_OK
 
 
-def _read_json(path: str):
-    try:
-        with open(path, encoding="utf-8") as handle:
-            return json.load(handle)
-    except OSError as error:
-        raise InputError(f"cannot read {path}: {error.strerror or error}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path} is not UTF-8 text") from None
-    except json.JSONDecodeError as error:
-        from .language.errors import SourceLocation
-
-        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
-
-
-def _is_counterexample(data) -> bool:
-    return isinstance(data, dict) and "evidence" not in data and ("trace" in data or "steps" in data)
-
-
-def _check_counterexample(path: str, data, args) -> tuple[bool, str]:
-    """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
-    from .simulate.engine import trace_from_json
-    from .zones.replay import replay_run
-
-    plan_path = args.plan
-    if plan_path is None:
-        named = data.get("plan") if isinstance(data, dict) else None
-        if not isinstance(named, str):
-            raise InputError(f"{path} names no plan", hint="give it with --plan PLAN.yaml")
-        candidates = [Path(named), Path(path).parent / named]
-        plan_path = next((str(c) for c in candidates if c.exists()), None)
-        if plan_path is None:
-            raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
-    plan = _load_plan(plan_path)
-    trace = trace_from_json(data)
-    if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
-        raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
-                         hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
-    result = replay_run(plan, trace)
-    return result.ok and result.reaches_failure, result.message
-
-
 def _cmd_check(args, out: _Output) -> int:
     """Each file on its own: one unreadable file does not stop the others
     (it is reported, and the exit status is then 2)."""
-    from .certify.checker import check_certificate, check_certificate_data
-
     if args.plan is not None and not Path(args.plan).is_file():
         raise InputError(f"no such plan file: {args.plan}", hint="--plan names the plan a counterexample belongs to")
     worst = EXIT_OK
@@ -530,98 +436,76 @@ def _cmd_check(args, out: _Output) -> int:
     entries = []
     for path in args.certs:
         try:
-            kind = "certificate"
-            data = _read_json(path) if path.endswith(".json") else None
-            if data is not None and _is_counterexample(data):
-                kind = "counterexample"
-                valid, message = _check_counterexample(path, data, args)
-            else:
-                if data is not None and not isinstance(data, dict):
-                    raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
-                # a .json file is read once: the certificate already loaded is checked
-                result = check_certificate(path) if data is None else check_certificate_data(data, Path(path).parent)
-                valid, message = result.ok, result.message
+            check = api.check_certificate(path, plan=args.plan)
         except InputError as error:
             out.error(error)
             bad_input = True
             entries.append({"file": path, "kind": "bad input", "valid": False, "message": error.message})
             continue
-        entries.append({"file": path, "kind": kind, "valid": valid, "message": message})
-        if not valid:
+        entries.append({"file": path, "kind": check.kind, "valid": check.valid, "message": check.message})
+        if not check.valid:
             worst = EXIT_VIOLATION
         if args.format == "text":
-            label = "valid" if valid else "INVALID"
-            if kind == "counterexample":
+            label = "valid" if check.valid else "INVALID"
+            if check.kind == "counterexample":
                 label += " counterexample"
-            out.result(f"{path}: {label}: {message}" if message else f"{path}: {label}")
+            out.result(f"{path}: {label}: {check.message}" if check.message else f"{path}: {label}")
     if args.format == "json":
         out.result(json.dumps(entries, indent=2))
     return EXIT_BAD_INPUT if bad_input else worst
 
 
 def _cmd_synth(args, out: _Output) -> int:
-    from .language.grammar import load_domain
-
-    domain = load_domain(args.domain)
-    dap = _engine_module("synthesis.dap", "the planner (synth)")
+    domain = api.load_domain(args.domain)
     _check_output(args.output, force=args.force, protect=[args.domain])
-    result = dap.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
+    result = api.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     if args.quiet:
-        out.result(dap.render_synthesis(result).splitlines()[0])
+        out.result(render_synthesis(result).splitlines()[0])
     else:
-        out.result(dap.render_synthesis(result))
+        out.result(render_synthesis(result))
     if result.plan is None:
         return EXIT_VIOLATION
-    text = dap.synthesized_plan_text(result, args.output, args.domain)
+    text = synthesized_plan_text(result, args.output, args.domain)
     _write_file(args.output, text, force=True, protect=[args.domain])
     out.info(f"plan written to {args.output}")
     return EXIT_OK
 
 
 def _cmd_taps(args, out: _Output) -> int:
-    plan = _load_plan(args.plan)
-    if plan.rules is None:
-        raise InputError(f"{args.plan} has no controller to compile into TAPs",
-                         hint=f"run 'circa-verify synth {plan.domain.path} -o PLAN.yaml' first (synth compiles its TAPs)")
+    plan = api.require_controller(api.load_plan(args.plan), "taps")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
-    taps = _engine_module("synthesis.taps", "the TAP compiler")
-    report = taps.compile_taps(plan, backend=args.backend)
+    report = api.compile_taps(plan, backend=args.backend)
     if args.quiet:
         loop = " ".join(map(str, report.schedule.loop)) if report.schedulable and report.schedule else "none"
         out.result(f"{args.plan}: {len(report.taps)} TAPs, loop {loop}: "
                    + ("schedulable" if report.schedulable else f"not schedulable ({report.problem or 'no loop'})"))
     else:
-        out.result(taps.render_taps(report))
+        out.result(render_taps(report))
     if args.output:
         if not report.schedulable:
             # not schedulable is a verdict (exit 1), not bad input
             out.info(f"no loop meets every Max-per: nothing written to {args.output}")
             return EXIT_VIOLATION
-        _write_file(args.output, taps.tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
+        _write_file(args.output, tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
         out.info(f"plan written to {args.output}")
     return EXIT_OK if report.schedulable else EXIT_VIOLATION
 
 
 def _cmd_export(args, out: _Output) -> int:
-    plan = _load_plan(args.plan)
-    if plan.rules is None:
-        raise InputError(f"{args.plan} has no controller to export", hint="run 'circa-verify synth' first")
-    _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
+    plan = api.require_controller(api.load_plan(args.plan), "export")
+    inputs = [args.plan, plan.domain.path]
+    _check_output(args.output, force=args.force, protect=inputs)
     query_path = str(Path(args.output).with_suffix(".q"))
     if args.to == "uppaal":
         # the query goes beside the model: both paths are checked before either is written
         if os.path.abspath(query_path) == os.path.abspath(args.output):
             raise InputError(f"the UPPAAL model and its query file would both be {args.output}",
                              hint="name the model NAME.xml: the query is written to NAME.q beside it")
-        _check_output(query_path, force=args.force, protect=[args.plan, plan.domain.path])
-    if args.to == "tchecker":
-        module = _engine_module("export.tchecker", "the TChecker exporter")
-        _write_file(args.output, module.export_tchecker(plan), force=args.force, protect=[args.plan, plan.domain.path])
-    else:
-        module = _engine_module("export.uppaal", "the UPPAAL exporter")
-        xml_text, query_text = module.export_uppaal(plan)
-        _write_file(args.output, xml_text, force=args.force, protect=[args.plan, plan.domain.path])
-        _write_file(query_path, query_text, force=args.force, protect=[args.plan, plan.domain.path])
+        _check_output(query_path, force=args.force, protect=inputs)
+    exported = api.export(plan, args.to)
+    _write_file(args.output, exported.model, force=args.force, protect=inputs)
+    if exported.query is not None:
+        _write_file(query_path, exported.query, force=args.force, protect=inputs)
         out.info(f"query written to {query_path}")
     out.info(f"model written to {args.output}")
     return EXIT_OK
@@ -630,8 +514,6 @@ def _cmd_export(args, out: _Output) -> int:
 def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
     if text is None:
         return None
-    from .language.times import parse_time_text
-
     try:
         value = parse_time_text(text)
     except ValueError as error:
@@ -642,40 +524,26 @@ def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
 
 
 def _cmd_simulate(args, out: _Output) -> int:
-    plan = _load_plan(args.plan)
-    if plan.rules is None:
-        raise InputError(f"{args.plan} has no controller to simulate", hint="run 'circa-verify synth' first")
-    sim = _engine_module("simulate.engine", "the simulator")
+    plan = api.require_controller(api.load_plan(args.plan), "simulate")
     if args.runs <= 0:
         raise InputError(f"--runs must be positive, not {args.runs}")
     if args.replay:
-        try:
-            with open(args.replay, encoding="utf-8") as handle:
-                trace_data = json.load(handle)
-        except OSError as error:
-            raise InputError(f"cannot read {args.replay}: {error.strerror}") from None
-        except json.JSONDecodeError as error:
-            raise InputError(f"{args.replay}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
-        report = sim.replay(plan, trace_data)
+        report = api.simulate(plan, replay=args.replay)
     else:
         if not 0 <= args.bound_probability <= 1:
             raise InputError(f"--bound-probability must lie in [0, 1], not {args.bound_probability}")
-        options = {"temporal_shape": args.temporal_shape, "bound_probability": args.bound_probability}
         event_mean = _parse_cli_time(args.event_mean, "--event-mean")
         temporal_mean = _parse_cli_time(args.temporal_mean, "--temporal-mean")
-        if event_mean is not None:
-            options["event_mean"] = event_mean
-        if temporal_mean is not None:
-            options["temporal_mean"] = temporal_mean
         progress = None if args.quiet or not sys.stderr.isatty() else _progress_bar(args.runs)
-        report = sim.simulate(plan, runs=args.runs, seed=args.seed,
-                              horizon=_parse_cli_time(args.horizon, "--horizon"), progress=progress, **options)
+        report = api.simulate(plan, runs=args.runs, seed=args.seed, horizon=_parse_cli_time(args.horizon, "--horizon"),
+                              event_mean=event_mean, temporal_mean=temporal_mean, temporal_shape=args.temporal_shape,
+                              bound_probability=args.bound_probability, progress=progress)
         if progress is not None:
             sys.stderr.write("\n")
     if args.format == "json":
-        out.result(json.dumps(sim.simulation_data(report), indent=2))
+        out.result(json.dumps(simulation_data(report), indent=2))
     else:
-        out.result(sim.render_simulation_line(report) if args.quiet else sim.render_simulation(report))
+        out.result(render_simulation_line(report) if args.quiet else render_simulation(report))
     if report.replay is not None and not report.failed and not all(check.ok for check in report.replay):
         # the run is not one the simulated world can take: the file is bad input, not a pass
         first = next(check for check in report.replay if not check.ok)

@@ -95,6 +95,13 @@ class Verdict:
     ``evidence`` is engine-specific material the certificate writer turns
     into a certificate (present when ``verified``); ``stats`` holds figures
     for the report (nodes, arcs, refinements, zones, seconds, ...).
+
+    :func:`circa_verify.verify` also fills in ``plan`` (the plan verified:
+    the synthesized one when the plan file had no controller),
+    ``synthesis`` (the planner's result in that case, else None) and
+    ``certificate`` (the certificate of a verified plan as JSON-ready data,
+    the dict ``circa-verify --cert`` writes). None of them is part of the
+    verdict's JSON output.
     """
 
     engine: str
@@ -102,6 +109,9 @@ class Verdict:
     trace: Trace | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     evidence: Any = None
+    plan: Any = field(default=None, repr=False, compare=False)
+    synthesis: Any = field(default=None, repr=False, compare=False)
+    certificate: dict[str, Any] | None = field(default=None, repr=False, compare=False)
 
 
 def json_ready(value: Any) -> Any:

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from circa_verify import cli
+from circa_verify import api, cli
 from circa_verify.cli import main
+from circa_verify.language.errors import EngineUnavailable
 
 DATA = Path(__file__).parent / "cli_data"
 
@@ -103,7 +104,7 @@ def test_internal_error_exits_three_with_an_apology(work, capsys, monkeypatch):
     def broken(path):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(cli, "_load_plan", broken)
+    monkeypatch.setattr(api, "load_plan", broken)
     assert main([str(work / "emergency.yaml")]) == 3
     err = capsys.readouterr().err
     assert "internal error" in err and "--debug" in err and "Traceback" not in err
@@ -111,11 +112,13 @@ def test_internal_error_exits_three_with_an_apology(work, capsys, monkeypatch):
     assert "Traceback" in capsys.readouterr().err
 
 
-def test_unavailable_engine_exits_three_saying_so(work, capsys, monkeypatch):
-    def unavailable(plan, engine, backend, evidence):
-        return cli._engine_module("no_such_engine", "the teleporter").verify(plan)
+def test_a_missing_program_exits_three_saying_so(work, capsys, monkeypatch):
+    # every engine ships with circa_verify; a program it runs (Graphviz's
+    # dot) may be missing, and that is exit 3, not bad input
+    def unavailable(plan, engine=None, backend="auto", **options):
+        raise EngineUnavailable("the teleporter is not available on this machine")
 
-    monkeypatch.setattr(cli, "_run_engine", unavailable)
+    monkeypatch.setattr(api, "verify", unavailable)
     assert main([str(work / "emergency.yaml")]) == 3
     assert "the teleporter is not available" in capsys.readouterr().err
 

@@ -78,7 +78,9 @@ class InputError(CircaError, ValueError):
 
 
 class EngineUnavailable(CircaError):
-    """A command whose engine has not been built yet (exit status 3)."""
+    """A program circa_verify runs is not installed (Graphviz's ``dot``,
+    for pictures): a missing tool, not bad input (exit status 3). Every
+    engine of circa_verify itself always ships and is imported plainly."""
 
 
 def _read_line(path: str, line: int) -> str | None:

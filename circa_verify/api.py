@@ -1,0 +1,551 @@
+"""The public Python API: the pipeline of the ``circa-verify`` command as
+functions (issue 11, item 3; INTERFACE.md section 3 names the commands).
+
+Each function takes a path or the object already loaded from it, does one
+stage of the pipeline and returns a result object; none prints, and none
+writes a file unless asked to. Violations are results (``verified`` false,
+with a :class:`~circa_verify.results.Trace`); bad input raises
+:class:`~circa_verify.language.errors.InputError`, which names the file, line
+and column (STYLE.md, habit 4). :mod:`circa_verify.cli` is argument parsing,
+calls into this module, and rendering.
+
+>>> import circa_verify as cv
+>>> verdict = cv.verify("models/puma.yaml")
+>>> verdict.verified, verdict.engine, verdict.trace is None
+(True, 'latency', True)
+>>> cv.verify("models/puma-slow.yaml").trace.reason.kind
+'missed-preemption'
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Callable, Mapping, Union
+
+from .certify.certificate import certificate_data, certificate_text
+from .certify.certificate import write_certificate as _write_certificate_file
+from .certify.checker import check_certificate_data
+from .certify.checker import check_certificate as _check_certificate_file
+from .export.tchecker import export_tchecker
+from .export.uppaal import export_uppaal
+from .language.errors import InputError, SourceLocation, did_you_mean
+from .language.grammar import load_domain as _load_domain_file
+from .language.plan import ENGINES
+from .language.plan import load_plan as _load_plan_file
+from .latency.engine import verify_latency
+from .model import Domain, Plan
+from .results import Trace, Verdict
+from .simulate.engine import SimulationReport, replay_trace, trace_from_json
+from .simulate.engine import simulate as _simulate
+from .symbolic import BACKENDS as _BDD_PACKAGES
+from .synthesis.dap import SynthesisResult, with_plan_settings
+from .synthesis.dap import synthesize as _synthesize
+from .synthesis.taps import TapReport
+from .synthesis.taps import compile_taps as _compile_taps
+from .zones.engine import verify_zone
+from .zones.replay import replay_run
+
+__all__ = [
+    "ENGINES",
+    "BACKENDS",
+    "EXPORT_FORMATS",
+    "load_domain",
+    "load_plan",
+    "engine_for",
+    "verify",
+    "write_certificate",
+    "certificate_text",
+    "certificate_path",
+    "synthesize",
+    "compile_taps",
+    "simulate",
+    "export",
+    "check_certificate",
+    "require_controller",
+    "ExportedModel",
+    "CertificateCheck",
+]
+
+#: The BDD packages ``backend=`` may name; ``auto`` picks the fastest installed.
+BACKENDS: tuple[str, ...] = ("auto",) + tuple(_BDD_PACKAGES)
+#: The model checkers :func:`export` writes for.
+EXPORT_FORMATS: tuple[str, ...] = ("uppaal", "tchecker")
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+# -- loading -----------------------------------------------------------------
+
+def load_domain(domain: PathLike | Domain | Plan) -> Domain:
+    """The domain of a ``.circa`` file (INTERFACE.md section 1).
+
+    Parameters
+    ----------
+    domain : path, Domain or Plan
+        A domain file; a :class:`~circa_verify.model.Domain` is returned as it
+        is, and a :class:`~circa_verify.model.Plan` gives its domain.
+
+    Raises
+    ------
+    InputError
+        The file is missing or unreadable, or a syntax or name error, located
+        at its line and column.
+
+    Examples
+    --------
+    >>> domain = load_domain("models/puma.circa")
+    >>> "push-emergency-button" in {t.name for t in domain.transitions}
+    True
+    """
+    if isinstance(domain, Domain):
+        return domain
+    if isinstance(domain, Plan):
+        return domain.domain
+    return _load_domain_file(_path_text(domain, "domain"))
+
+
+def load_plan(plan: PathLike | Plan) -> Plan:
+    """The plan of a ``.yaml`` plan file, with the domain it names
+    (INTERFACE.md section 2); a :class:`~circa_verify.model.Plan` is returned
+    as it is.
+
+    Raises
+    ------
+    InputError
+        The plan or its domain is missing or malformed, located at its line
+        and column.
+
+    Examples
+    --------
+    >>> plan = load_plan("models/puma.yaml")
+    >>> plan.domain.path, len(plan.rules), plan.certificate
+    ('models/puma.circa', 5, '../proofs/puma.cert.json')
+    """
+    if isinstance(plan, Plan):
+        return plan
+    return _load_plan_file(_path_text(plan, "plan"))
+
+
+def _path_text(value: Any, what: str) -> str:
+    if isinstance(value, (str, os.PathLike)):
+        return os.fspath(value)
+    raise TypeError(f"a {what} is a path or a loaded {what.capitalize()}, not {type(value).__name__}")
+
+
+# -- verification ------------------------------------------------------------
+
+def engine_for(plan: Plan, engine: str | None = None) -> str:
+    """The engine a run uses: ``engine`` if given, else the plan's
+    ``engine:`` key, else ``latency`` (INTERFACE.md section 3).
+
+    Raises
+    ------
+    InputError
+        ``engine`` is not one of :data:`ENGINES` (the message lists them).
+
+    Examples
+    --------
+    >>> engine_for(load_plan("models/puma.yaml")), engine_for(load_plan("models/puma.yaml"), "zone")
+    ('latency', 'zone')
+    """
+    chosen = engine or plan.engine or "latency"
+    if chosen not in ENGINES:
+        raise InputError(f"unknown engine {chosen!r}: {did_you_mean(chosen, ENGINES, 'engines')}",
+                         hint="the engines: " + ", ".join(ENGINES))
+    return chosen
+
+
+def _check_backend(backend: str) -> None:
+    if backend not in BACKENDS:
+        raise InputError(f"unknown backend {backend!r}: {did_you_mean(backend, BACKENDS, 'backends')}",
+                         hint="the backends: " + ", ".join(BACKENDS))
+
+
+def certificate_path(plan: Plan) -> str | None:
+    """Where the plan's ``certificate:`` key puts its certificate (relative
+    to the plan file), or None when it names none.
+
+    >>> certificate_path(load_plan("models/puma.yaml"))
+    'proofs/puma.cert.json'
+    """
+    if not plan.certificate:
+        return None
+    return os.path.normpath(Path(plan.path).parent / plan.certificate)
+
+
+def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, backend: str = "auto", *,
+           evidence: bool = True, certificate: PathLike | None = None,
+           progress: Callable[[int, int], None] | None = None) -> Verdict:
+    """Verify a plan: the verdict ``circa-verify PLAN.yaml`` prints.
+
+    Parameters
+    ----------
+    plan : path, Plan or SynthesisResult
+        The plan to verify. A plan without a controller is synthesized first,
+        as the command line does (:func:`synthesize`, with the plan's test
+        time); the verdict's ``synthesis`` then holds the planner's result,
+        and when no controller is found the verdict is not verified, has no
+        trace, and ``synthesis.why`` says why. A :class:`SynthesisResult`
+        with a plan is verified as synthesized.
+    engine : {"latency", "zone"}, optional
+        ``latency``: the seed's latency bounds (SEMANTICS.md section 4);
+        ``zone``: the exact dense-time semantics (section 3). Default: the
+        plan's ``engine:`` key, else ``latency``.
+    backend : {"auto", "cudd", "autoref", "pyeda"}
+        The BDD package of the latency engine (its verdict does not depend on
+        it); ``auto`` picks the fastest installed.
+    evidence : bool
+        Keep the engine's evidence and make the certificate of a verified
+        plan (``Verdict.certificate``). False skips that work.
+    certificate : path, optional
+        Write the certificate of a verified plan to this path (nothing is
+        written otherwise, and nothing for a violation).
+    progress : callable, optional
+        ``progress(explored, waiting)``, called now and then by the zone
+        engine's search.
+
+    Returns
+    -------
+    Verdict
+        ``verified``; ``trace``, the counterexample of a violation;
+        ``stats``, the engine's figures; ``certificate``, the certificate of a
+        verified plan as JSON-ready data (:func:`certificate_text` gives its
+        bytes), its paths relative to ``certificate``, else to the plan's
+        ``certificate:``, else to the plan's folder (None without evidence,
+        or when the plan or domain is not a file); ``plan``, the plan
+        verified (the synthesized one, if any); ``synthesis``.
+
+    Raises
+    ------
+    InputError
+        Bad input (a located error), or an unknown engine or backend.
+
+    Examples
+    --------
+    >>> verdict = verify("models/puma.yaml", engine="zone")
+    >>> verdict.verified, sorted(verdict.certificate["files"])
+    (True, ['domain', 'plan'])
+    >>> step = verify("models/puma-slow.yaml").trace.steps[0]
+    >>> step.transition
+    'part-arrives'
+    """
+    synthesis = plan if isinstance(plan, SynthesisResult) else None
+    if synthesis is not None:
+        if synthesis.plan is None:
+            raise InputError("the planner found no controller to verify: verify(result) needs result.plan")
+        loaded = synthesis.plan
+    else:
+        loaded = load_plan(plan)
+    chosen = engine_for(loaded, engine)
+    _check_backend(backend)
+    if loaded.rules is None:
+        synthesis = synthesize(loaded, backend=backend)
+        if synthesis.plan is None:
+            return Verdict(chosen, False, synthesis=synthesis)
+        loaded = synthesis.plan
+    evidence = evidence or certificate is not None
+    started = time.perf_counter()
+    if chosen == "latency":
+        verdict = verify_latency(loaded, backend=backend, evidence=evidence)
+    else:
+        verdict = verify_zone(loaded, evidence=evidence, progress=progress)
+    verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
+    verdict.plan = loaded
+    verdict.synthesis = synthesis
+    if verdict.verified and evidence:
+        where = os.fspath(certificate) if certificate is not None else certificate_path(loaded)
+        if where is None:
+            where = str(Path(loaded.path).parent / "certificate.json")
+        try:
+            verdict.certificate = certificate_data(loaded, verdict, where, synthesized=synthesis is not None)
+        except OSError:
+            verdict.certificate = None   # a plan built in memory: no file to hash
+    if certificate is not None and verdict.verified:
+        write_certificate(verdict, certificate)
+    return verdict
+
+
+def write_certificate(verdict: Verdict, path: PathLike) -> None:
+    """Write the certificate of a verified :func:`verify` verdict to
+    ``path`` (INTERFACE.md section 4): the same bytes for the same inputs,
+    its domain and plan paths relative to ``path``.
+
+    Raises
+    ------
+    ValueError
+        The verdict is a violation, or was made with ``evidence=False``.
+    """
+    if verdict.plan is None:
+        raise ValueError("only a verdict of verify() carries the plan its certificate names")
+    _write_certificate_file(verdict.plan, verdict, path, synthesized=verdict.synthesis is not None)
+
+
+# -- synthesis, TAPs, simulation, export --------------------------------------
+
+def synthesize(domain: PathLike | Domain | Plan, *, backend: str = "auto", abstraction: bool = True,
+               test_time: Fraction | None = None) -> SynthesisResult:
+    """Synthesize a controller by Dynamic Abstraction Planning (seed,
+    "Dynamic Abstraction Planning"), compile its TAPs and schedule them.
+
+    Parameters
+    ----------
+    domain : path, Domain or Plan
+        A domain file or Domain; or a Plan, whose domain is planned with the
+        plan's test time, the result's ``plan`` then keeping the plan's path,
+        engine and certificate (what :func:`verify` verifies).
+    abstraction : bool
+        False runs the classic CIRCA planner over concrete states (baseline).
+    test_time : Fraction, optional
+        The time one TAP test takes (default: the plan's, else 0).
+
+    Returns
+    -------
+    SynthesisResult
+        ``plan`` (None when no controller was found, ``why`` then says why)
+        and ``stats``.
+
+    Examples
+    --------
+    >>> result = synthesize("models/puma.circa")
+    >>> result.found, result.plan.rules[0].action
+    (True, 'pack-part-in-box')
+    """
+    _check_backend(backend)
+    if isinstance(domain, Plan):
+        result = _synthesize(domain.domain, backend=backend, abstraction=abstraction,
+                             test_time=domain.schedule.test_time if test_time is None else test_time)
+        if result.plan is None:
+            return result
+        return replace(result, plan=with_plan_settings(result.plan, domain))
+    return _synthesize(load_domain(domain), backend=backend, abstraction=abstraction,
+                       test_time=Fraction(0) if test_time is None else test_time)
+
+
+#: What each stage that needs a controller says of a plan without one:
+#: (what the controller is for, the hint).
+_NO_CONTROLLER = {
+    "taps": ("to compile into TAPs", "run 'circa-verify synth {domain} -o PLAN.yaml' first (synth compiles its TAPs)"),
+    "export": ("to export", "run 'circa-verify synth' first"),
+    "simulate": ("to simulate", "run 'circa-verify synth' first"),
+}
+
+
+def require_controller(plan: Plan, stage: str) -> Plan:
+    """``plan``, or a located InputError when it has no controller for
+    ``stage`` (``taps``, ``export`` or ``simulate``)."""
+    if plan.rules is None:
+        purpose, hint = _NO_CONTROLLER[stage]
+        raise InputError(f"{plan.path} has no controller {purpose}", hint=hint.format(domain=plan.domain.path))
+    return plan
+
+
+def compile_taps(plan: PathLike | Plan, *, backend: str = "auto") -> TapReport:
+    """The plan's controller as TAPs with minimized tests, Max-per and
+    Runtime (seed, Fig. 3), scheduled into a loop and re-verified.
+
+    Returns
+    -------
+    TapReport
+        ``taps``, ``schedule``, ``compiled`` (the plan of the TAPs and loop),
+        ``schedulable`` (false is a result, with ``problem`` saying why).
+
+    Raises
+    ------
+    InputError
+        Bad input, or a plan without a controller.
+
+    Examples
+    --------
+    >>> report = compile_taps("models/puma.yaml")
+    >>> report.schedulable, len(report.taps)
+    (True, 5)
+    """
+    loaded = load_plan(plan)
+    require_controller(loaded, "taps")
+    _check_backend(backend)
+    return _compile_taps(loaded, backend=backend)
+
+
+def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon: Fraction | None = None,
+             replay: PathLike | Mapping[str, Any] | Trace | None = None,
+             event_mean: Fraction | None = None, temporal_mean: Fraction | None = None,
+             temporal_shape: str = "exponential", bound_probability: float = 0.05,
+             progress: Callable[[int], None] | None = None) -> SimulationReport:
+    """Run the plan's TAP loop against a randomized world (SEMANTICS.md
+    section 3), or drive the world along a zone-engine counterexample.
+
+    Parameters
+    ----------
+    runs, seed : int
+        Independent runs; the same seed gives the same runs.
+    horizon : Fraction, optional
+        Simulated seconds per run (default: 3 times the largest finite bound).
+    replay : path, trace JSON data or Trace, optional
+        Replay this counterexample (``circa-verify PLAN --engine zone
+        --format json``) instead of random runs; ``report.replay`` then says
+        whether each step fits the world.
+    event_mean, temporal_mean, temporal_shape, bound_probability
+        The distributions of the random delays.
+    progress : callable, optional
+        ``progress(done)``, called now and then with the runs done.
+
+    Returns
+    -------
+    SimulationReport
+        ``runs``, ``failures`` (failing runs are results, with ``traces``).
+
+    Examples
+    --------
+    >>> report = simulate("models/puma.yaml", runs=20, seed=1)
+    >>> report.runs, report.failures
+    (20, 0)
+    """
+    loaded = require_controller(load_plan(plan), "simulate")
+    if replay is not None:
+        if isinstance(replay, Trace):
+            return replay_trace(loaded, replay)
+        data = replay if isinstance(replay, Mapping) else _trace_json(os.fspath(replay))
+        return replay_trace(loaded, trace_from_json(data))
+    return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
+                     temporal_mean=temporal_mean, temporal_shape=temporal_shape,
+                     bound_probability=bound_probability)
+
+
+def _trace_json(path: str) -> Any:
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except OSError as error:
+        raise InputError(f"cannot read {path}: {error.strerror}") from None
+    except json.JSONDecodeError as error:
+        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
+
+
+@dataclass(frozen=True)
+class ExportedModel:
+    """The closed loop as a model checker's input (:func:`export`): the
+    ``model`` text, and for UPPAAL the ``query`` file's text."""
+
+    format: str
+    model: str
+    query: str | None = None
+
+
+def export(plan: PathLike | Plan, to: str) -> ExportedModel:
+    """The closed loop of SEMANTICS.md section 3 as a UPPAAL XML model (with
+    its query) or a TChecker model; nothing is written.
+
+    Examples
+    --------
+    >>> exported = export("models/puma.yaml", "tchecker")
+    >>> exported.model.startswith("#"), exported.query is None
+    (True, True)
+    """
+    if to not in EXPORT_FORMATS:
+        raise InputError(f"unknown export format {to!r}: {did_you_mean(to, EXPORT_FORMATS, 'formats')}")
+    loaded = require_controller(load_plan(plan), "export")
+    if to == "tchecker":
+        return ExportedModel(to, export_tchecker(loaded))
+    model, query = export_uppaal(loaded)
+    return ExportedModel(to, model, query)
+
+
+# -- re-checking -----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CertificateCheck:
+    """What :func:`check_certificate` found for one file: ``kind`` is
+    ``certificate`` or ``counterexample``; ``valid`` (a certificate that
+    proves its plan, or a counterexample that reaches failure); ``message``
+    names the first failing condition, or sums up."""
+
+    path: str
+    kind: str
+    valid: bool
+    message: str
+
+
+def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLike | Plan | None = None,
+                      base: PathLike | None = None) -> CertificateCheck:
+    """Re-check a certificate against the files it names, without search
+    (SEMANTICS.md section 5); a zone counterexample (``--engine zone --format
+    json``) is replayed against the exact semantics instead.
+
+    Parameters
+    ----------
+    certificate : path or dict
+        A certificate (latency or zone) or a counterexample, as a file or as
+        the JSON data read from one.
+    plan : path or Plan, optional
+        The plan a counterexample belongs to (default: the one it names).
+    base : path, optional
+        For data: the folder its relative paths start from (default: the
+        current folder). A file's own folder is used for a file.
+
+    Raises
+    ------
+    InputError
+        The file is unreadable or not JSON (located), or a counterexample's
+        plan cannot be found.
+
+    Examples
+    --------
+    >>> check = check_certificate("proofs/puma.cert.json")
+    >>> check.kind, check.valid
+    ('certificate', True)
+    """
+    if isinstance(certificate, Mapping):
+        path, data = "<data>", dict(certificate)
+        folder = Path(os.fspath(base)) if base is not None else Path(".")
+    else:
+        path = os.fspath(certificate)
+        data = _read_json(path) if path.endswith(".json") else None
+        folder = Path(path).parent
+    if data is not None and _is_counterexample(data):
+        valid, message = _check_counterexample(path, data, plan, folder)
+        return CertificateCheck(path, "counterexample", valid, message)
+    if data is not None and not isinstance(data, dict):
+        raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
+    # a .json file is read once: the certificate already loaded is checked
+    result = _check_certificate_file(path) if data is None else check_certificate_data(data, folder)
+    return CertificateCheck(path, "certificate", result.ok, result.message)
+
+
+def _read_json(path: str) -> Any:
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except OSError as error:
+        raise InputError(f"cannot read {path}: {error.strerror or error}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path} is not UTF-8 text") from None
+    except json.JSONDecodeError as error:
+        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
+
+
+def _is_counterexample(data: Any) -> bool:
+    return isinstance(data, dict) and "evidence" not in data and ("trace" in data or "steps" in data)
+
+
+def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, folder: Path) -> tuple[bool, str]:
+    """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
+    if plan is None:
+        named = data.get("plan")
+        if not isinstance(named, str):
+            raise InputError(f"{path} names no plan", hint="give it with --plan PLAN.yaml")
+        candidates = [Path(named), folder / named]
+        plan = next((str(c) for c in candidates if c.exists()), None)
+        if plan is None:
+            raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
+    loaded = load_plan(plan)
+    trace = trace_from_json(data)
+    if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
+        raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
+                         hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
+    result = replay_run(loaded, trace)
+    return result.ok and result.reaches_failure, result.message
