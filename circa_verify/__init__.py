@@ -12,11 +12,8 @@ return. The names in ``__all__`` are stable.
 True
 """
 
-# defined before the API is imported: the certificate writer and the CI
-# formats read it while the package initializes
-__version__ = "0.1.0"
-
-from .api import (  # noqa: E402
+from ._version import __version__
+from .api import (
     BACKENDS,
     ENGINES,
     EXPORT_FORMATS,
@@ -33,12 +30,12 @@ from .api import (  # noqa: E402
     verify,
     write_certificate,
 )
-from .language.errors import CircaError, InputError, SourceLocation  # noqa: E402
-from .model import Domain, Plan, Rule, Transition  # noqa: E402
-from .results import Reason, Trace, TraceStep, Verdict  # noqa: E402
-from .simulate.engine import SimulationReport  # noqa: E402
-from .synthesis.dap import SynthesisResult  # noqa: E402
-from .synthesis.taps import TapReport  # noqa: E402
+from .language.errors import CircaError, InputError, SourceLocation
+from .model import Domain, Plan, Rule, Transition
+from .results import Reason, Trace, TraceStep, Verdict
+from .simulate.engine import SimulationReport
+from .synthesis.dap import SynthesisResult
+from .synthesis.taps import TapReport
 
 __all__ = [
     "__version__",

@@ -1,9 +1,14 @@
 """The ``circa-verify`` command (INTERFACE.md section 3).
 
-``main(argv=None) -> int`` is callable from tests (STYLE.md: mypy's main).
+Argument parsing, calls into :mod:`circa_verify.api` (which holds the
+pipeline: loading, synthesis, verification, certificates, TAPs, simulation,
+export, re-checking), and rendering: what is printed, which files are
+written, and the exit status. ``main(argv=None) -> int`` is callable from
+tests (STYLE.md: mypy's main).
+
 Exit codes mean one thing each: 0 verified / clean / valid, 1 violation /
-invalid / none exists, 2 bad input, 3 internal error or an engine that is not
-available. Bad input is turned into exit 2 here, at the edge, and only here;
+invalid / none exists, 2 bad input, 3 internal error or a program that is not
+installed. Bad input is turned into exit 2 here, at the edge, and only here;
 no traceback is shown without ``--debug``.
 """
 
@@ -20,7 +25,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
 
-from . import __version__, api
+from . import api
+from ._version import __version__
 from .api import BACKENDS, ENGINES, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
 from .language.lint import lint_data, lint_file, render_lint

@@ -23,7 +23,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .._version import __version__
 from ..semantics.bounds import rule_timings
 from ..model import Plan
 from ..semantics.plangraph import PlanGraph

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-from .. import __version__
+from .._version import __version__
 from ..language.errors import InputError
 from ..model import Plan, Span
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
