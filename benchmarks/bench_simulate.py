@@ -31,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 from circa_verify.language.errors import InputError  # noqa: E402
 from circa_verify.language.plan import load_plan  # noqa: E402
 from circa_verify.simulate.engine import simulate  # noqa: E402
+from circa_verify.simulate.replay import replay_trace  # noqa: E402
 from circa_verify.language.times import format_time  # noqa: E402
 
 MUST_FAIL = {"ghost", "fig2"}
@@ -46,12 +47,7 @@ def exact_verdict(plan) -> tuple[str, str]:
     verdict = verify_zone(plan)
     if verdict.verified:
         return "verified", "-"
-    import json
-
-    from circa_verify.reports.text import render_verdict
-    from circa_verify.simulate.engine import replay
-
-    replayed = replay(plan, json.loads(render_verdict(plan, verdict, "json")))
+    replayed = replay_trace(plan, verdict.trace)
     return "violation", "yes" if replayed.failed else "NO"
 
 
