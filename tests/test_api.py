@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+from casebook import CASES
+
 import circa_verify as cv
 from circa_verify.cli import main
 from circa_verify.reports.text import render_verdict
@@ -22,7 +24,6 @@ from circa_verify.reports.text import render_verdict
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "models"
 PROOFS = ROOT / "proofs"
-CLI_DATA = Path(__file__).parent / "cli_data"
 
 
 def _expected(plan: Path, engine: str) -> bool:
@@ -106,14 +107,14 @@ def test_a_certificate_is_written_only_when_asked(tmp_path, capsys):
 
 def test_bad_input_raises_a_located_input_error():
     with pytest.raises(cv.InputError) as caught:
-        cv.verify(CLI_DATA / "emergency-typo.yaml")
+        cv.verify(CASES / "bad-name.yaml")
     error = caught.value
     assert isinstance(error, cv.CircaError) and isinstance(error, ValueError)
-    assert str(error.location) == f"{CLI_DATA / 'emergency-typo.yaml'}:3:12"
+    assert str(error.location) == f"{CASES / 'bad-name.yaml'}:3:12"
     assert "did you mean emergency?" in error.message
     assert str(error).startswith(f"{error.location}: error: ")
     with pytest.raises(cv.InputError, match="no such plan file"):
-        cv.load_plan(CLI_DATA / "nowhere.yaml")
+        cv.load_plan(CASES / "nowhere.yaml")
     with pytest.raises(cv.InputError) as domain_error:
         cv.load_domain(MODELS / "puma.yaml")
     assert domain_error.value.location is not None and domain_error.value.location.line >= 1
@@ -134,13 +135,13 @@ def test_unknown_engine_and_backend_names_list_the_choices():
 
 def test_a_plan_without_a_controller_is_synthesized_first(tmp_path):
     for name in ("emergency.circa",):
-        (tmp_path / name).write_text((CLI_DATA / name).read_text())
+        (tmp_path / name).write_text((CASES / name).read_text())
     (tmp_path / "open.yaml").write_text("domain: emergency.circa\n")
     verdict = cv.verify(tmp_path / "open.yaml")
     assert verdict.verified and verdict.synthesis is not None and verdict.synthesis.found
     assert verdict.plan.rules and verdict.plan.path == str(tmp_path / "open.yaml")
     assert "synthesized" in verdict.certificate      # the certificate carries the controller it proves
-    (tmp_path / "tight.circa").write_text((CLI_DATA / "emergency.circa").read_text()
+    (tmp_path / "tight.circa").write_text((CASES / "emergency.circa").read_text()
                                           .replace("30 [seconds]", "1 [seconds]"))
     (tmp_path / "hopeless.yaml").write_text("domain: tight.circa\n")
     hopeless = cv.verify(tmp_path / "hopeless.yaml")
