@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from circa_verify.reports.synthesis import render_no_plan, render_synthesis, write_synthesized_plan
-from circa_verify.synthesis.cubes import CompiledDomain
+from circa_verify.semantics.cubes import CompiledDomain
 from circa_verify.synthesis.planner import build_plan, synthesize, synthesize_classic
 from circa_verify.synthesis.search import RefinementSearch
 from circa_verify.language.grammar import load_domain, parse_domain

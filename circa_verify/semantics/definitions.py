@@ -57,6 +57,7 @@ __all__ = [
     "term_applies",
     "node_dwell",
     "dwell_classes",
+    "node_weight",
     "Arc",
     "node_arcs",
     "is_enabling_label",
@@ -343,11 +344,24 @@ def latency_weights(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable,
     weight: dict[Hashable, Fraction | None] = {n: None for n in infinite}
     for n in nx.topological_sort(graph.subgraph(enabled - infinite)):
         preds = [weight[p] for p in graph.predecessors(n)]
-        here = dwells[n]
-        if here is None:
+        if dwells[n] is None:
             raise ValueError("an infinite dwell outside the infinite set")
-        weight[n] = here + (max(preds) if preds else Fraction(0))  # type: ignore[type-var]
+        weight[n] = node_weight(dwells[n], preds)
     return weight, graph
+
+
+def node_weight(dwell: Fraction | None, predecessor_weights: Sequence[Fraction | None]) -> Fraction | None:
+    """``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)`` (0 without
+    enabling predecessors); None (infinite) when ``D_max(n)`` or a
+    predecessor's ``W`` is. :func:`latency_weights` computes it over a whole
+    graph, the planner (:mod:`circa_verify.synthesis.graph`) incrementally.
+
+    >>> node_weight(Fraction(2), [Fraction(3), Fraction(5)]), node_weight(Fraction(2), [])
+    (Fraction(7, 1), Fraction(2, 1))
+    """
+    if dwell is None or any(w is None for w in predecessor_weights):
+        return None
+    return dwell + max(predecessor_weights, default=Fraction(0))  # type: ignore[type-var]
 
 
 def lmin_from_weights(dmin: Fraction, predecessor_weights: Sequence[Fraction | None]) -> Fraction:

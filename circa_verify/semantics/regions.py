@@ -11,10 +11,10 @@ planner's abstract nodes take. The third, BDD node sets, is
 
 from __future__ import annotations
 
-import itertools
 from typing import Iterable, Sequence
 
 from ..model import Domain, Literal, Rule, Transition
+from .cubes import CompiledDomain, Cube, meets, states_of, within
 from .world import State, World
 
 __all__ = ["StateRegions", "Cube", "CubeRegions"]
@@ -45,11 +45,10 @@ class StateRegions:
         return state is None
 
 
-Cube = tuple[int, ...]
-
 
 class CubeRegions:
-    """Regions that are feature cubes of per-feature value bit masks.
+    """Regions that are feature cubes of per-feature value bit masks, on the
+    one cube algebra (:mod:`circa_verify.semantics.cubes`).
 
     ``leaving`` is exact on a cube where one rule applies throughout or on a
     single state; on any other cube it answers the cube itself when some of
@@ -58,49 +57,37 @@ class CubeRegions:
     resolves it per target).
     """
 
-    def __init__(self, domain: Domain, rules: Sequence[Rule] = ()) -> None:
+    def __init__(self, domain: Domain, rules: Sequence[Rule] = (), *,
+                 compiled: CompiledDomain | None = None) -> None:
         self.domain = domain
-        self.index = {f.name: k for k, f in enumerate(domain.features)}
-        self.values = [f.values for f in domain.features]
-        self.full: Cube = tuple((1 << len(vs)) - 1 for vs in self.values)
-        self.pre = {t.name: self.cube_of(t.pre) for t in domain.transitions}
-        self.effects = {
-            t.name: tuple(None if o.failure else tuple((self.index[f], 1 << self.values[self.index[f]].index(v))
-                                                       for f, v in o.assignments) for o in t.outcomes)
-            for t in domain.transitions
-        }
+        self.compiled = compiled if compiled is not None else CompiledDomain(domain)
+        self.position = {t.name: k for k, t in enumerate(domain.transitions)}
         self.world = World(domain, rules)
 
     def cube_of(self, literals: Iterable[Literal]) -> Cube:
-        masks = list(self.full)
-        for lit in literals:
-            k = self.index[lit.feature]
-            masks[k] &= sum(1 << self.values[k].index(v) for v in lit.allowed)
-        return tuple(masks)
+        return self.compiled.cube_of(literals)
 
     @staticmethod
     def of_state(state: State) -> Cube:
         """The single-state cube of an explicit state."""
         return tuple(1 << v for v in state)
 
-    def states(self, cube: Cube) -> Iterable[State]:
-        return itertools.product(*([j for j in range(len(vs)) if m >> j & 1] for m, vs in zip(cube, self.values)))
+    @staticmethod
+    def states(cube: Cube) -> Iterable[State]:
+        return states_of(cube)
 
     def meets(self, cube: Cube, transition: Transition) -> bool:
-        return all(x & y for x, y in zip(cube, self.pre[transition.name]))
+        return meets(cube, self.compiled.pre[self.position[transition.name]])
 
     def within(self, cube: Cube, transition: Transition) -> bool:
-        return all(x & ~y == 0 for x, y in zip(cube, self.pre[transition.name]))
+        return within(cube, self.compiled.pre[self.position[transition.name]])
 
     def enabled_part(self, cube: Cube, transition: Transition) -> Cube:
-        return tuple(x & y for x, y in zip(cube, self.pre[transition.name]))
+        return tuple(x & y for x, y in zip(cube, self.compiled.pre[self.position[transition.name]]))
 
     def image(self, part: Cube, transition: Transition, outcome: int, ghost: int | None) -> Cube:
-        out = list(part)
-        effect = self.effects[transition.name][outcome]
-        for k, bit in effect or ():
-            out[k] = bit
-        return tuple(out)
+        k = self.position[transition.name]
+        return self.compiled.image(part, k, self.compiled.effects[k][outcome] or ())
 
     def leaving(self, cube: Cube, rule: int) -> Cube:
         if self.is_empty(cube) or all(self.world.rule_of(s) == rule for s in self.states(cube)):

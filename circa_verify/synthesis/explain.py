@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from ..language.times import format_time
-from .cubes import NOOP, CompiledDomain
+from ..semantics.cubes import NOOP, CompiledDomain
 from .graph import Conflict
 from .search import RefinementSearch
 

@@ -5,28 +5,27 @@ Planning", Fig. 4 and 5), built *incrementally* with a trail for undo (arcs
 only grow, ``L_min`` only shrinks, so a violation found on a partial
 assignment stays one under every extension and the search may prune there):
 
-- a graph node is ``(node, pending ghost)``; ``D_max`` is the least of ``R``
-  of the node's action, ``dmax`` of every reliable temporal *necessarily*
-  enabled on it and ``R`` of the pending ghost
-  (:meth:`AbstractPlanGraph.dmax`);
-- for each nonvolitional ``t`` with ``dmin(t) > 0`` and each graph node where
-  ``t`` is possibly enabled, ``W(t, X) = max over ep(t, X) of W(t, X') +
-  D_max(X')`` (capped at ``dmin(t)``) and ``L_min(t, X) = dmin(t) - W(t, X)``
-  (:meth:`AbstractPlanGraph.lmin`): the seed's depth-first search with its
-  path-cost termination, kept up to date by relaxation as arcs appear
-  (:meth:`AbstractPlanGraph._relax`; a self-loop inside a coarse node makes
-  it its own enabling predecessor: ``L_min`` drops to 0, and DAP must split);
+- a graph node is ``(node, pending ghost)``; its ``D_max``, the weights
+  ``W`` and ``L_min`` of the nonvolitional transitions possibly enabled on
+  it, and the preemption test are the semantic core's
+  (:mod:`circa_verify.semantics.definitions`: ``node_dwell`` over the cube
+  algebra's :class:`~circa_verify.semantics.regions.CubeRegions`,
+  ``node_weight``, ``lmin_from_weights``, ``is_preempted``), read on the
+  node's cube with its assigned action and pending ghost
+  (:meth:`AbstractPlanGraph.dmax`, :meth:`AbstractPlanGraph.lmin`);
+- this class keeps them up to date *incrementally*: the largest ``W(t, p)``
+  over the enabling predecessors found so far, capped at ``dmin(t)``, is
+  relaxed as arcs appear (:meth:`AbstractPlanGraph._relax`; a self-loop
+  inside a coarse node makes it its own enabling predecessor: ``L_min``
+  drops to 0, and DAP must split);
 - ``t`` is preempted at ``X`` iff ``D_max(X) < L_min(t, X)`` (strict);
   otherwise its arcs go to every node meeting its image (FAILURE for a
   failure outcome, an inappropriate action or ghost: a :class:`Conflict`);
   ghosts follow section 4, rule identity being the action (one TAP per
   action).
 
-``D_max``, ``L_min``, the weight relaxation and the arcs are kept together
-in this one class: the seam where the semantic core
-(:mod:`circa_verify.semantics`) is to be ported in. The response bounds
-``R`` it reads are given (computed by :mod:`circa_verify.semantics.bounds`,
-see :mod:`circa_verify.synthesis.loops`).
+The response bounds ``R`` it reads are given (computed by
+:mod:`circa_verify.semantics.bounds`, see :mod:`circa_verify.synthesis.loops`).
 """
 
 from __future__ import annotations
@@ -35,7 +34,10 @@ import heapq
 from fractions import Fraction
 from typing import Callable, Sequence
 
-from .cubes import NOOP, CompiledDomain, states_of
+from ..semantics.cubes import NOOP, CompiledDomain, states_of
+from ..semantics.definitions import (DwellTerm, action_dwell_terms, is_preempted, lmin_from_weights, node_dwell,
+                                     node_weight)
+from ..semantics.regions import CubeRegions
 
 __all__ = ["AbstractPlanGraph", "Conflict", "NV_ARC", "ACT_ARC", "GHOST_ARC"]
 
@@ -56,15 +58,6 @@ class Conflict(Exception):
         self.detail = ""
 
 
-def _lt(a: Fraction | None, b: Fraction | None) -> bool:
-    """``a < b`` with None as infinity."""
-    if a is None:
-        return False
-    if b is None:
-        return True
-    return a < b
-
-
 class AbstractPlanGraph:
     """SEMANTICS.md section 4 on a partition into cubes, with a trail for undo.
 
@@ -75,6 +68,10 @@ class AbstractPlanGraph:
     def __init__(self, c: CompiledDomain, response: Sequence[Fraction | None], concrete: bool) -> None:
         self.c = c
         self.R = response            # by transition index (actions only)
+        #: section 4's definitions read this graph's cubes through the core
+        self.regions = CubeRegions(c.domain, compiled=c)
+        self.dwell_terms = action_dwell_terms(c.domain, response)
+        self._dwell_candidates: dict[tuple[int | None, int | None], tuple[DwellTerm, ...]] = {}
         self.concrete = concrete
         self.cubes: list[tuple[int, ...]] = []
         self.children: dict[int, tuple[int, dict[int, int]]] = {}
@@ -177,25 +174,23 @@ class AbstractPlanGraph:
 
     # -- the graph --------------------------------------------------------------
     def dmax(self, node: tuple[int, int]) -> Fraction | None:
+        """``D_max`` of an abstract node: :func:`~circa_verify.semantics.definitions.node_dwell`
+        on its cube, with the action assigned to its leaf and its pending ghost."""
         leaf, ghost = node
-        best: Fraction | None = None
         act = self.assign.get(leaf, NOOP)
-        if act != NOOP:
-            best = self.R[act]
-        cube = self.cubes[leaf]
-        for r in self.c.reliable:
-            if self.c.within(cube, self.c.pre[r]):
-                d = self.c.trans[r].dmax
-                if best is None or (d is not None and d < best):
-                    best = d
-        if ghost != NOOP:
-            g = self.R[ghost]
-            if best is None or (g is not None and g < best):
-                best = g
-        return best
+        rule = None if act == NOOP else act
+        pending = None if ghost == NOOP else ghost
+        terms = self._dwell_candidates.get((rule, pending))
+        if terms is None:
+            terms = self._dwell_candidates[(rule, pending)] = tuple(
+                term for term in self.dwell_terms if term.bounds == "reliable" or term.key in (rule, pending))
+        return node_dwell(self.regions, self.cubes[leaf], terms, rule, pending)[0]
 
     def lmin(self, t: int, node: tuple[int, int]) -> Fraction:
-        return self.c.trans[t].dmin - self.W.get((t, node), Fraction(0))
+        """``L_min(t, node)`` from the weight the relaxation keeps (the
+        largest ``W(t, p)`` over the enabling predecessors found so far)."""
+        weight = self.W.get((t, node))
+        return lmin_from_weights(self.c.trans[t].dmin, [] if weight is None else [weight])
 
     def _reach(self, node: tuple[int, int], via: tuple[tuple[int, int], int, int] | None = None) -> None:
         if node in self.reached:
@@ -259,9 +254,8 @@ class AbstractPlanGraph:
         if not self.is_leaf(target[0]) or not c.meets(self.cubes[target[0]], c.pre[u]):
             return
         cap = c.trans[u].dmin
-        d = self.dmax(source)
-        base = self.W.get((u, source), Fraction(0))
-        new = cap if d is None else min(cap, base + d)
+        weight = node_weight(self.dmax(source), [self.W.get((u, source), Fraction(0))])
+        new = cap if weight is None else min(cap, weight)
         key = (u, target)
         old = self.W.get(key)
         if old is not None and new <= old:
@@ -294,7 +288,7 @@ class AbstractPlanGraph:
     def _check(self, u: int, node) -> None:
         if (node, u) in self.fired:
             return
-        if not _lt(self.dmax(node), self.lmin(u, node)):
+        if not is_preempted(self.dmax(node), self.lmin(u, node)):
             self._fire(node, u)
 
     def _fire(self, node, t: int) -> None:
@@ -322,7 +316,7 @@ class AbstractPlanGraph:
         for t in c.nonvol:
             if not c.meets(cube, c.pre[t]) or (node, t) in self.fired:
                 continue
-            if c.trans[t].dmin == 0 or not _lt(d, self.lmin(t, node)):
+            if c.trans[t].dmin == 0 or not is_preempted(d, self.lmin(t, node)):
                 self._fire(node, t)
         acting = self.assign[leaf] if ghost == NOOP else ghost
         if acting == NOOP:

@@ -17,7 +17,7 @@ from typing import Sequence
 
 from ..model import Rule, Schedule
 from ..semantics.bounds import default_loop, rule_runtimes, rule_timings
-from .cubes import CompiledDomain
+from ..semantics.cubes import CompiledDomain
 from .schedule import find_loop
 
 __all__ = ["loop_responses", "alone_response", "round_robin_responses", "runtimes_of", "loop_meeting", "loop_shapes",

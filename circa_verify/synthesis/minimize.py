@@ -3,7 +3,7 @@
 Seed, "CIRCA" (Fig. 3: a TAP's test is a short disjunction of feature
 conditions) and "DAP Technique" (each action's test covers the nodes that
 assigned it). Both the planner and the TAP compiler ask the same question:
-a short union of cubes (:mod:`circa_verify.synthesis.cubes`) that covers
+a short union of cubes (:mod:`circa_verify.semantics.cubes`) that covers
 every *on* state and meets no *off* state, states in neither being
 don't-cares. The algebra is espresso's:
 
@@ -31,7 +31,7 @@ from typing import Iterable, Sequence
 from pyeda.inter import espresso_tts, exprvars, truthtable
 
 from ..symbolic import make_space
-from .cubes import NOOP, CompiledDomain, Cube, contains_state, full_cube, literal_count, meets, states_of, within
+from ..semantics.cubes import NOOP, CompiledDomain, Cube, contains_state, full_cube, literal_count, meets, states_of, within
 
 __all__ = [
     "minimize",

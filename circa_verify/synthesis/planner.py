@@ -5,7 +5,7 @@ Seed, "Dynamic Abstraction Planning", "DAP Technique" (Fig. 4 and 5) and
 non-failure state in one abstract node, assigns to each reachable node an
 action necessarily enabled there (or no-op), and splits a node by one
 feature where no assignment works. The pieces: the cube algebra
-(:mod:`~circa_verify.synthesis.cubes`), the incremental plan graph
+(:mod:`~circa_verify.semantics.cubes`), the incremental plan graph
 (:mod:`~circa_verify.synthesis.graph`), the refinement search
 (:mod:`~circa_verify.synthesis.search`), why no plan exists
 (:mod:`~circa_verify.synthesis.explain`), the tests
@@ -55,7 +55,7 @@ from typing import Any, Iterator
 from ..language.times import format_time
 from ..latency.engine import verify_latency
 from ..model import Domain, Plan, Rule, Schedule
-from .cubes import NOOP, CompiledDomain
+from ..semantics.cubes import NOOP, CompiledDomain
 from .explain import NoPlanReason, no_plan_reason
 from .graph import AbstractPlanGraph
 from .loops import alone_response, loop_meeting, loop_responses, loop_shapes, round_robin_responses

@@ -27,7 +27,7 @@ from fractions import Fraction
 from typing import Callable, Iterable, Sequence
 
 from ..language.times import format_time
-from .cubes import NOOP, CompiledDomain
+from ..semantics.cubes import NOOP, CompiledDomain
 from .graph import ACT_ARC, GHOST_ARC, NV_ARC, AbstractPlanGraph, Conflict
 
 __all__ = ["RefinementSearch", "DeadEnd"]

@@ -65,7 +65,7 @@ from ..results import Verdict
 from ..semantics.bounds import max_separations, rule_runtimes, rule_timings
 from ..semantics.plangraph import PlanGraph, explicit_plan_graph, iter_states_of
 from ..semantics.world import World
-from .cubes import cube_literals
+from ..semantics.cubes import cube_literals
 from .maxper import GRID, Inequality, fill_max_pers, preemption_inequalities
 from .minimize import state_test
 from .pinwheel import loop_is_valid

@@ -1,4 +1,4 @@
-"""The one cube algebra of synthesis: feature cubes as per-feature bit masks.
+"""The one cube algebra of the package: feature cubes as per-feature bit masks.
 
 SEMANTICS.md section 1 (states are assignments of feature values). A *cube*
 is a tuple with one bit mask per feature (bit ``j`` set: value ``j``
@@ -7,7 +7,10 @@ Technique"), the planner's tests and the TAP compiler's tests (seed, Fig. 3)
 are all cubes or unions of cubes, and every operation on them is here:
 meets, containment, images under a transition's effect, size, the states
 of a cube, and the way back to :class:`~circa_verify.model.Literal` s.
-:class:`CompiledDomain` holds a domain's transitions as masks.
+:class:`CompiledDomain` holds a domain's transitions as masks. The
+definitions of section 4 read cubes through
+:class:`circa_verify.semantics.regions.CubeRegions`, which is built on this
+module.
 """
 
 from __future__ import annotations
