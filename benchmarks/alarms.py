@@ -7,7 +7,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from circa_verify.language.grammar import parse_domain
-from circa_verify.model import Plan
+from circa_verify.language.model import Plan
 from circa_verify.language.plan import plan_from_data
 
 

@@ -29,7 +29,7 @@ import sys
 import time
 from fractions import Fraction
 
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.symbolic import available_backends, make_space
 from circa_verify.symbolic.encoding import build_encoding
 from circa_verify.symbolic.pyeda_backend import PyedaSpace

@@ -31,7 +31,7 @@ from .api import (
     write_certificate,
 )
 from .language.errors import CircaError, InputError, SourceLocation
-from .model import Domain, Plan, Rule, Transition
+from .language.model import Domain, Plan, Rule, Transition
 from .results import Reason, Trace, TraceStep, Verdict
 from .simulate.report import SimulationReport
 from .synthesis.planner import SynthesisResult

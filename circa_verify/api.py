@@ -38,7 +38,7 @@ from .language.grammar import load_domain as _load_domain_file
 from .language.plan import ENGINES
 from .language.plan import load_plan as _load_plan_file
 from .latency.engine import verify_latency
-from .model import Domain, Plan
+from .language.model import Domain, Plan
 from .results import Trace, Verdict
 from .language.trace_json import trace_from_data
 from .simulate.engine import simulate as _simulate
@@ -89,8 +89,8 @@ def load_domain(domain: PathLike | Domain | Plan) -> Domain:
     Parameters
     ----------
     domain : path, Domain or Plan
-        A domain file; a :class:`~circa_verify.model.Domain` is returned as it
-        is, and a :class:`~circa_verify.model.Plan` gives its domain.
+        A domain file; a :class:`~circa_verify.language.model.Domain` is returned as it
+        is, and a :class:`~circa_verify.language.model.Plan` gives its domain.
 
     Raises
     ------
@@ -113,7 +113,7 @@ def load_domain(domain: PathLike | Domain | Plan) -> Domain:
 
 def load_plan(plan: PathLike | Plan) -> Plan:
     """The plan of a ``.yaml`` plan file, with the domain it names
-    (INTERFACE.md section 2); a :class:`~circa_verify.model.Plan` is returned
+    (INTERFACE.md section 2); a :class:`~circa_verify.language.model.Plan` is returned
     as it is.
 
     Raises

@@ -348,7 +348,7 @@ def _cmd_verify(args, out: _Output) -> int:
 
 
 def _location_data(where) -> dict | None:
-    """A :class:`~circa_verify.model.Span` or
+    """A :class:`~circa_verify.language.model.Span` or
     :class:`~circa_verify.language.errors.SourceLocation` as JSON."""
     return None if where is None else {"file": where.path, "line": where.line, "column": where.column}
 

@@ -13,7 +13,7 @@ from typing import Sequence
 
 from hypothesis import strategies as st
 
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
 
 KINDS = [Kind.EVENT, Kind.TEMPORAL, Kind.RELIABLE, Kind.ACTION]
 

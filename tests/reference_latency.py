@@ -14,7 +14,7 @@ from fractions import Fraction
 from functools import lru_cache
 
 from circa_verify.semantics.bounds import response_bounds
-from circa_verify.model import Kind, Plan
+from circa_verify.language.model import Kind, Plan
 from circa_verify.semantics.world import World
 
 INF = None

@@ -22,7 +22,7 @@ from circa_verify.synthesis.planner import build_plan, synthesize, synthesize_cl
 from circa_verify.synthesis.search import RefinementSearch
 from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.latency.engine import verify_latency
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.semantics.world import World

@@ -11,7 +11,7 @@ import pytest
 
 from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
-from circa_verify.model import BOOLEAN_VALUES, Kind, Outcome
+from circa_verify.language.model import BOOLEAN_VALUES, Kind, Outcome
 
 DATA = Path(__file__).parent / "cases"
 

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 import random_plans
 from circa_verify.latency.engine import verify_latency
-from circa_verify.model import Plan, Schedule
+from circa_verify.language.model import Plan, Schedule
 from circa_verify.zones.engine import verify_zone
 
 TIMES = [Fraction(1, 2), Fraction(1), Fraction(3, 2), Fraction(2), Fraction(5)]

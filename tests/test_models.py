@@ -19,7 +19,7 @@ import pytest
 from circa_verify.semantics.bounds import response_bounds
 from circa_verify.language.grammar import load_domain
 from circa_verify.latency.engine import verify_latency
-from circa_verify.model import Kind
+from circa_verify.language.model import Kind
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.semantics.world import World

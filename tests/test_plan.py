@@ -11,7 +11,7 @@ import pytest
 
 from circa_verify.semantics.bounds import response_bounds, rule_timings
 from circa_verify.language.errors import InputError
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
 
 DATA = Path(__file__).parent / "cases"

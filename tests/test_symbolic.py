@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.symbolic import (
     BACKENDS,
     StateSpace,

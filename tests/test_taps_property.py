@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from circa_verify.semantics.bounds import max_separations
 from circa_verify.latency.engine import verify_latency
-from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
+from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.synthesis.taps import compile_taps
 from circa_verify.semantics.world import World

@@ -22,7 +22,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from circa_verify.semantics.bounds import response_bounds
-from circa_verify.model import Plan
+from circa_verify.language.model import Plan
 from circa_verify.semantics.world import World
 from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone

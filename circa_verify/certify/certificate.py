@@ -24,7 +24,7 @@ from typing import Any
 
 from .._version import __version__
 from ..semantics.bounds import rule_timings
-from ..model import Plan
+from ..language.model import Plan
 from ..semantics.plangraph import PlanGraph
 from ..results import Verdict, json_ready
 from ..language.times import exact_text, time_text

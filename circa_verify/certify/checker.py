@@ -38,9 +38,12 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..language.errors import InputError
-from ..model import Kind, Plan
+from ..language.errors import InputError, SourceLocation, read_user_file
+from ..language.model import Kind, Plan
+from ..language.plan import load_plan, plan_from_data
+from ..language.times import parse_exact_text
 from ..semantics.world import World
+from ..zones.certcheck import zone_certificate_summary
 
 __all__ = ["CheckResult", "check_certificate", "check_certificate_data"]
 
@@ -64,11 +67,12 @@ def _fail(message: str) -> None:
 
 
 def _time(text: Any, what: str) -> Fraction | None:
+    """A time of the certificate in the one exact JSON form (None: infinite)."""
     if text is None:
         return None
     try:
-        return Fraction(str(text))
-    except (ValueError, ZeroDivisionError):
+        return parse_exact_text(text)
+    except ValueError:
         _fail(f"{what} is not an exact time: {text!r}")
     raise AssertionError("unreachable")
 
@@ -97,8 +101,6 @@ def _responses(plan: Plan) -> list[Fraction]:
 
 
 def _load(path: Path) -> dict[str, Any]:
-    from ..language.errors import SourceLocation, read_user_file
-
     text = read_user_file(str(path), "certificate")
     try:
         data = json.loads(text)
@@ -150,8 +152,6 @@ def _check(data: dict[str, Any], base: Path) -> str:
             _fail(f"stale: the {role} file {entry['path']} has changed (sha256 {digest[:12]}..., "
                   f"certificate says {str(entry.get('sha256'))[:12]}...)")
         paths[role] = target
-    from ..language.plan import load_plan
-
     try:
         plan = load_plan(str(paths["plan"]))
     except InputError as error:
@@ -162,8 +162,6 @@ def _check(data: dict[str, Any], base: Path) -> str:
         synthesized = data.get("synthesized")
         if not isinstance(synthesized, dict):
             _fail("the plan has no controller, and the certificate carries no synthesized one")
-        from ..language.plan import plan_from_data
-
         try:
             rebuilt = plan_from_data(dict(synthesized), plan.path, domain=plan.domain)
         except InputError as error:
@@ -182,8 +180,6 @@ def _check(data: dict[str, Any], base: Path) -> str:
         if _time(entry.get("R"), f"R of rule {i}") != value:
             _fail(f"response bound of rule {i}: the certificate says {entry.get('R')}, the plan gives {value}")
     if engine == "zone":
-        from ..zones.certcheck import zone_certificate_summary
-
         problem, summary = zone_certificate_summary(data, plan)
         if problem is not None:
             _fail(problem)

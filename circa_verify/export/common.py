@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from ..language.errors import InputError
 from ..semantics.closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
-from ..model import Plan
+from ..language.model import Plan
 
 __all__ = ["Layout", "layout", "identifier", "RESERVED", "MAX_CONSTANT"]
 

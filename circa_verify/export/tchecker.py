@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..model import Plan
+from ..language.model import Plan
 from .common import layout
 
 __all__ = ["export_tchecker"]

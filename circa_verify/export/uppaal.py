@@ -17,7 +17,7 @@ from xml.sax.saxutils import escape
 
 from pathlib import Path
 
-from ..model import Plan
+from ..language.model import Plan
 from .common import layout
 
 __all__ = ["export_uppaal"]

@@ -1,11 +1,11 @@
 """The parse tree of a ``.circa`` file to the typed model, every check located.
 
 INTERFACE.md section 1 (seed, Figure 2 and "CIRCA"); the model is
-:mod:`circa_verify.model`. A Lark Transformer turns the tree that
+:mod:`circa_verify.language.model`. A Lark Transformer turns the tree that
 :mod:`circa_verify.language.grammar` parsed into raw, located pieces; the
 builder checks them (declared features and values, the timing fields each
 kind of transition needs, outcomes that assign each feature once, FAILURE
-only as an outcome) and builds the frozen :class:`~circa_verify.model.Domain`.
+only as an outcome) and builds the frozen :class:`~circa_verify.language.model.Domain`.
 Every problem is an :class:`~circa_verify.language.errors.InputError` at
 ``file:line:col`` with the source line, a caret and a hint.
 """
@@ -19,7 +19,7 @@ from typing import Iterable, NamedTuple, Sequence
 from lark import Token, Transformer, Tree, v_args
 from lark.exceptions import VisitError
 
-from ..model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, SourceLocation, Transition, canon_name, canon_value
+from .model import BOOLEAN_VALUES, Domain, Feature, Kind, Literal, Outcome, SourceLocation, Transition, canon_name, canon_value
 from .errors import InputError, did_you_mean, source_line
 from .keywords import KEYWORDS, TIMING_FIELDS
 from .times import UNITS, parse_decimal, unit_factor

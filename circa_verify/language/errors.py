@@ -10,7 +10,7 @@ from __future__ import annotations
 import difflib
 from typing import Iterable, Sequence
 
-from ..model import SourceLocation
+from .model import SourceLocation
 
 __all__ = [
     "read_user_file",

@@ -4,7 +4,7 @@ INTERFACE.md section 1 (seed, Figure 2 and "CIRCA"). ``grammar/circa.lark``
 is parsed LALR(1) with positions here; what the parser cannot read is
 explained by :mod:`circa_verify.language.syntax_errors`, and
 :mod:`circa_verify.language.domain_builder` turns the tree into the checked,
-frozen model of :mod:`circa_verify.model`. Every problem, from a stray character to a
+frozen model of :mod:`circa_verify.language.model`. Every problem, from a stray character to a
 temporal without MIN-DELAY, is an :class:`~circa_verify.language.errors.InputError`
 located at ``file:line:col`` with the source line, a caret and a hint.
 
@@ -26,7 +26,7 @@ from pathlib import Path
 from lark import Lark
 from lark.exceptions import LarkError, UnexpectedInput
 
-from ..model import Domain, SourceLocation
+from .model import Domain, SourceLocation
 from .domain_builder import domain_from_tree
 from .errors import InputError, read_user_file, shown_line, source_line
 from .syntax_errors import syntax_error

@@ -9,7 +9,7 @@ these tables, so a keyword is spelled once.
 
 from __future__ import annotations
 
-from ..model import canon_name
+from .model import canon_name
 
 __all__ = ["KEYWORD_TERMINALS", "TIMING_FIELDS", "KEYWORDS"]
 

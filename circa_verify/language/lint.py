@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from ..semantics.bounds import RuleTiming, default_loop, rule_timings
 from .errors import InputError
 from .grammar import load_domain
-from ..model import Domain, Kind, Plan, conjunction_text
+from .model import Domain, Kind, Plan, conjunction_text
 from .plan import load_plan
 from .times import format_time
 

@@ -24,7 +24,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..semantics.bounds import rule_runtimes, rule_timings
 from .errors import InputError, did_you_mean, read_user_file, shown_line
 from .grammar import load_domain
-from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
+from .model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
 from .times import UNITS, format_time, parse_decimal, split_time_text, unit_factor
 
 __all__ = ["load_plan", "plan_from_data", "PlanLoader", "ENGINES", "PLAN_KEYS"]

@@ -1,4 +1,4 @@
-"""Write a :class:`~circa_verify.model.Plan` back as a plan file.
+"""Write a :class:`~circa_verify.language.model.Plan` back as a plan file.
 
 INTERFACE.md section 2 is the format; :func:`circa_verify.language.plan.load_plan`
 reads what this writes back to an equal plan (tests, loop, times). The text
@@ -16,7 +16,7 @@ import os
 import re
 from typing import Iterable, Sequence
 
-from ..model import Literal, Plan, Rule
+from .model import Literal, Plan, Rule
 from .times import time_text
 
 __all__ = ["plan_text", "write_plan", "yaml_scalar", "when_text"]

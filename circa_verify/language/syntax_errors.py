@@ -18,7 +18,7 @@ from typing import Iterable, Sequence
 from lark import Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..model import SourceLocation, canon_name
+from .model import SourceLocation, canon_name
 from .errors import InputError, did_you_mean, source_line
 from .keywords import KEYWORD_TERMINALS, KEYWORDS
 from .times import UNITS

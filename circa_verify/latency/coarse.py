@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ..model import Kind
+from ..language.model import Kind
 from ..semantics.definitions import (enabling_edges, is_preempted, latency_lower_bounds, node_arcs, node_dwell,
                                      possibly_enabled)
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode

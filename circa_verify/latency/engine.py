@@ -26,7 +26,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Verdict
 from .coarse import coarse_pass
 from .evidence import arc_count, finest_evidence

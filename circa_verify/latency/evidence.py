@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from ..model import Kind, Transition
+from ..language.model import Kind, Transition
 from ..semantics.definitions import is_preempted, node_arcs
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
 from .coarse import node_cubes

@@ -15,7 +15,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any, Iterable, Mapping, Sequence
 
-from ..model import Literal, Plan, Transition
+from ..language.model import Literal, Plan, Transition
 from ..semantics.bounds import response_bounds
 from ..semantics.definitions import DwellTerm, dwell_classes, is_enabling_label, node_dwell, plan_dwell_terms
 from ..semantics.regions import StateRegions

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
-from ..model import Transition
+from ..language.model import Transition
 from ..semantics.definitions import enabling_edges, is_preempted, latency_weights, lmin_from_weights
 from ..semantics.plangraph import node_arcs
 from .loop import GHOST, Loop, Set

@@ -15,7 +15,7 @@ from fractions import Fraction
 from typing import Iterator, Mapping, Sequence
 
 from ..language.times import format_time
-from ..model import Kind, Literal, Transition
+from ..language.model import Kind, Literal, Transition
 from ..results import Reason, Trace, TraceStep
 from ..semantics.definitions import is_enabling_label
 from .loop import GHOST, Loop, Set

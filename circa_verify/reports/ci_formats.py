@@ -27,7 +27,7 @@ from typing import Any, Sequence
 
 from .._version import __version__
 from ..language.errors import InputError
-from ..model import Plan, SourceLocation
+from ..language.model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
 from ..language.times import format_time
 from .text import render_verdict

@@ -13,7 +13,7 @@ from typing import Callable, Sequence
 
 from ..language.times import exact_text, format_time
 from ..language.trace_json import trace_to_data
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace
 from ..simulate.report import Distributions, SimulationReport
 from .text import render_trace

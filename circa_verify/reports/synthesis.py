@@ -15,7 +15,7 @@ from typing import Any
 
 from ..language.planwriter import plan_text
 from ..language.times import format_time
-from ..model import Plan
+from ..language.model import Plan
 from ..synthesis.explain import LATENCY_BOUND_REASONS
 from ..synthesis.planner import SynthesisResult, SynthesisStats
 

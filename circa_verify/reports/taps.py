@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from ..language.planwriter import plan_text
 from ..language.times import format_time, format_us
-from ..model import Literal
+from ..language.model import Literal
 from ..synthesis.taps import TapReport, tap_plan
 
 __all__ = ["render_taps", "tap_plan_text", "write_tap_plan"]

@@ -18,7 +18,7 @@ import json
 from fractions import Fraction
 from typing import Any
 
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace, TraceStep, Verdict, json_ready
 from ..language.times import format_time
 from ..language.trace_json import trace_to_data

@@ -16,7 +16,7 @@ from fractions import Fraction
 from html import escape
 
 from ..semantics.bounds import response_bounds
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace
 from ..language.times import format_time
 from ..semantics.world import State, World

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
-from ..model import Domain, Rule, Schedule
+from ..language.model import Domain, Rule, Schedule
 
 __all__ = ["RuleTiming", "rule_runtimes", "default_loop", "max_separations", "response_bounds", "rule_timings"]
 

@@ -30,7 +30,7 @@ from math import lcm
 from typing import Iterator
 
 from .bounds import response_bounds
-from ..model import Plan, Transition
+from ..language.model import Plan, Transition
 from .world import State, World
 
 __all__ = ["Location", "FAILURE_LOCATION", "Edge", "ClosedLoop", "build_closed_loop"]

@@ -6,7 +6,7 @@ allowed); a *state* is a tuple of value indices. DAP's nodes (seed, "DAP
 Technique"), the planner's tests and the TAP compiler's tests (seed, Fig. 3)
 are all cubes or unions of cubes, and every operation on them is here:
 meets, containment, images under a transition's effect, size, the states
-of a cube, and the way back to :class:`~circa_verify.model.Literal` s.
+of a cube, and the way back to :class:`~circa_verify.language.model.Literal` s.
 :class:`CompiledDomain` holds a domain's transitions as masks. The
 definitions of section 4 read cubes through
 :class:`circa_verify.semantics.regions.CubeRegions`, which is built on this
@@ -18,7 +18,7 @@ from __future__ import annotations
 import itertools
 from typing import Iterable, Iterator, Sequence
 
-from ..model import Domain, Kind, Literal
+from ..language.model import Domain, Kind, Literal
 
 __all__ = [
     "Cube",

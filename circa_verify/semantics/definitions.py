@@ -43,7 +43,7 @@ from typing import Callable, Generic, Hashable, Iterable, Iterator, Mapping, Pro
 import networkx as nx
 
 from ..language.times import time_lt
-from ..model import Domain, Kind, Transition
+from ..language.model import Domain, Kind, Transition
 
 __all__ = [
     "RegionAlgebra",

@@ -48,7 +48,7 @@ from . import definitions
 from .bounds import response_bounds
 from .definitions import enabling_edges, is_preempted, latency_lower_bounds, node_dwell, plan_dwell_terms
 from .regions import StateRegions
-from ..model import Plan, Transition
+from ..language.model import Plan, Transition
 from ..language.times import format_time
 from .world import State, World
 

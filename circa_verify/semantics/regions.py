@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
-from ..model import Domain, Literal, Rule, Transition
+from ..language.model import Domain, Literal, Rule, Transition
 from .cubes import CompiledDomain, Cube, meets, states_of, within
 from .world import State, World
 

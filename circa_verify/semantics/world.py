@@ -13,7 +13,7 @@ from __future__ import annotations
 import itertools
 from typing import Iterator, Mapping, Sequence
 
-from ..model import Domain, Kind, Literal, Rule, Transition
+from ..language.model import Domain, Kind, Literal, Rule, Transition
 
 __all__ = ["State", "FAILURE", "World"]
 

@@ -59,7 +59,7 @@ from typing import Callable, NamedTuple
 
 from ..language.errors import InputError
 from ..language.times import format_time
-from ..model import Kind, Plan, Transition
+from ..language.model import Kind, Plan, Transition
 from ..results import Reason, Trace, TraceStep
 from ..semantics.bounds import default_loop, response_bounds, rule_runtimes
 from ..semantics.world import State, World

@@ -15,7 +15,7 @@ from fractions import Fraction
 
 from ..language.errors import InputError
 from ..language.times import format_time
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace, TraceStep
 from ..semantics.bounds import response_bounds, rule_timings
 from ..semantics.world import State, World

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace
 
 __all__ = ["TRANSITION_KINDS", "Distributions", "RuleResponse", "ReplayCheck", "SimulationReport"]

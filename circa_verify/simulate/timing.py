@@ -13,7 +13,7 @@ from fractions import Fraction
 from typing import Sequence
 
 from ..language.errors import InputError
-from ..model import Plan
+from ..language.model import Plan
 from ..semantics.bounds import response_bounds, rule_runtimes
 
 __all__ = ["BASE_TICK", "plan_times", "largest_finite_bound", "default_horizon", "time_grid", "to_ticks",

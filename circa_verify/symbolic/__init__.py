@@ -4,7 +4,7 @@
 :data:`BACKENDS`; engines use only the Protocol's methods, so they never
 know which BDD package runs underneath (STYLE.md: dd's ``_abc.py``).
 
->>> from circa_verify.model import Literal
+>>> from circa_verify.language.model import Literal
 >>> space = make_space([("door", ("open", "closed", "locked")), ("light", ("T", "nil"))])
 >>> shut = space.literal(Literal("door", frozenset({"closed", "locked"})))
 >>> space.count(shut), space.count(space.complement(shut))
@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 from typing import Sequence, Union
 
-from ..model import Domain, Feature
+from ..language.model import Domain, Feature
 from .encoding import ENCODINGS, Encoding, build_encoding, variable_order
 from .protocol import Cube, StateSet, StateSpace
 

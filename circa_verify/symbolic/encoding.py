@@ -51,7 +51,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
-from ..model import Transition
+from ..language.model import Transition
 
 __all__ = ["ENCODINGS", "Encoding", "variable_order", "build_encoding"]
 
@@ -127,7 +127,7 @@ def _mentions(transition: Transition) -> set[str]:
 def variable_order(features: Sequence[str], transitions: Iterable[Transition] = ()) -> tuple[str, ...]:
     """The greedy co-occurrence order of ``features`` (see the module docstring).
 
-    >>> from circa_verify.model import Outcome, Transition, Kind
+    >>> from circa_verify.language.model import Outcome, Transition, Kind
     >>> t = lambda a, b: Transition(f"{a}{b}", Kind.EVENT, (), (Outcome(((a, "T"), (b, "T"))),))
     >>> variable_order(["a", "b", "c", "d"], [t("a", "c"), t("b", "d"), t("a", "c")])
     ('a', 'c', 'b', 'd')

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping, Protocol, Sequence, runtime_checkable
 
-from ..model import Literal, Transition
+from ..language.model import Literal, Transition
 
 __all__ = ["StateSet", "Cube", "StateSpace"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from ..model import Transition
+from ..language.model import Transition
 from .protocol import StateSet, StateSpace
 
 __all__ = ["reachable_layers", "reachable"]

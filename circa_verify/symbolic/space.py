@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
-from ..model import Literal, Transition
+from ..language.model import Literal, Transition
 from .encoding import Encoding
 from .protocol import StateSet
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Sequence
 
-from ..model import Rule, Schedule
+from ..language.model import Rule, Schedule
 from ..semantics.bounds import default_loop, rule_runtimes, rule_timings
 from ..semantics.cubes import CompiledDomain
 from .schedule import find_loop

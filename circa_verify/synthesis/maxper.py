@@ -27,7 +27,7 @@ from fractions import Fraction
 from typing import Sequence
 
 from ..language.times import format_time
-from ..model import Plan
+from ..language.model import Plan
 from ..semantics.plangraph import PlanGraph
 
 __all__ = ["Inequality", "preemption_inequalities", "fill_max_pers", "GRID"]

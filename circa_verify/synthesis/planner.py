@@ -54,7 +54,7 @@ from typing import Any, Iterator
 
 from ..language.times import format_time
 from ..latency.engine import verify_latency
-from ..model import Domain, Plan, Rule, Schedule
+from ..language.model import Domain, Plan, Rule, Schedule
 from ..semantics.cubes import NOOP, CompiledDomain
 from .explain import NoPlanReason, no_plan_reason
 from .graph import AbstractPlanGraph

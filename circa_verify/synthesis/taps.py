@@ -48,7 +48,7 @@ the RTS runs and the loop that runs them:
    floors (``P_i >= P0_i``), for which the original loop is a witness.
 4. **Loop**: :func:`circa_verify.synthesis.schedule.find_loop` on the 1 us grid.
 5. **Check**: the compiled controller with the loop is written as a
-   :class:`~circa_verify.model.Plan` and verified again by the latency
+   :class:`~circa_verify.language.model.Plan` and verified again by the latency
    engine; the report says so (and keeps the original loop if it failed).
    :mod:`circa_verify.reports.taps` prints the report as Fig. 3 does.
 """
@@ -60,7 +60,7 @@ from dataclasses import dataclass, replace
 from fractions import Fraction
 
 from ..latency.engine import verify_latency
-from ..model import Literal, Plan, Rule, Schedule
+from ..language.model import Literal, Plan, Rule, Schedule
 from ..results import Verdict
 from ..semantics.bounds import max_separations, rule_runtimes, rule_timings
 from ..semantics.plangraph import PlanGraph, explicit_plan_graph, iter_states_of

@@ -27,7 +27,7 @@ from typing import Any
 
 from ..language.times import parse_exact_text
 from ..semantics.bounds import response_bounds
-from ..model import Plan
+from ..language.model import Plan
 from ..semantics.world import World
 from .qdbm import QZone
 from .reference import invariant_bounds, logical_clocks, successors

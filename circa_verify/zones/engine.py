@@ -30,7 +30,7 @@ from collections import deque
 import numpy as np
 
 from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Verdict
 from . import dbm
 from .evidence import zone_evidence

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterator, Sequence
 
-from ..model import Domain, Transition
+from ..language.model import Domain, Transition
 from ..semantics.world import State, World
 
 __all__ = ["Step", "logical_clocks", "invariant_bounds", "successors"]

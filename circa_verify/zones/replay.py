@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from ..semantics.bounds import response_bounds
-from ..model import Plan
+from ..language.model import Plan
 from ..results import Trace
 from ..language.times import format_time
 from ..semantics.world import World
