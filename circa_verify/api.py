@@ -411,21 +411,11 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
     if replay is not None:
         if isinstance(replay, Trace):
             return replay_trace(loaded, replay)
-        data = replay if isinstance(replay, Mapping) else _trace_json(os.fspath(replay))
+        data = replay if isinstance(replay, Mapping) else _read_json(os.fspath(replay))
         return replay_trace(loaded, trace_from_data(data))
     return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
                      temporal_mean=temporal_mean, temporal_shape=temporal_shape,
                      bound_probability=bound_probability)
-
-
-def _trace_json(path: str) -> Any:
-    try:
-        with open(path, encoding="utf-8") as handle:
-            return json.load(handle)
-    except OSError as error:
-        raise InputError(f"cannot read {path}: {error.strerror}") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"{path}:{error.lineno}:{error.colno}: not JSON: {error.msg}") from None
 
 
 @dataclass(frozen=True)
@@ -519,6 +509,8 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
 
 
 def _read_json(path: str) -> Any:
+    """A JSON file the user gave (a certificate, a trace to replay); bad
+    input is located."""
     try:
         with open(path, encoding="utf-8") as handle:
             return json.load(handle)
