@@ -1,7 +1,7 @@
 """Synthesis: the planner (DAP and the classic planner), the TAP compiler and the scheduler.
 
-The planner (seed, "Dynamic Abstraction Planning"): ``cubes`` (the cube
-algebra) -> ``graph`` (the incremental abstract plan graph) -> ``search``
+The planner (seed, "Dynamic Abstraction Planning"), on the cube algebra of
+:mod:`circa_verify.semantics.cubes`: ``graph`` (the incremental abstract plan graph) -> ``search``
 (the refinement search) -> ``explain`` (why no plan) and ``minimize`` (the
 tests) -> ``loops`` (the loops planned against) -> ``planner`` (the
 planning rounds and the portfolio). The TAP compiler (seed, Fig. 3):
