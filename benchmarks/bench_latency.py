@@ -19,14 +19,15 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from alarms import alarms_plan  # noqa: E402
+from deadline_search import smallest_whole_deadline  # noqa: E402
 
+from circa_verify.language.families import load_member  # noqa: E402
 from circa_verify.latency.engine import verify_latency  # noqa: E402
 
 
 def run(n: int, deadline: int, backend: str):
     """The verdict, wall-clock seconds and CPU seconds of one run."""
-    plan = alarms_plan(n, deadline)
+    plan = load_member("alarms", n, deadline)
     started, cpu = time.perf_counter(), time.process_time()
     verdict = verify_latency(plan, backend=backend)
     return verdict, time.perf_counter() - started, time.process_time() - cpu
@@ -34,16 +35,7 @@ def run(n: int, deadline: int, backend: str):
 
 def smallest_deadline(n: int, backend: str) -> int:
     """Bisection over whole seconds (verified is monotone in the deadline)."""
-    low, high = 0, 1  # low: known violation (0 s: no preemption), high: to find
-    while not run(n, high, backend)[0].verified:
-        low, high = high, high * 2
-    while high - low > 1:
-        middle = (low + high) // 2
-        if run(n, middle, backend)[0].verified:
-            high = middle
-        else:
-            low = middle
-    return high
+    return smallest_whole_deadline(lambda deadline: run(n, deadline, backend)[0].verified)
 
 
 def main(argv=None) -> int:

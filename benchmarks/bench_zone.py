@@ -3,7 +3,7 @@
 N alarms ring once each (off -> on -> handled), each missed after a
 deadline D, one answer action per alarm (WCET 1 s, so R = N + 1 s with the
 default loop), rule k serving alarm k when every lower alarm is not on
-(benchmarks/alarms.py). For each N the script finds the smallest whole
+(circa_verify.language.families.alarms). For each N the script finds the smallest whole
 second deadline the zone engine verifies (bisection, or for larger N the
 bound predicted by the smaller members, checked at D and D - 1 s), then
 prints for that member the zone engine's locations, zones explored, zones
@@ -18,53 +18,39 @@ from __future__ import annotations
 
 import argparse
 import functools
-import importlib.util
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from alarms import alarms_plan  # noqa: E402
+from deadline_search import smallest_whole_deadline  # noqa: E402
 
+from circa_verify.language.families import load_member  # noqa: E402
+from circa_verify.latency.engine import verify_latency  # noqa: E402
 from circa_verify.zones.engine import verify_zone  # noqa: E402
-
-HAVE_LATENCY = importlib.util.find_spec("circa_verify.latency.engine") is not None
 
 
 @functools.lru_cache(maxsize=None)
 def zone(n: int, deadline: int):
     """The zone engine on one member (each member runs once)."""
     started = time.perf_counter()
-    verdict = verify_zone(alarms_plan(n, deadline))
+    verdict = verify_zone(load_member("alarms", n, deadline))
     return verdict, time.perf_counter() - started
 
 
 @functools.lru_cache(maxsize=None)
 def latency(n: int, deadline: int):
-    from circa_verify.latency.engine import verify_latency
-
+    """The latency engine on one member (each member runs once)."""
     started = time.perf_counter()
-    verdict = verify_latency(alarms_plan(n, deadline), backend="cudd")
+    verdict = verify_latency(load_member("alarms", n, deadline), backend="cudd")
     return verdict, time.perf_counter() - started
 
 
 def smallest(run, n: int, guess: int | None) -> int:
     """Smallest whole-second deadline that ``run`` verifies (verified is
     monotone in the deadline); with a guess, only D and D - 1 are run."""
-    if guess is not None:
-        if run(n, guess)[0].verified and not run(n, guess - 1)[0].verified:
-            return guess
-    low, high = 0, 1
-    while not run(n, high)[0].verified:
-        low, high = high, high * 2
-    while high - low > 1:
-        middle = (low + high) // 2
-        if run(n, middle)[0].verified:
-            high = middle
-        else:
-            low = middle
-    return high
+    return smallest_whole_deadline(lambda deadline: run(n, deadline)[0].verified, guess)
 
 
 def main(argv=None) -> int:
@@ -73,7 +59,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-latency", action="store_true")
     parser.add_argument("sizes", nargs="*", type=int, default=list(range(1, 12)))
     args = parser.parse_args(argv)
-    with_latency = HAVE_LATENCY and not args.no_latency
+    with_latency = not args.no_latency
     print("| N | smallest D (zone) | zone: locations | zones explored | zones stored | successors | zone s "
           "| distinct zones | zone at D - 1 s | latency at D | latency s | smallest D (latency) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")

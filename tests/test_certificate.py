@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import shutil
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +15,7 @@ from circa_verify.certify.certificate import write_certificate
 from circa_verify.certify.checker import check_certificate
 from circa_verify.cli import main
 from circa_verify.latency.engine import verify_latency
+from circa_verify.language.families import write_member
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.results import Verdict
@@ -89,40 +88,72 @@ def test_changed_plan_file_is_stale(work):
     assert not result.ok and "plan" in result.message
 
 
-def test_lowered_lmin_breaks_its_preemption_inequality(work):
-    path = certify(work, "emergency-tight")
+def lower_the_first_lmin(data):
+    data["evidence"]["bounds"][0]["lmin"] = "29999/1000"
 
-    def lower(data):
-        data["evidence"]["bounds"][0]["lmin"] = "29999/1000"
 
-    edit(path, lower)
+def raise_every_lmin(data):
+    for bound in data["evidence"]["bounds"]:
+        bound["lmin"] = "11"
+
+
+def drop_the_first_arc(data):
+    data["evidence"]["arcs"].pop(0)
+
+
+def remove_a_node(data):
+    evidence = data["evidence"]
+    gone = next(n["id"] for n in evidence["nodes"] if not n["initial"])
+    evidence["nodes"] = [n for n in evidence["nodes"] if n["id"] != gone]
+    for k, node in enumerate(evidence["nodes"]):
+        old = node["id"]
+        node["id"] = k
+        for a in evidence["arcs"]:
+            for end in ("source", "target"):
+                if a[end] == old:
+                    a[end] = -1 - k
+    evidence["arcs"] = [a for a in evidence["arcs"] if a["source"] != gone and a["target"] != gone]
+    for a in evidence["arcs"]:
+        a["source"], a["target"] = -1 - a["source"], -1 - a["target"]
+    evidence["bounds"] = [b for b in evidence["bounds"] if b["node"] != gone]
+
+
+def move_the_initial_node(data):
+    for node in data["evidence"]["nodes"]:
+        if node["initial"]:
+            node["cubes"] = [{"emergency": ["nil"], "part-in-gripper": ["T"]}]
+
+
+def misstate_a_response_bound(data):
+    data["response_bounds"][0]["R"] = "3"
+
+
+#: (case, coarse, edit of the certificate, phrases the checker's message names)
+EDITED_EVIDENCE = [
+    pytest.param("emergency-tight", True, lower_the_first_lmin, ("preemption of emergency-failure", "is not <"),
+                 id="lowered-lmin-breaks-its-preemption-inequality"),
+    pytest.param("ghost-benign", False, raise_every_lmin, ("above dmin(burn-out)",),
+                 id="raised-lmin-exceeds-its-definition"),
+    pytest.param("ghost-benign", True, drop_the_first_arc, ("is not stated",), id="removed-arc-is-detected"),
+    pytest.param("emergency", True, remove_a_node, ("in no node",), id="missing-node-is-detected"),
+    pytest.param("emergency", True, move_the_initial_node, ("initial state emergency=nil, part-in-gripper=nil",),
+                 id="missing-initial-node-is-detected"),
+    pytest.param("emergency", True, misstate_a_response_bound, ("response bound of rule 0",),
+                 id="stated-response-bound-must-match-the-loop"),
+]
+
+
+@pytest.mark.parametrize("case,coarse,change,phrases", EDITED_EVIDENCE)
+def test_edited_evidence_is_rejected(work, case, coarse, change, phrases):
+    path = certify(work, case, coarse=coarse)
+    edit(path, change)
     result = check_certificate(str(path))
-    assert not result.ok and "preemption of emergency-failure" in result.message and "is not <" in result.message
-
-
-def test_raised_lmin_exceeds_its_definition(work):
-    path = certify(work, "ghost-benign", coarse=False)
-
-    def raise_it(data):
-        for bound in data["evidence"]["bounds"]:
-            bound["lmin"] = "11"
-
-    edit(path, raise_it)
-    result = check_certificate(str(path))
-    assert not result.ok and "above dmin(burn-out)" in result.message
+    assert not result.ok and all(phrase in result.message for phrase in phrases), result.message
 
 
 def write_alarms(work: Path, n: int, deadline: int) -> Path:
-    sys.path.insert(0, str(Path(__file__).parent.parent / "benchmarks"))
-    from alarms import alarms_text
-
-    (work / "alarms.circa").write_text(alarms_text(n, deadline))
-    lines = ["domain: alarms.circa", "controller:"]
-    for k in range(1, n + 1):
-        tests = ", ".join([f"alarm-{j}: {{not: on}}" for j in range(1, k)] + [f"alarm-{k}: on"])
-        lines += [f"  - when: {{{tests}}}", f"    do: answer-{k}"]
-    (work / "alarms.yaml").write_text("\n".join(lines) + "\n")
-    return work / "alarms.yaml"
+    """The alarms family member of size ``n`` (circa_verify.language.families), written into ``work``."""
+    return write_member(work, "alarms", n, deadline)[1]
 
 
 def test_lmin_that_ignores_an_enabling_predecessor_is_rejected(work):
@@ -140,65 +171,6 @@ def test_lmin_that_ignores_an_enabling_predecessor_is_rejected(work):
     path.write_text(json.dumps(data))
     result = check_certificate(str(path))
     assert not result.ok and "allows at most" in result.message
-
-
-def test_removed_arc_is_detected(work):
-    path = certify(work, "ghost-benign")
-
-    def drop(data):
-        data["evidence"]["arcs"].pop(0)
-
-    edit(path, drop)
-    result = check_certificate(str(path))
-    assert not result.ok and "is not stated" in result.message
-
-
-def test_missing_node_is_detected(work):
-    path = certify(work, "emergency")
-
-    def remove(data):
-        evidence = data["evidence"]
-        gone = next(n["id"] for n in evidence["nodes"] if not n["initial"])
-        evidence["nodes"] = [n for n in evidence["nodes"] if n["id"] != gone]
-        for k, node in enumerate(evidence["nodes"]):
-            old = node["id"]
-            node["id"] = k
-            for a in evidence["arcs"]:
-                for end in ("source", "target"):
-                    if a[end] == old:
-                        a[end] = -1 - k
-        evidence["arcs"] = [a for a in evidence["arcs"] if a["source"] != gone and a["target"] != gone]
-        for a in evidence["arcs"]:
-            a["source"], a["target"] = -1 - a["source"], -1 - a["target"]
-        evidence["bounds"] = [b for b in evidence["bounds"] if b["node"] != gone]
-
-    edit(path, remove)
-    result = check_certificate(str(path))
-    assert not result.ok and "in no node" in result.message
-
-
-def test_missing_initial_node_is_detected(work):
-    path = certify(work, "emergency")
-
-    def remove(data):
-        for node in data["evidence"]["nodes"]:
-            if node["initial"]:
-                node["cubes"] = [{"emergency": ["nil"], "part-in-gripper": ["T"]}]
-
-    edit(path, remove)
-    result = check_certificate(str(path))
-    assert not result.ok and "initial state emergency=nil, part-in-gripper=nil" in result.message
-
-
-def test_stated_response_bound_must_match_the_loop(work):
-    path = certify(work, "emergency")
-
-    def change(data):
-        data["response_bounds"][0]["R"] = "3"
-
-    edit(path, change)
-    result = check_certificate(str(path))
-    assert not result.ok and "response bound of rule 0" in result.message
 
 
 def test_check_command_exit_codes(work, capsys):

@@ -4,7 +4,8 @@ Benchmarks and tests need members of growing size written in the same
 language a user writes (INTERFACE.md sections 1 and 2), so every member goes
 through the real parser and plan loader. Each generator returns
 ``(domain_text, plan_text)``; the plan names its domain as ``{stem}.circa``
-and :func:`write_family` writes both files side by side.
+and :func:`write_family` writes both files side by side
+(:func:`load_member` loads a member without writing files).
 
 Families:
 
@@ -44,6 +45,9 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Sequence, Union
 
+from ..model import Plan
+from .grammar import parse_domain
+from .plan import plan_from_text
 from .times import decimal_text, parse_time_text
 
 __all__ = [
@@ -57,6 +61,7 @@ __all__ = [
     "puma_shapes",
     "write_family",
     "write_member",
+    "load_member",
     "FAMILIES",
 ]
 
@@ -390,6 +395,30 @@ FAMILIES = {
 }
 
 
+def _member(family: str, size: int, args: tuple, options: dict) -> tuple[str, str, str]:
+    """The stem ``{family}-{size}`` and the texts of member ``size`` of ``family``."""
+    try:
+        generator = FAMILIES[family]
+    except KeyError:
+        raise ValueError(f"unknown family {family!r}; the families are {', '.join(sorted(FAMILIES))}") from None
+    stem = f"{family.removesuffix('-domain-only')}-{size}"
+    domain_text, plan_text = generator(size, *args, stem=stem, **options)
+    return stem, domain_text, plan_text
+
+
+def load_member(family: str, size: int, *args, **options) -> Plan:
+    """Generate member ``size`` of ``family`` and load it, through the real
+    parser and plan loader, as if read from ``{family}-{size}.circa`` /
+    ``.yaml`` (no file is written).
+
+    >>> plan = load_member("alarms", 3, 25)
+    >>> plan.path, len(plan.rules)
+    ('alarms-3.yaml', 3)
+    """
+    stem, domain_text, plan_text = _member(family, size, args, options)
+    return plan_from_text(plan_text, f"{stem}.yaml", domain=parse_domain(domain_text, f"{stem}.circa"))
+
+
 def write_member(folder: str | Path, family: str, size: int, *args, **options) -> tuple[Path, Path]:
     """Generate member ``size`` of ``family`` and write it into ``folder``
     as ``{family}-{size}.circa`` / ``.yaml``.
@@ -399,10 +428,5 @@ def write_member(folder: str | Path, family: str, size: int, *args, **options) -
     >>> domain.name, plan.name
     ('alarms-3.circa', 'alarms-3.yaml')
     """
-    try:
-        generator = FAMILIES[family]
-    except KeyError:
-        raise ValueError(f"unknown family {family!r}; the families are {', '.join(sorted(FAMILIES))}") from None
-    stem = f"{family.removesuffix('-domain-only')}-{size}"
-    domain_text, plan_text = generator(size, *args, stem=stem, **options)
+    stem, domain_text, plan_text = _member(family, size, args, options)
     return write_family(folder, stem, domain_text, plan_text)

@@ -27,7 +27,7 @@ from .grammar import load_domain
 from ..model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
 from .times import UNITS, format_time, parse_decimal, split_time_text, unit_factor
 
-__all__ = ["load_plan", "plan_from_data", "PlanLoader", "ENGINES", "PLAN_KEYS"]
+__all__ = ["load_plan", "plan_from_data", "plan_from_text", "PlanLoader", "ENGINES", "PLAN_KEYS"]
 
 #: The engines a plan may name (INTERFACE.md section 3).
 ENGINES: tuple[str, ...] = ("latency", "zone")
@@ -100,10 +100,17 @@ def load_plan(path: str) -> Plan:
     ('(x nil)', 'a')
     """
     path = str(path)
-    text = read_user_file(path, "plan", shown_line)
+    return plan_from_text(read_user_file(path, "plan", shown_line), path)
+
+
+def plan_from_text(text: str, path: str, *, domain: Domain | None = None) -> Plan:
+    """Build a plan from the text of a plan file, as :func:`load_plan` reads
+    it from ``path`` (for generated plans, e.g. the scaled families). Pass
+    ``domain`` to use an already loaded domain instead of the file the plan
+    names."""
     lines = _YAML_LINES.split(text)  # the line breaks PyYAML counts
     node = _compose(text, path, lines)
-    return _PlanReader(path, lines).read(node, None)
+    return _PlanReader(path, lines).read(node, domain)
 
 
 def plan_from_data(data: Mapping[str, Any], path: str, *, domain: Domain | None = None) -> Plan:
