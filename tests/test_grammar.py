@@ -199,28 +199,24 @@ def test_conformance_bad_syntax_reports_line_3():
     assert "  POSTCONDS: ((light T))" in text and "\n    ^^^^^^^^^" in text
 
 
-def test_unexpected_character():
-    parse_error("EVENT x\n PRECONDS: ((a %))", 2, 16, "found the character '%'", "a name")
+#: (domain text, line, column, fragments of the message) of each syntax error
+SYNTAX_ERRORS = [
+    pytest.param("EVENT x\n PRECONDS: ((a %))", 2, 16,
+                 ("found the character '%'", "a name"), id="unexpected-character"),
+    pytest.param("EVENT x\n PRECONDS: ((a b)", 2, 18,
+                 ("found the end of the file where a closing parenthesis",), id="unexpected-end-of-file"),
+    pytest.param("EVENT\n  PRECONDS: ((a b))", 2, 3,
+                 ("found PRECONDS where a name was expected",), id="missing-transition-name"),
+    pytest.param("hello world", 1, 1, ("found 'hello'", "a new block (DOMAIN, FEATURES"), id="garbage-at-top-level"),
+    pytest.param("EVENT a\x00", 1, 8, ("U+0000",), id="nul-byte-is-a-located-error"),
+    pytest.param("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: soon", 1, 42,
+                 ("where a number was expected",), id="malformed-time-text"),
+]
 
 
-def test_unexpected_end_of_file():
-    parse_error("EVENT x\n PRECONDS: ((a b)", 2, 18, "found the end of the file where a closing parenthesis")
-
-
-def test_missing_transition_name():
-    parse_error("EVENT\n  PRECONDS: ((a b))", 2, 3, "found PRECONDS where a name was expected")
-
-
-def test_garbage_at_top_level():
-    parse_error("hello world", 1, 1, "found 'hello'", "a new block (DOMAIN, FEATURES")
-
-
-def test_nul_byte_is_a_located_error():
-    parse_error("EVENT a\x00", 1, 8, "U+0000")
-
-
-def test_malformed_time_text():
-    parse_error("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: soon", 1, 42, "where a number was expected")
+@pytest.mark.parametrize("text, line, column, fragments", SYNTAX_ERRORS)
+def test_syntax_error_is_located(text, line, column, fragments):
+    parse_error(text, line, column, *fragments)
 
 
 # -- semantic checks ------------------------------------------------------------------
@@ -235,59 +231,100 @@ def test_conformance_bad_temporal_reports_the_temporal_line():
     assert "hint:" in text
 
 
-def test_unknown_feature_did_you_mean():
-    parse_error("FEATURES\n light: T nil\nEVENT a POSTCONDS: ((lihgt T))", 3, 22,
-                "no feature lihgt (did you mean light?)")
+#: (domain text, line, column, fragments of the message) of each error found in the text
+DOMAIN_ERRORS = [
+    pytest.param("FEATURES\n light: T nil\nEVENT a POSTCONDS: ((lihgt T))", 3, 22,
+                 ("no feature lihgt (did you mean light?)",), id="unknown-feature-did-you-mean"),
+    pytest.param("FEATURES\n light: T nil\nEVENT a PRECONDS: ((zzz T)) POSTCONDS: ((light T))", 3, 21,
+                 ("no feature zzz", "hint: the features that exist: light"), id="unknown-feature-lists-features"),
+    pytest.param("FEATURES\n mode: cruise insertion\nEVENT a POSTCONDS: ((mode insertoin))", 3, 27,
+                 ("mode has no value insertoin (did you mean insertion?)",), id="unknown-value-did-you-mean"),
+    pytest.param("FEATURES\n light: T nil\nINITIAL ((light maybe))\nEVENT a POSTCONDS: ((light T))", 3, 17,
+                 ("light has no value maybe", "T, nil"), id="unknown-value-in-initial-and-goals-1"),
+    pytest.param("FEATURES\n light: T nil\nGOALS ((lite T))\nEVENT a POSTCONDS: ((light T))", 3, 9,
+                 ("no feature lite (did you mean light?)",), id="unknown-value-in-initial-and-goals-2"),
+    pytest.param("EVENT light_on POSTCONDS: ((x T))\nEVENT Light-On POSTCONDS: ((x nil))", 2, 7,
+                 ("a second transition named light-on", "the first is at line 1"),
+                 id="duplicate-transition-names-case-insensitive"),
+    pytest.param("FEATURES\n a: x y\n A: z\nEVENT e POSTCONDS: ((a x))", 3, 2,
+                 ("feature a is declared twice",), id="duplicate-feature-and-value-1"),
+    pytest.param("FEATURES\n a: x y X\nEVENT e POSTCONDS: ((a x))", 2, 9,
+                 ("value x is listed twice for feature a",), id="duplicate-feature-and-value-2"),
+    pytest.param("FEATURES\n light:\nEVENT a POSTCONDS: ((light T))", 2, 2,
+                 ("feature light has an empty domain",), id="empty-feature-domain"),
+    pytest.param("INITIAL ((x T))\nINITIAL ((x nil))\nEVENT a POSTCONDS: ((x T))", 2, 1,
+                 ("a second INITIAL block", "the first is at line 1"), id="duplicate-blocks"),
+    pytest.param("", 1, 1, ("the domain defines no transitions",), id="no-transitions-1"),
+    pytest.param(";; just a comment\nFEATURES\n x: T nil\n", 1, 1, ("defines no transitions",), id="no-transitions-2"),
+    pytest.param("FEATURES x: T nil\nACTION a\n  PRECONDS: ((x T))\n  WORST-CASE-EXEC-TIME: 1", 2, 1,
+                 ("ACTION a has no POSTCONDS",), id="missing-postconds"),
+    pytest.param("EVENT a\n POSTCONDS: ((x T))\n POSTCONDS: ((x nil))", 3, 2,
+                 ("EVENT a has a second POSTCONDS",), id="duplicate-field"),
+    pytest.param("TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1\nMAX-DELAY: 2", 2, 1,
+                 ("hint: a transition that surely fires by MAX-DELAY is a RELIABLE-TEMPORAL",),
+                 id="temporal-max-delay-hint-names-reliable-temporal"),
+    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 1 [minutes]", 3, 17,
+                 ("unknown time unit [minutes]",), id="min-delay-above-max-delay-1"),
+    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 60000 [ms]", 2, 14,
+                 ("MIN-DELAY of r is greater than its MAX-DELAY",), id="min-delay-above-max-delay-2"),
+    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n MIN-DELAY: 0\n MAX-DELAY: 0", 3, 13,
+                 ("MAX-DELAY of r must be greater than 0",), id="max-delay-must-be-positive"),
+    pytest.param("ACTION a POSTCONDS: ((x T))\n WORST-CASE-EXEC-TIME: 0.000 [ms]", 2, 24,
+                 ("WORST-CASE-EXEC-TIME of a must be greater than 0",), id="wcet-must-be-positive"),
+    pytest.param("TEMPORAL t POSTCONDS: ((x T))\n MIN-DELAY: -1", 2, 13,
+                 ("MIN-DELAY cannot be negative: -1",), id="negative-time"),
+    pytest.param("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [msec]", 1, 54,
+                 ("unknown time unit [msec]", "did you mean"), id="unknown-unit-did-you-mean-1"),
+    pytest.param("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [fortnights]", 1, 54,
+                 ("unknown time unit [fortnights]", "units:"), id="unknown-unit-did-you-mean-2"),
+    pytest.param("EVENT a POSTCONDS: ((x T) (x nil))", 1, 27,
+                 ("x is assigned twice in one outcome of a",), id="postcondition-forms-1"),
+    pytest.param("EVENT a POSTCONDS: ((NOT (x T)))", 1, 21,
+                 ("a postcondition assigns one value",), id="postcondition-forms-2"),
+    pytest.param("EVENT a POSTCONDS: ((x (ONE-OF T nil)))", 1, 21,
+                 ("a postcondition assigns one value",), id="postcondition-forms-3"),
+    pytest.param("EVENT a PRECONDS: ((x T) (x nil)) POSTCONDS: ((x T))", 1, 26,
+                 ("(x nil) contradicts an earlier literal on x: the PRECONDS of a can never hold",),
+                 id="contradictions-and-empty-literals-1"),
+    pytest.param("FEATURES\n x: T nil\nINITIAL ((NOT (x (ONE-OF T nil))))\nEVENT a POSTCONDS: ((x T))", 3, 10,
+                 ("excludes every value of x: INITIAL can never hold",), id="contradictions-and-empty-literals-2"),
+    pytest.param("EVENT a PRECONDS: ((x (ONE-OF T T))) POSTCONDS: ((x T))", 1, 33,
+                 ("value T is listed twice",), id="contradictions-and-empty-literals-3"),
+    pytest.param("EVNT a POSTCONDS: ((x T))", 1, 1,
+                 ("found 'EVNT' where a new block", "hint: did you mean EVENT?"),
+                 id="syntax-hints-for-common-slips-1"),
+    pytest.param("EVENT a PRECONDITIONS: ((x T)) POSTCONDS: ((x T))", 1, 9,
+                 ("hint: did you mean PRECONDS?",), id="syntax-hints-for-common-slips-2"),
+    pytest.param("EVENT a POSTCONDS: ((x T))\nTEMPORL b POSTCONDS: ((failure T)) MIN-DELAY: 3", 2, 1,
+                 ("'TEMPORL' is not a keyword", "hint: did you mean TEMPORAL?"), id="syntax-hints-for-common-slips-3"),
+    pytest.param("TEMPORAL a POSTCONDS: ((x T))\n MIN-DELAY: 30 seconds", 2, 16,
+                 ("hint: write the unit in brackets: 30 [seconds]",), id="syntax-hints-for-common-slips-4"),
+    pytest.param("EVENT a PRECONDS: (NOT (x T)) POSTCONDS: ((x T))", 1, 20,
+                 ("found NOT where an opening parenthesis '(' (a literal) was expected",),
+                 id="syntax-hints-for-common-slips-5"),
+    pytest.param("FEATURES\n emergency T nil\nEVENT a POSTCONDS: ((emergency T))", 2, 2,
+                 ("hint: a feature is declared as  name: value value",), id="syntax-hints-for-common-slips-6"),
+    pytest.param("EVENT a PRECONDS: ((x ONE-OF a b)) POSTCONDS: ((x T))", 1, 23,
+                 ("found ONE-OF where a name was expected",), id="syntax-hints-for-common-slips-7"),
+    pytest.param("EVENT flip\n  POSTCONDS: ((ONE-OF ((mode a)) ((mode b))))", 2, 16,
+                 ("ONE-OF of outcomes inside a list of literals",
+                  "hint: several outcomes replace the whole list",
+                  "POSTCONDS: (ONE-OF ((f v)) ((f w)))"),
+                 id="syntax-hints-for-common-slips-8"),
+    pytest.param("EVENT flip POSTCONDS: (( one_of ((m a))))", 1, 26,
+                 ("ONE-OF of outcomes inside a list",), id="syntax-hints-for-common-slips-9"),
+    pytest.param("EVENT a ;; (not this one\n  PRECONDS: ((x T)\n  POSTCONDS: ((x nil))", 3, 3,
+                 ("found POSTCONDS where a closing parenthesis was expected",
+                  "the '(' at line 2, column 13 is not closed"),
+                 id="unclosed-paren-hint-skips-comments-1"),
+    pytest.param("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: 30 40", 1, 45,
+                 ("found the number 40 where",), id="unclosed-paren-hint-skips-comments-2"),
+]
 
 
-def test_unknown_feature_lists_features():
-    parse_error("FEATURES\n light: T nil\nEVENT a PRECONDS: ((zzz T)) POSTCONDS: ((light T))", 3, 21,
-                "no feature zzz", "hint: the features that exist: light")
-
-
-def test_unknown_value_did_you_mean():
-    parse_error("FEATURES\n mode: cruise insertion\nEVENT a POSTCONDS: ((mode insertoin))", 3, 27,
-                "mode has no value insertoin (did you mean insertion?)")
-
-
-def test_unknown_value_in_initial_and_goals():
-    parse_error("FEATURES\n light: T nil\nINITIAL ((light maybe))\nEVENT a POSTCONDS: ((light T))", 3, 17,
-                "light has no value maybe", "T, nil")
-    parse_error("FEATURES\n light: T nil\nGOALS ((lite T))\nEVENT a POSTCONDS: ((light T))", 3, 9,
-                "no feature lite (did you mean light?)")
-
-
-def test_duplicate_transition_names_case_insensitive():
-    parse_error("EVENT light_on POSTCONDS: ((x T))\nEVENT Light-On POSTCONDS: ((x nil))", 2, 7,
-                "a second transition named light-on", "the first is at line 1")
-
-
-def test_duplicate_feature_and_value():
-    parse_error("FEATURES\n a: x y\n A: z\nEVENT e POSTCONDS: ((a x))", 3, 2, "feature a is declared twice")
-    parse_error("FEATURES\n a: x y X\nEVENT e POSTCONDS: ((a x))", 2, 9, "value x is listed twice for feature a")
-
-
-def test_empty_feature_domain():
-    parse_error("FEATURES\n light:\nEVENT a POSTCONDS: ((light T))", 2, 2, "feature light has an empty domain")
-
-
-def test_duplicate_blocks():
-    parse_error("INITIAL ((x T))\nINITIAL ((x nil))\nEVENT a POSTCONDS: ((x T))", 2, 1,
-                "a second INITIAL block", "the first is at line 1")
-
-
-def test_no_transitions():
-    parse_error("", 1, 1, "the domain defines no transitions")
-    parse_error(";; just a comment\nFEATURES\n x: T nil\n", 1, 1, "defines no transitions")
-
-
-def test_missing_postconds():
-    parse_error("FEATURES x: T nil\nACTION a\n  PRECONDS: ((x T))\n  WORST-CASE-EXEC-TIME: 1", 2, 1,
-                "ACTION a has no POSTCONDS")
-
-
-def test_duplicate_field():
-    parse_error("EVENT a\n POSTCONDS: ((x T))\n POSTCONDS: ((x nil))", 3, 2, "EVENT a has a second POSTCONDS")
+@pytest.mark.parametrize("text, line, column, fragments", DOMAIN_ERRORS)
+def test_domain_error_is_located(text, line, column, fragments):
+    parse_error(text, line, column, *fragments)
 
 
 @pytest.mark.parametrize(
@@ -309,42 +346,9 @@ def test_timing_fields_per_kind(kind, fields, line, col, fragment):
     parse_error(f"{kind} r POSTCONDS: ((x T)) {fields}", line, col, fragment)
 
 
-def test_temporal_max_delay_hint_names_reliable_temporal():
-    parse_error("TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1\nMAX-DELAY: 2", 2, 1, "hint: a transition that surely "
-                "fires by MAX-DELAY is a RELIABLE-TEMPORAL")
-
-
-def test_min_delay_above_max_delay():
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 1 [minutes]",
-                3, 17, "unknown time unit [minutes]")
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 60000 [ms]",
-                2, 14, "MIN-DELAY of r is greater than its MAX-DELAY")
-
-
 def test_min_equal_max_is_fine():
     domain = parse_domain("RELIABLE-TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1 MAX-DELAY: 1000 [ms]", "m.circa")
     assert domain.transition("r").dmax == domain.transition("r").dmin == 1
-
-
-def test_max_delay_must_be_positive():
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n MIN-DELAY: 0\n MAX-DELAY: 0", 3, 13,
-                "MAX-DELAY of r must be greater than 0")
-
-
-def test_wcet_must_be_positive():
-    parse_error("ACTION a POSTCONDS: ((x T))\n WORST-CASE-EXEC-TIME: 0.000 [ms]", 2, 24,
-                "WORST-CASE-EXEC-TIME of a must be greater than 0")
-
-
-def test_negative_time():
-    parse_error("TEMPORAL t POSTCONDS: ((x T))\n MIN-DELAY: -1", 2, 13, "MIN-DELAY cannot be negative: -1")
-
-
-def test_unknown_unit_did_you_mean():
-    parse_error("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [msec]", 1, 54,
-                "unknown time unit [msec]", "did you mean")
-    parse_error("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [fortnights]", 1, 54,
-                "unknown time unit [fortnights]", "units:")
 
 
 @pytest.mark.parametrize(
@@ -373,20 +377,6 @@ def test_failure_in_one_of_member():
     assert domain.feature_names == ("x",)  # failure is no feature
 
 
-def test_postcondition_forms():
-    parse_error("EVENT a POSTCONDS: ((x T) (x nil))", 1, 27, "x is assigned twice in one outcome of a")
-    parse_error("EVENT a POSTCONDS: ((NOT (x T)))", 1, 21, "a postcondition assigns one value")
-    parse_error("EVENT a POSTCONDS: ((x (ONE-OF T nil)))", 1, 21, "a postcondition assigns one value")
-
-
-def test_contradictions_and_empty_literals():
-    parse_error("EVENT a PRECONDS: ((x T) (x nil)) POSTCONDS: ((x T))", 1, 26,
-                "(x nil) contradicts an earlier literal on x: the PRECONDS of a can never hold")
-    parse_error("FEATURES\n x: T nil\nINITIAL ((NOT (x (ONE-OF T nil))))\nEVENT a POSTCONDS: ((x T))", 3, 10,
-                "excludes every value of x: INITIAL can never hold")
-    parse_error("EVENT a PRECONDS: ((x (ONE-OF T T))) POSTCONDS: ((x T))", 1, 33, "value T is listed twice")
-
-
 def test_missing_file_and_bad_encoding(tmp_path):
     with pytest.raises(InputError) as caught:
         load_domain(str(tmp_path / "nope.circa"))
@@ -410,27 +400,6 @@ def test_errors_render_from_load_domain_with_caret(tmp_path):
     assert lines[1] == "    POSTCONDS: ((light on))"
     assert lines[2] == "  " + " " * 21 + "^^"
     assert os.fspath(path) in lines[0]
-
-
-def test_syntax_hints_for_common_slips():
-    parse_error("EVNT a POSTCONDS: ((x T))", 1, 1, "found 'EVNT' where a new block", "hint: did you mean EVENT?")
-    parse_error("EVENT a PRECONDITIONS: ((x T)) POSTCONDS: ((x T))", 1, 9, "hint: did you mean PRECONDS?")
-    # after a complete transition a typo is a keyword, not a missing ')'
-    parse_error("EVENT a POSTCONDS: ((x T))\nTEMPORL b POSTCONDS: ((failure T)) MIN-DELAY: 3", 2, 1,
-                "'TEMPORL' is not a keyword", "hint: did you mean TEMPORAL?")
-    parse_error("TEMPORAL a POSTCONDS: ((x T))\n MIN-DELAY: 30 seconds", 2, 16,
-                "hint: write the unit in brackets: 30 [seconds]")
-    parse_error("EVENT a PRECONDS: (NOT (x T)) POSTCONDS: ((x T))", 1, 20,
-                "found NOT where an opening parenthesis '(' (a literal) was expected")
-    parse_error("FEATURES\n emergency T nil\nEVENT a POSTCONDS: ((emergency T))", 2, 2,
-                "hint: a feature is declared as  name: value value")
-    parse_error("EVENT a PRECONDS: ((x ONE-OF a b)) POSTCONDS: ((x T))", 1, 23,
-                "found ONE-OF where a name was expected")
-    # nondeterministic outcomes wrapped in one parenthesis too many
-    parse_error("EVENT flip\n  POSTCONDS: ((ONE-OF ((mode a)) ((mode b))))", 2, 16,
-                "ONE-OF of outcomes inside a list of literals", "hint: several outcomes replace the whole list",
-                "POSTCONDS: (ONE-OF ((f v)) ((f w)))")
-    parse_error("EVENT flip POSTCONDS: (( one_of ((m a))))", 1, 26, "ONE-OF of outcomes inside a list")
 
 
 def test_keywords_may_name_things_where_no_keyword_fits():
@@ -470,7 +439,3 @@ def test_two_values_without_one_of_and_multiline_features():
     assert domain.feature("flag").values == ("T", "nil")
 
 
-def test_unclosed_paren_hint_skips_comments():
-    parse_error("EVENT a ;; (not this one\n  PRECONDS: ((x T)\n  POSTCONDS: ((x nil))", 3, 3,
-                "found POSTCONDS where a closing parenthesis was expected", "the '(' at line 2, column 13 is not closed")
-    parse_error("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: 30 40", 1, 45, "found the number 40 where")

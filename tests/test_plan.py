@@ -231,42 +231,92 @@ def test_conformance_bad_name_line_3():
     assert "  - when: {emergncy: T}" in text and "\n             ^^^^^^^^" in text
 
 
-def test_unknown_top_level_key(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroler: []\n", 2, 1,
-               "unknown key 'controler' in the plan (did you mean controller?)")
-    plan_error(tmp_path, "domain: lamp.circa\nwhatever: 1\n", 2, 1, "unknown key 'whatever'",
-               "hint: the keys of the plan that exist: certificate, controller, domain")
+#: (plan text, line, column, fragments of the message) of each error in a plan over the lamp domain
+PLAN_ERRORS = [
+    pytest.param("domain: lamp.circa\ncontroler: []\n", 2, 1,
+                 ("unknown key 'controler' in the plan (did you mean controller?)",), id="unknown-top-level-key-1"),
+    pytest.param("domain: lamp.circa\nwhatever: 1\n", 2, 1,
+                 ("unknown key 'whatever'", "hint: the keys of the plan that exist: certificate, controller, domain"),
+                 id="unknown-top-level-key-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    does: flip\n", 4, 5,
+                 ("unknown key 'does' in rule 0 (did you mean do?)",), id="unknown-keys-in-rule-and-schedule-1"),
+    pytest.param("domain: lamp.circa\ncontroller: []\nschedule:\n  test-tme: 1ms\n", 4, 3,
+                 ("unknown key 'test-tme' in schedule (did you mean test-time?)",),
+                 id="unknown-keys-in-rule-and-schedule-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {switch: [on, offf]}\n    do: flip\n", 3, 25,
+                 ("switch has no value offf (did you mean off?)",), id="unknown-value-in-when-1"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {not: maybe}}\n    do: flip\n", 3, 25,
+                 ("light has no value maybe", "hint: the values of light that exist: T, nil"),
+                 id="unknown-value-in-when-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {zebra: T}\n    do: flip\n", 3, 12,
+                 ("no feature zebra", "hint: the features that exist: light, switch"),
+                 id="unknown-feature-without-close-match"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-of\n", 4, 9,
+                 ("no action switch-of in the domain (did you mean switch-off?)",), id="do-must-be-an-action-1"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: burn-out\n", 4, 9,
+                 ("burn-out is a TEMPORAL, not an ACTION",), id="do-must-be-an-action-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - do: flip\n", 3, 5,
+                 ("rule 0 has no 'when'",), id="rule-needs-when-and-do-1"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n", 3, 5,
+                 ("rule 0 has no 'do'",), id="rule-needs-when-and-do-2"),
+    pytest.param("domain: lamp.circa\nresponse:\n  light-on: 1s\n", 3, 3,
+                 ("light-on is an EVENT, not an ACTION",), id="response-names-an-action-1"),
+    pytest.param("domain: lamp.circa\nresponse:\n  flip: 0ms\n", 3, 9,
+                 ("the response bound of flip must be greater than 0",), id="response-names-an-action-2"),
+    pytest.param("domain: lamp.circa\nengine: zones\n", 2, 9,
+                 ("unknown engine zones (did you mean zone?)",), id="unknown-engine-1"),
+    pytest.param("domain: lamp.circa\nengine: smt\n", 2, 9,
+                 ("unknown engine smt", "latency, zone"), id="unknown-engine-2"),
+    pytest.param("- domain: lamp.circa\n", 1, 1, ("the plan must be a mapping",), id="wrong-yaml-types-1"),
+    pytest.param("domain: lamp.circa\ncontroller: {when: 1}\n", 2, 13,
+                 ("controller must be a list",), id="wrong-yaml-types-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - flip\n", 3, 5,
+                 ("rule 0 must be a mapping",), id="wrong-yaml-types-3"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: light\n    do: flip\n", 3, 11,
+                 ("the 'when' of rule 0 must be a mapping",), id="wrong-yaml-types-4"),
+    pytest.param("domain: [lamp.circa]\n", 1, 9, ("domain must be a single value",), id="wrong-yaml-types-5"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: [flip]\n", 4, 9,
+                 ("do must be a single value",), id="wrong-yaml-types-6"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: }\n    do: flip\n", 3, 18,
+                 ("the value of light is missing",), id="wrong-yaml-types-7"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {nott: T}}\n    do: flip\n", 3, 20,
+                 ("unknown key 'nott' in the test of light (did you mean not?)",), id="not-form-and-empty-lists-1"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: []}\n    do: flip\n", 3, 19,
+                 ("an empty list of values for light",), id="not-form-and-empty-lists-2"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: []\n    do: flip\n", 3, 11,
+                 ("is an empty list: it would never hold",), id="not-form-and-empty-lists-3"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {not: [T, nil]}}\n    do: flip\n", 3, 12,
+                 ("excludes every value of light",), id="not-form-and-empty-lists-4"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: [T, t]}\n    do: flip\n", 3, 23,
+                 ("value T is listed twice for light",), id="not-form-and-empty-lists-5"),
+    pytest.param("domain: lamp.circa\nengine: zone\nengine: latency\n", 3, 1,
+                 ("engine is given twice in the plan", "the first is at line 2"), id="duplicate-keys-1"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T, LIGHT: nil}\n    do: flip\n", 3, 22,
+                 ("light is given twice",), id="duplicate-keys-2"),
+    pytest.param("", 1, 1, ("the plan file is empty",), id="empty-file-and-missing-domain-1"),
+    pytest.param("# only a comment\n", 1, 1, ("the plan file is empty",), id="empty-file-and-missing-domain-2"),
+    pytest.param("engine: zone\n", 1, 1, ("the plan names no domain",), id="empty-file-and-missing-domain-3"),
+    pytest.param("domain: nowhere.circa\n", 1, 9,
+                 ("no such domain file: nowhere.circa",), id="empty-file-and-missing-domain-4"),
+    pytest.param("domain: lamb.circa\n", 1, 9,
+                 ("no such domain file: lamb.circa", "did you mean lamp.circa?"),
+                 id="empty-file-and-missing-domain-5"),
+    pytest.param("domain: .\n", 1, 9,
+                 ("the domain . is a folder, not a domain file",), id="empty-file-and-missing-domain-6"),
+    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T\n    do: flip\n", 4, 7,
+                 ("YAML syntax",), id="yaml-syntax-errors-are-located-1"),
+    pytest.param("domain: lamp.circa\n\tengine: zone\n", 2, 1,
+                 ("YAML syntax",), id="yaml-syntax-errors-are-located-2"),
+    pytest.param("domain: lamp.circa\n---\ndomain: lamp.circa\n", 2, 1,
+                 ("YAML syntax",), id="yaml-syntax-errors-are-located-3"),
+    pytest.param("domain: !!python/object:os.system lamp.circa\n", 1, 9,
+                 ("unsupported YAML tag",), id="yaml-tags-are-refused"),
+]
 
 
-def test_unknown_keys_in_rule_and_schedule(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    does: flip\n", 4, 5,
-               "unknown key 'does' in rule 0 (did you mean do?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller: []\nschedule:\n  test-tme: 1ms\n", 4, 3,
-               "unknown key 'test-tme' in schedule (did you mean test-time?)")
-
-
-def test_unknown_value_in_when(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {switch: [on, offf]}\n    do: flip\n", 3, 25,
-               "switch has no value offf (did you mean off?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: maybe}}\n    do: flip\n", 3, 25,
-               "light has no value maybe", "hint: the values of light that exist: T, nil")
-
-
-def test_unknown_feature_without_close_match(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {zebra: T}\n    do: flip\n", 3, 12,
-               "no feature zebra", "hint: the features that exist: light, switch")
-
-
-def test_do_must_be_an_action(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-of\n", 4, 9,
-               "no action switch-of in the domain (did you mean switch-off?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: burn-out\n", 4, 9,
-               "burn-out is a TEMPORAL, not an ACTION")
-
-
-def test_rule_needs_when_and_do(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - do: flip\n", 3, 5, "rule 0 has no 'when'")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n", 3, 5, "rule 0 has no 'do'")
+@pytest.mark.parametrize("text, line, column, fragments", PLAN_ERRORS)
+def test_plan_error_is_located(tmp_path, text, line, column, fragments):
+    plan_error(tmp_path, text, line, column, *fragments)
 
 
 def test_loop_checks(tmp_path):
@@ -296,12 +346,6 @@ def test_stated_response_equal_to_runtime_is_fine(tmp_path):
     assert response_bounds(plan) == (Fraction(1),)
 
 
-def test_response_names_an_action(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  light-on: 1s\n", 3, 3, "light-on is an EVENT, not an ACTION")
-    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  flip: 0ms\n", 3, 9,
-               "the response bound of flip must be greater than 0")
-
-
 @pytest.mark.parametrize(
     "written, fragment",
     [
@@ -315,63 +359,6 @@ def test_response_names_an_action(tmp_path):
 )
 def test_malformed_times(tmp_path, written, fragment):
     plan_error(tmp_path, f"domain: lamp.circa\nschedule:\n  test-time: {written}\n", 3, 14, fragment)
-
-
-def test_unknown_engine(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nengine: zones\n", 2, 9, "unknown engine zones (did you mean zone?)")
-    plan_error(tmp_path, "domain: lamp.circa\nengine: smt\n", 2, 9, "unknown engine smt", "latency, zone")
-
-
-def test_wrong_yaml_types(tmp_path):
-    plan_error(tmp_path, "- domain: lamp.circa\n", 1, 1, "the plan must be a mapping")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller: {when: 1}\n", 2, 13, "controller must be a list")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - flip\n", 3, 5, "rule 0 must be a mapping")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: light\n    do: flip\n", 3, 11,
-               "the 'when' of rule 0 must be a mapping")
-    plan_error(tmp_path, "domain: [lamp.circa]\n", 1, 9, "domain must be a single value")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: [flip]\n", 4, 9,
-               "do must be a single value")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: }\n    do: flip\n", 3, 18,
-               "the value of light is missing")
-
-
-def test_not_form_and_empty_lists(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {nott: T}}\n    do: flip\n", 3, 20,
-               "unknown key 'nott' in the test of light (did you mean not?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: []}\n    do: flip\n", 3, 19,
-               "an empty list of values for light")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: []\n    do: flip\n", 3, 11,
-               "is an empty list: it would never hold")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: [T, nil]}}\n    do: flip\n", 3, 12,
-               "excludes every value of light")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: [T, t]}\n    do: flip\n", 3, 23,
-               "value T is listed twice for light")
-
-
-def test_duplicate_keys(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nengine: zone\nengine: latency\n", 3, 1, "engine is given twice in the plan",
-               "the first is at line 2")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T, LIGHT: nil}\n    do: flip\n", 3, 22,
-               "light is given twice")
-
-
-def test_empty_file_and_missing_domain(tmp_path):
-    plan_error(tmp_path, "", 1, 1, "the plan file is empty")
-    plan_error(tmp_path, "# only a comment\n", 1, 1, "the plan file is empty")
-    plan_error(tmp_path, "engine: zone\n", 1, 1, "the plan names no domain")
-    plan_error(tmp_path, "domain: nowhere.circa\n", 1, 9, "no such domain file: nowhere.circa")
-    plan_error(tmp_path, "domain: lamb.circa\n", 1, 9, "no such domain file: lamb.circa", "did you mean lamp.circa?")
-    plan_error(tmp_path, "domain: .\n", 1, 9, "the domain . is a folder, not a domain file")
-
-
-def test_yaml_syntax_errors_are_located(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T\n    do: flip\n", 4, 7, "YAML syntax")
-    plan_error(tmp_path, "domain: lamp.circa\n\tengine: zone\n", 2, 1, "YAML syntax")
-    plan_error(tmp_path, "domain: lamp.circa\n---\ndomain: lamp.circa\n", 2, 1, "YAML syntax")
-
-
-def test_yaml_tags_are_refused(tmp_path):
-    plan_error(tmp_path, "domain: !!python/object:os.system lamp.circa\n", 1, 9, "unsupported YAML tag")
 
 
 def test_domain_errors_point_into_the_domain(tmp_path):
