@@ -82,3 +82,22 @@ def copy_cases(folder: Path) -> Path:
         if source.suffix in (".circa", ".yaml") and source != TABLE:
             shutil.copy(source, folder / source.name)
     return folder
+
+
+#: the located errors of the domain and plan loaders, by section
+#: (``syntax``, ``domain``, ``plan``): name -> text, ``at: [line, column]``
+#: and fragments of the message
+LOCATED_ERRORS = CASES.parent / "located-errors.yaml"
+
+
+def located_errors(section: str) -> dict[str, tuple[str, int, int, tuple[str, ...]]]:
+    """One section of ``located-errors.yaml``: case name -> (text, line,
+    column, fragments the message must contain). A name given twice is an
+    error (YAML would keep only the last)."""
+    text = LOCATED_ERRORS.read_text(encoding="utf-8")
+    section_node = next(value for key, value in yaml.compose(text).value if key.value == section)
+    names = [key.value for key, _ in section_node.value]
+    rows = yaml.safe_load(text)[section]
+    if len(names) != len(rows):
+        raise ValueError(f"{LOCATED_ERRORS.name}: a case name is given twice in section {section}")
+    return {name: (row["text"], row["at"][0], row["at"][1], tuple(row["message"])) for name, row in rows.items()}

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from casebook import located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
 from circa_verify.model import BOOLEAN_VALUES, Kind, Outcome
@@ -199,23 +200,14 @@ def test_conformance_bad_syntax_reports_line_3():
     assert "  POSTCONDS: ((light T))" in text and "\n    ^^^^^^^^^" in text
 
 
-#: (domain text, line, column, fragments of the message) of each syntax error
-SYNTAX_ERRORS = [
-    pytest.param("EVENT x\n PRECONDS: ((a %))", 2, 16,
-                 ("found the character '%'", "a name"), id="unexpected-character"),
-    pytest.param("EVENT x\n PRECONDS: ((a b)", 2, 18,
-                 ("found the end of the file where a closing parenthesis",), id="unexpected-end-of-file"),
-    pytest.param("EVENT\n  PRECONDS: ((a b))", 2, 3,
-                 ("found PRECONDS where a name was expected",), id="missing-transition-name"),
-    pytest.param("hello world", 1, 1, ("found 'hello'", "a new block (DOMAIN, FEATURES"), id="garbage-at-top-level"),
-    pytest.param("EVENT a\x00", 1, 8, ("U+0000",), id="nul-byte-is-a-located-error"),
-    pytest.param("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: soon", 1, 42,
-                 ("where a number was expected",), id="malformed-time-text"),
-]
+#: the syntax errors: domain text -> where the error is and what it says
+#: (tests/located-errors.yaml, section syntax, read by casebook.located_errors)
+SYNTAX_ERRORS = located_errors("syntax")
 
 
-@pytest.mark.parametrize("text, line, column, fragments", SYNTAX_ERRORS)
-def test_syntax_error_is_located(text, line, column, fragments):
+@pytest.mark.parametrize("name", list(SYNTAX_ERRORS))
+def test_syntax_error_is_located(name):
+    text, line, column, fragments = SYNTAX_ERRORS[name]
     parse_error(text, line, column, *fragments)
 
 
@@ -231,99 +223,14 @@ def test_conformance_bad_temporal_reports_the_temporal_line():
     assert "hint:" in text
 
 
-#: (domain text, line, column, fragments of the message) of each error found in the text
-DOMAIN_ERRORS = [
-    pytest.param("FEATURES\n light: T nil\nEVENT a POSTCONDS: ((lihgt T))", 3, 22,
-                 ("no feature lihgt (did you mean light?)",), id="unknown-feature-did-you-mean"),
-    pytest.param("FEATURES\n light: T nil\nEVENT a PRECONDS: ((zzz T)) POSTCONDS: ((light T))", 3, 21,
-                 ("no feature zzz", "hint: the features that exist: light"), id="unknown-feature-lists-features"),
-    pytest.param("FEATURES\n mode: cruise insertion\nEVENT a POSTCONDS: ((mode insertoin))", 3, 27,
-                 ("mode has no value insertoin (did you mean insertion?)",), id="unknown-value-did-you-mean"),
-    pytest.param("FEATURES\n light: T nil\nINITIAL ((light maybe))\nEVENT a POSTCONDS: ((light T))", 3, 17,
-                 ("light has no value maybe", "T, nil"), id="unknown-value-in-initial-and-goals-1"),
-    pytest.param("FEATURES\n light: T nil\nGOALS ((lite T))\nEVENT a POSTCONDS: ((light T))", 3, 9,
-                 ("no feature lite (did you mean light?)",), id="unknown-value-in-initial-and-goals-2"),
-    pytest.param("EVENT light_on POSTCONDS: ((x T))\nEVENT Light-On POSTCONDS: ((x nil))", 2, 7,
-                 ("a second transition named light-on", "the first is at line 1"),
-                 id="duplicate-transition-names-case-insensitive"),
-    pytest.param("FEATURES\n a: x y\n A: z\nEVENT e POSTCONDS: ((a x))", 3, 2,
-                 ("feature a is declared twice",), id="duplicate-feature-and-value-1"),
-    pytest.param("FEATURES\n a: x y X\nEVENT e POSTCONDS: ((a x))", 2, 9,
-                 ("value x is listed twice for feature a",), id="duplicate-feature-and-value-2"),
-    pytest.param("FEATURES\n light:\nEVENT a POSTCONDS: ((light T))", 2, 2,
-                 ("feature light has an empty domain",), id="empty-feature-domain"),
-    pytest.param("INITIAL ((x T))\nINITIAL ((x nil))\nEVENT a POSTCONDS: ((x T))", 2, 1,
-                 ("a second INITIAL block", "the first is at line 1"), id="duplicate-blocks"),
-    pytest.param("", 1, 1, ("the domain defines no transitions",), id="no-transitions-1"),
-    pytest.param(";; just a comment\nFEATURES\n x: T nil\n", 1, 1, ("defines no transitions",), id="no-transitions-2"),
-    pytest.param("FEATURES x: T nil\nACTION a\n  PRECONDS: ((x T))\n  WORST-CASE-EXEC-TIME: 1", 2, 1,
-                 ("ACTION a has no POSTCONDS",), id="missing-postconds"),
-    pytest.param("EVENT a\n POSTCONDS: ((x T))\n POSTCONDS: ((x nil))", 3, 2,
-                 ("EVENT a has a second POSTCONDS",), id="duplicate-field"),
-    pytest.param("TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1\nMAX-DELAY: 2", 2, 1,
-                 ("hint: a transition that surely fires by MAX-DELAY is a RELIABLE-TEMPORAL",),
-                 id="temporal-max-delay-hint-names-reliable-temporal"),
-    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 1 [minutes]", 3, 17,
-                 ("unknown time unit [minutes]",), id="min-delay-above-max-delay-1"),
-    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 60000 [ms]", 2, 14,
-                 ("MIN-DELAY of r is greater than its MAX-DELAY",), id="min-delay-above-max-delay-2"),
-    pytest.param("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n MIN-DELAY: 0\n MAX-DELAY: 0", 3, 13,
-                 ("MAX-DELAY of r must be greater than 0",), id="max-delay-must-be-positive"),
-    pytest.param("ACTION a POSTCONDS: ((x T))\n WORST-CASE-EXEC-TIME: 0.000 [ms]", 2, 24,
-                 ("WORST-CASE-EXEC-TIME of a must be greater than 0",), id="wcet-must-be-positive"),
-    pytest.param("TEMPORAL t POSTCONDS: ((x T))\n MIN-DELAY: -1", 2, 13,
-                 ("MIN-DELAY cannot be negative: -1",), id="negative-time"),
-    pytest.param("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [msec]", 1, 54,
-                 ("unknown time unit [msec]", "did you mean"), id="unknown-unit-did-you-mean-1"),
-    pytest.param("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [fortnights]", 1, 54,
-                 ("unknown time unit [fortnights]", "units:"), id="unknown-unit-did-you-mean-2"),
-    pytest.param("EVENT a POSTCONDS: ((x T) (x nil))", 1, 27,
-                 ("x is assigned twice in one outcome of a",), id="postcondition-forms-1"),
-    pytest.param("EVENT a POSTCONDS: ((NOT (x T)))", 1, 21,
-                 ("a postcondition assigns one value",), id="postcondition-forms-2"),
-    pytest.param("EVENT a POSTCONDS: ((x (ONE-OF T nil)))", 1, 21,
-                 ("a postcondition assigns one value",), id="postcondition-forms-3"),
-    pytest.param("EVENT a PRECONDS: ((x T) (x nil)) POSTCONDS: ((x T))", 1, 26,
-                 ("(x nil) contradicts an earlier literal on x: the PRECONDS of a can never hold",),
-                 id="contradictions-and-empty-literals-1"),
-    pytest.param("FEATURES\n x: T nil\nINITIAL ((NOT (x (ONE-OF T nil))))\nEVENT a POSTCONDS: ((x T))", 3, 10,
-                 ("excludes every value of x: INITIAL can never hold",), id="contradictions-and-empty-literals-2"),
-    pytest.param("EVENT a PRECONDS: ((x (ONE-OF T T))) POSTCONDS: ((x T))", 1, 33,
-                 ("value T is listed twice",), id="contradictions-and-empty-literals-3"),
-    pytest.param("EVNT a POSTCONDS: ((x T))", 1, 1,
-                 ("found 'EVNT' where a new block", "hint: did you mean EVENT?"),
-                 id="syntax-hints-for-common-slips-1"),
-    pytest.param("EVENT a PRECONDITIONS: ((x T)) POSTCONDS: ((x T))", 1, 9,
-                 ("hint: did you mean PRECONDS?",), id="syntax-hints-for-common-slips-2"),
-    pytest.param("EVENT a POSTCONDS: ((x T))\nTEMPORL b POSTCONDS: ((failure T)) MIN-DELAY: 3", 2, 1,
-                 ("'TEMPORL' is not a keyword", "hint: did you mean TEMPORAL?"), id="syntax-hints-for-common-slips-3"),
-    pytest.param("TEMPORAL a POSTCONDS: ((x T))\n MIN-DELAY: 30 seconds", 2, 16,
-                 ("hint: write the unit in brackets: 30 [seconds]",), id="syntax-hints-for-common-slips-4"),
-    pytest.param("EVENT a PRECONDS: (NOT (x T)) POSTCONDS: ((x T))", 1, 20,
-                 ("found NOT where an opening parenthesis '(' (a literal) was expected",),
-                 id="syntax-hints-for-common-slips-5"),
-    pytest.param("FEATURES\n emergency T nil\nEVENT a POSTCONDS: ((emergency T))", 2, 2,
-                 ("hint: a feature is declared as  name: value value",), id="syntax-hints-for-common-slips-6"),
-    pytest.param("EVENT a PRECONDS: ((x ONE-OF a b)) POSTCONDS: ((x T))", 1, 23,
-                 ("found ONE-OF where a name was expected",), id="syntax-hints-for-common-slips-7"),
-    pytest.param("EVENT flip\n  POSTCONDS: ((ONE-OF ((mode a)) ((mode b))))", 2, 16,
-                 ("ONE-OF of outcomes inside a list of literals",
-                  "hint: several outcomes replace the whole list",
-                  "POSTCONDS: (ONE-OF ((f v)) ((f w)))"),
-                 id="syntax-hints-for-common-slips-8"),
-    pytest.param("EVENT flip POSTCONDS: (( one_of ((m a))))", 1, 26,
-                 ("ONE-OF of outcomes inside a list",), id="syntax-hints-for-common-slips-9"),
-    pytest.param("EVENT a ;; (not this one\n  PRECONDS: ((x T)\n  POSTCONDS: ((x nil))", 3, 3,
-                 ("found POSTCONDS where a closing parenthesis was expected",
-                  "the '(' at line 2, column 13 is not closed"),
-                 id="unclosed-paren-hint-skips-comments-1"),
-    pytest.param("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: 30 40", 1, 45,
-                 ("found the number 40 where",), id="unclosed-paren-hint-skips-comments-2"),
-]
+#: the errors in well-formed domain texts: text -> where the error is and what it says
+#: (tests/located-errors.yaml, section domain, read by casebook.located_errors)
+DOMAIN_ERRORS = located_errors("domain")
 
 
-@pytest.mark.parametrize("text, line, column, fragments", DOMAIN_ERRORS)
-def test_domain_error_is_located(text, line, column, fragments):
+@pytest.mark.parametrize("name", list(DOMAIN_ERRORS))
+def test_domain_error_is_located(name):
+    text, line, column, fragments = DOMAIN_ERRORS[name]
     parse_error(text, line, column, *fragments)
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from circa_verify.semantics.bounds import response_bounds, rule_timings
+from casebook import located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
@@ -231,91 +232,14 @@ def test_conformance_bad_name_line_3():
     assert "  - when: {emergncy: T}" in text and "\n             ^^^^^^^^" in text
 
 
-#: (plan text, line, column, fragments of the message) of each error in a plan over the lamp domain
-PLAN_ERRORS = [
-    pytest.param("domain: lamp.circa\ncontroler: []\n", 2, 1,
-                 ("unknown key 'controler' in the plan (did you mean controller?)",), id="unknown-top-level-key-1"),
-    pytest.param("domain: lamp.circa\nwhatever: 1\n", 2, 1,
-                 ("unknown key 'whatever'", "hint: the keys of the plan that exist: certificate, controller, domain"),
-                 id="unknown-top-level-key-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    does: flip\n", 4, 5,
-                 ("unknown key 'does' in rule 0 (did you mean do?)",), id="unknown-keys-in-rule-and-schedule-1"),
-    pytest.param("domain: lamp.circa\ncontroller: []\nschedule:\n  test-tme: 1ms\n", 4, 3,
-                 ("unknown key 'test-tme' in schedule (did you mean test-time?)",),
-                 id="unknown-keys-in-rule-and-schedule-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {switch: [on, offf]}\n    do: flip\n", 3, 25,
-                 ("switch has no value offf (did you mean off?)",), id="unknown-value-in-when-1"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {not: maybe}}\n    do: flip\n", 3, 25,
-                 ("light has no value maybe", "hint: the values of light that exist: T, nil"),
-                 id="unknown-value-in-when-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {zebra: T}\n    do: flip\n", 3, 12,
-                 ("no feature zebra", "hint: the features that exist: light, switch"),
-                 id="unknown-feature-without-close-match"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-of\n", 4, 9,
-                 ("no action switch-of in the domain (did you mean switch-off?)",), id="do-must-be-an-action-1"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: burn-out\n", 4, 9,
-                 ("burn-out is a TEMPORAL, not an ACTION",), id="do-must-be-an-action-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - do: flip\n", 3, 5,
-                 ("rule 0 has no 'when'",), id="rule-needs-when-and-do-1"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n", 3, 5,
-                 ("rule 0 has no 'do'",), id="rule-needs-when-and-do-2"),
-    pytest.param("domain: lamp.circa\nresponse:\n  light-on: 1s\n", 3, 3,
-                 ("light-on is an EVENT, not an ACTION",), id="response-names-an-action-1"),
-    pytest.param("domain: lamp.circa\nresponse:\n  flip: 0ms\n", 3, 9,
-                 ("the response bound of flip must be greater than 0",), id="response-names-an-action-2"),
-    pytest.param("domain: lamp.circa\nengine: zones\n", 2, 9,
-                 ("unknown engine zones (did you mean zone?)",), id="unknown-engine-1"),
-    pytest.param("domain: lamp.circa\nengine: smt\n", 2, 9,
-                 ("unknown engine smt", "latency, zone"), id="unknown-engine-2"),
-    pytest.param("- domain: lamp.circa\n", 1, 1, ("the plan must be a mapping",), id="wrong-yaml-types-1"),
-    pytest.param("domain: lamp.circa\ncontroller: {when: 1}\n", 2, 13,
-                 ("controller must be a list",), id="wrong-yaml-types-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - flip\n", 3, 5,
-                 ("rule 0 must be a mapping",), id="wrong-yaml-types-3"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: light\n    do: flip\n", 3, 11,
-                 ("the 'when' of rule 0 must be a mapping",), id="wrong-yaml-types-4"),
-    pytest.param("domain: [lamp.circa]\n", 1, 9, ("domain must be a single value",), id="wrong-yaml-types-5"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: [flip]\n", 4, 9,
-                 ("do must be a single value",), id="wrong-yaml-types-6"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: }\n    do: flip\n", 3, 18,
-                 ("the value of light is missing",), id="wrong-yaml-types-7"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {nott: T}}\n    do: flip\n", 3, 20,
-                 ("unknown key 'nott' in the test of light (did you mean not?)",), id="not-form-and-empty-lists-1"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: []}\n    do: flip\n", 3, 19,
-                 ("an empty list of values for light",), id="not-form-and-empty-lists-2"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: []\n    do: flip\n", 3, 11,
-                 ("is an empty list: it would never hold",), id="not-form-and-empty-lists-3"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: {not: [T, nil]}}\n    do: flip\n", 3, 12,
-                 ("excludes every value of light",), id="not-form-and-empty-lists-4"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: [T, t]}\n    do: flip\n", 3, 23,
-                 ("value T is listed twice for light",), id="not-form-and-empty-lists-5"),
-    pytest.param("domain: lamp.circa\nengine: zone\nengine: latency\n", 3, 1,
-                 ("engine is given twice in the plan", "the first is at line 2"), id="duplicate-keys-1"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T, LIGHT: nil}\n    do: flip\n", 3, 22,
-                 ("light is given twice",), id="duplicate-keys-2"),
-    pytest.param("", 1, 1, ("the plan file is empty",), id="empty-file-and-missing-domain-1"),
-    pytest.param("# only a comment\n", 1, 1, ("the plan file is empty",), id="empty-file-and-missing-domain-2"),
-    pytest.param("engine: zone\n", 1, 1, ("the plan names no domain",), id="empty-file-and-missing-domain-3"),
-    pytest.param("domain: nowhere.circa\n", 1, 9,
-                 ("no such domain file: nowhere.circa",), id="empty-file-and-missing-domain-4"),
-    pytest.param("domain: lamb.circa\n", 1, 9,
-                 ("no such domain file: lamb.circa", "did you mean lamp.circa?"),
-                 id="empty-file-and-missing-domain-5"),
-    pytest.param("domain: .\n", 1, 9,
-                 ("the domain . is a folder, not a domain file",), id="empty-file-and-missing-domain-6"),
-    pytest.param("domain: lamp.circa\ncontroller:\n  - when: {light: T\n    do: flip\n", 4, 7,
-                 ("YAML syntax",), id="yaml-syntax-errors-are-located-1"),
-    pytest.param("domain: lamp.circa\n\tengine: zone\n", 2, 1,
-                 ("YAML syntax",), id="yaml-syntax-errors-are-located-2"),
-    pytest.param("domain: lamp.circa\n---\ndomain: lamp.circa\n", 2, 1,
-                 ("YAML syntax",), id="yaml-syntax-errors-are-located-3"),
-    pytest.param("domain: !!python/object:os.system lamp.circa\n", 1, 9,
-                 ("unsupported YAML tag",), id="yaml-tags-are-refused"),
-]
+#: the errors in plans over the lamp domain: plan text -> where the error is and what it says
+#: (tests/located-errors.yaml, section plan, read by casebook.located_errors)
+PLAN_ERRORS = located_errors("plan")
 
 
-@pytest.mark.parametrize("text, line, column, fragments", PLAN_ERRORS)
-def test_plan_error_is_located(tmp_path, text, line, column, fragments):
+@pytest.mark.parametrize("name", list(PLAN_ERRORS))
+def test_plan_error_is_located(tmp_path, name):
+    text, line, column, fragments = PLAN_ERRORS[name]
     plan_error(tmp_path, text, line, column, *fragments)
 
 
