@@ -101,3 +101,12 @@ def located_errors(section: str) -> dict[str, tuple[str, int, int, tuple[str, ..
     if len(names) != len(rows):
         raise ValueError(f"{LOCATED_ERRORS.name}: a case name is given twice in section {section}")
     return {name: (row["text"], row["at"][0], row["at"][1], tuple(row["message"])) for name, row in rows.items()}
+
+
+def assert_mentions(text: str, *fragments: str) -> None:
+    """Fail, naming the missing fragments and showing ``text``, unless
+    ``text`` contains every fragment (what a user reads, checked piece by
+    piece)."""
+    missing = [fragment for fragment in fragments if fragment not in text]
+    if missing:
+        raise AssertionError(f"missing {missing!r} in:\n{text}")

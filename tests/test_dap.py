@@ -16,6 +16,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from circa_verify.cli import main
+from circa_verify.language.families import alarms_domain_only, alarms_min_whole_deadline, puma_domain_only
 from circa_verify.reports.synthesis import render_no_plan, render_synthesis, write_synthesized_plan
 from circa_verify.synthesis.cubes import CompiledDomain
 from circa_verify.synthesis.planner import build_plan, synthesize, synthesize_classic
@@ -24,6 +26,7 @@ from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.latency.engine import verify_latency
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Plan, Rule, Schedule, Transition
 from circa_verify.language.plan import load_plan
+from circa_verify.semantics.bounds import response_bounds
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.semantics.world import World
 
@@ -191,8 +194,6 @@ def test_puma_is_verified_by_the_latency_engine() -> None:
 
 
 def test_puma_family_dap_stays_small() -> None:
-    from circa_verify.language.families import puma_domain_only
-
     sizes = []
     for k in (2, 6):
         domain = domain_of(puma_domain_only(k)[0], f"puma-{k}.circa")
@@ -204,8 +205,6 @@ def test_puma_family_dap_stays_small() -> None:
 
 
 def test_alarms_family_plans_and_verifies() -> None:
-    from circa_verify.language.families import alarms_domain_only, alarms_min_whole_deadline
-
     n = 3
     domain = domain_of(alarms_domain_only(n, alarms_min_whole_deadline(n))[0], "alarms-3.circa")
     for abstraction in (True, False):
@@ -216,25 +215,28 @@ def test_alarms_family_plans_and_verifies() -> None:
 
 # -- planner and scheduler in step ------------------------------------------------------------
 
-def test_round_robin_bounds_are_what_the_plan_relied_on() -> None:
-    """Two actions: planned first at their best bounds, then re-planned with
-    the bounds of a loop holding both TAPs; the final R of each rule is at
-    most what the accepted plan assumed."""
-    text = """
+def two_alarms(deadline: int, wcet_b: int) -> str:
+    """Two alarms ``a`` and ``b`` (off -> on -> done), each failing ``deadline``
+    seconds after it is on; ``fix-a`` takes 2 s, ``fix-b`` takes ``wcet_b``."""
+    return f"""
 FEATURES
   a: off on done
   b: off on done
 INITIAL ((a off) (b off))
 EVENT a-on PRECONDS: ((a off)) POSTCONDS: ((a on))
 EVENT b-on PRECONDS: ((b off)) POSTCONDS: ((b on))
-TEMPORAL a-fails PRECONDS: ((a on)) POSTCONDS: ((failure T)) MIN-DELAY: 40
-TEMPORAL b-fails PRECONDS: ((b on)) POSTCONDS: ((failure T)) MIN-DELAY: 40
+TEMPORAL a-fails PRECONDS: ((a on)) POSTCONDS: ((failure T)) MIN-DELAY: {deadline}
+TEMPORAL b-fails PRECONDS: ((b on)) POSTCONDS: ((failure T)) MIN-DELAY: {deadline}
 ACTION fix-a PRECONDS: ((a on)) POSTCONDS: ((a done)) WORST-CASE-EXEC-TIME: 2
-ACTION fix-b PRECONDS: ((b on)) POSTCONDS: ((b done)) WORST-CASE-EXEC-TIME: 3
+ACTION fix-b PRECONDS: ((b on)) POSTCONDS: ((b done)) WORST-CASE-EXEC-TIME: {wcet_b}
 """
-    from circa_verify.semantics.bounds import response_bounds
 
-    result = synthesize(domain_of(text))
+
+def test_round_robin_bounds_are_what_the_plan_relied_on() -> None:
+    """Two actions: planned first at their best bounds, then re-planned with
+    the bounds of a loop holding both TAPs; the final R of each rule is at
+    most what the accepted plan assumed."""
+    result = synthesize(domain_of(two_alarms(40, 3)))
     assert result.found and result.verdict.verified
     assumed = dict(result.response)
     actual = dict(zip((r.action for r in result.plan.rules), response_bounds(result.plan)))
@@ -245,19 +247,7 @@ ACTION fix-b PRECONDS: ((b on)) POSTCONDS: ((b done)) WORST-CASE-EXEC-TIME: 3
 
 def test_no_loop_fast_enough_is_explained() -> None:
     """Each action alone would be fast enough; both TAPs in one loop are not."""
-    text = """
-FEATURES
-  a: off on done
-  b: off on done
-INITIAL ((a off) (b off))
-EVENT a-on PRECONDS: ((a off)) POSTCONDS: ((a on))
-EVENT b-on PRECONDS: ((b off)) POSTCONDS: ((b on))
-TEMPORAL a-fails PRECONDS: ((a on)) POSTCONDS: ((failure T)) MIN-DELAY: 9
-TEMPORAL b-fails PRECONDS: ((b on)) POSTCONDS: ((failure T)) MIN-DELAY: 9
-ACTION fix-a PRECONDS: ((a on)) POSTCONDS: ((a done)) WORST-CASE-EXEC-TIME: 2
-ACTION fix-b PRECONDS: ((b on)) POSTCONDS: ((b done)) WORST-CASE-EXEC-TIME: 2
-"""
-    result = synthesize(domain_of(text))
+    result = synthesize(domain_of(two_alarms(9, 2)))
     assert result.plan is None
     assert result.why.kind in ("unschedulable", "deadline")
     assert result.why.transition in ("a-fails", "b-fails")
@@ -389,8 +379,6 @@ def _missed_plan_domain() -> Domain:
     explanations missed why a timed arc was unpreempted, so backjumping
     skipped a needed alternative): a0 everywhere, R(a0) = 2 s, preempts
     both r0 and fail0 (MIN-DELAY 3 s) at f0 = nil."""
-    from circa_verify.language.grammar import parse_domain
-
     return parse_domain(
         "FEATURES\n  f0: T nil\n  f1: T nil\n"
         "RELIABLE-TEMPORAL r0 POSTCONDS: ((f0 nil)) MIN-DELAY: 3 MAX-DELAY: 3\n"
@@ -412,8 +400,6 @@ def test_classic_planner_finds_the_missed_plan() -> None:
 # -- the command line -------------------------------------------------------------------------
 
 def test_cli_synth_writes_a_plan_that_verifies(tmp_path: Path, capsys) -> None:
-    from circa_verify.cli import main
-
     domain = tmp_path / "emergency.circa"
     domain.write_text(EMERGENCY.format(deadline=30))
     out = tmp_path / "plan.yaml"
@@ -427,8 +413,6 @@ def test_cli_synth_writes_a_plan_that_verifies(tmp_path: Path, capsys) -> None:
 
 
 def test_cli_synth_without_a_plan_says_why(tmp_path: Path, capsys) -> None:
-    from circa_verify.cli import main
-
     domain = tmp_path / "tight.circa"
     domain.write_text(EMERGENCY.format(deadline=3))
     out = tmp_path / "plan.yaml"
@@ -439,8 +423,6 @@ def test_cli_synth_without_a_plan_says_why(tmp_path: Path, capsys) -> None:
 
 
 def test_synthesized_puma_certificate_checks(tmp_path: Path, capsys) -> None:
-    from circa_verify.cli import main
-
     domain_path = ROOT / "models" / "puma.circa"
     out = tmp_path / "puma.yaml"
     cert = tmp_path / "puma.cert.json"

@@ -8,9 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from casebook import assert_mentions
+from circa_verify.cli import main
 from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import parse_domain
-from circa_verify.language.lint import count_initial_states, lint_file, render_lint
+from circa_verify.language.lint import count_initial_states, lint_domain, lint_file, render_lint
 
 DATA = Path(__file__).parent / "cases"
 
@@ -21,15 +23,12 @@ def test_figure2_domain_summary():
     assert report.plan is None and report.states == 4 and report.initial_states == 4
     text = render_lint(report)
     assert f"({path})" in text.splitlines()[0]
-    assert "features: 3 (inferred from use)" in text
-    assert "part-in-gripper : T nil  boolean  (inferred)" in text
-    assert "robot-position  : over-button  (inferred)" in text
-    assert "states: 4; initial: 4 (no INITIAL: every state is initial)" in text
-    assert "transitions: 3 (1 event, 1 temporal, 0 reliable temporals, 1 action)" in text
-    assert "emergency-failure  delay [30 s, inf)" in text
-    assert "pre (emergency T) -> failure" in text
-    assert "push-emergency-button  worst-case exec time 2 s" in text
-    assert "goals: none" in text
+    assert_mentions(text, "features: 3 (inferred from use)", "part-in-gripper : T nil  boolean  (inferred)",
+                    "robot-position  : over-button  (inferred)",
+                    "states: 4; initial: 4 (no INITIAL: every state is initial)",
+                    "transitions: 3 (1 event, 1 temporal, 0 reliable temporals, 1 action)",
+                    "emergency-failure  delay [30 s, inf)", "pre (emergency T) -> failure",
+                    "push-emergency-button  worst-case exec time 2 s", "goals: none")
 
 
 def test_declared_domain_summary_counts_initial_states():
@@ -39,18 +38,17 @@ def test_declared_domain_summary_counts_initial_states():
     text = render_lint(report)
     assert text.splitlines()[0].startswith("domain puma (")
     assert "features: 5 (declared)" in text and "(inferred)" not in text
-    assert "robot-position  : over-button over-conveyor over-box over-table" in text
-    assert "states: 192; initial: 32 satisfy INITIAL (AND (emergency nil) (part-in-gripper nil))" in text
-    assert "goals: (part-in-box T)" in text
-    assert "grab                   worst-case exec time 500 ms" in text
-    assert "(ONE-OF ((part-in-gripper square)) ((part-in-gripper triangle)))" in text
+    assert_mentions(text, "robot-position  : over-button over-conveyor over-box over-table",
+                    "states: 192; initial: 32 satisfy INITIAL (AND (emergency nil) (part-in-gripper nil))",
+                    "goals: (part-in-box T)", "grab                   worst-case exec time 500 ms",
+                    "(ONE-OF ((part-in-gripper square)) ((part-in-gripper triangle)))")
 
 
 def test_reliable_temporal_bounds_shown():
     text = render_lint(lint_file(str(DATA / "iru.circa")))
-    assert "iru-warms  delay [5 s, 8 s]" in text
-    assert "transitions: 4 (0 events, 2 temporals, 1 reliable temporal, 1 action)" in text
-    assert "initial: 1 satisfy INITIAL" in text
+    assert_mentions(text, "iru-warms  delay [5 s, 8 s]",
+                    "transitions: 4 (0 events, 2 temporals, 1 reliable temporal, 1 action)",
+                    "initial: 1 satisfy INITIAL")
 
 
 def test_plan_summary_rules_and_bounds():
@@ -60,20 +58,18 @@ def test_plan_summary_rules_and_bounds():
     assert report.loop == (0, 1, 0, 2)
     text = render_lint(report)
     assert text.splitlines()[0] == f"plan {path}"
-    assert "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button" in text
-    assert "runtime 2.5 s, max separation 4.5 s, R 7 s (max separation + runtime)" in text
-    assert "runtime 1 s, max separation 8 s, R 9 s (max separation + runtime)" in text
-    assert "runtime 2 s, max separation 8 s, R 12.5 s (stated in the plan)" in text
-    assert "loop: [0, 1, 0, 2]\n" in text
-    assert "test time: 500 ms" in text
+    assert_mentions(text, "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button",
+                    "runtime 2.5 s, max separation 4.5 s, R 7 s (max separation + runtime)",
+                    "runtime 1 s, max separation 8 s, R 9 s (max separation + runtime)",
+                    "runtime 2 s, max separation 8 s, R 12.5 s (stated in the plan)", "loop: [0, 1, 0, 2]\n",
+                    "test time: 500 ms")
     assert "engine: zone" in text and "certificate: ../proofs/puma.cert.json" in text
 
 
 def test_figure2_plan_summary_defaults():
     text = render_lint(lint_file(str(DATA / "fig2.yaml")))
-    assert "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button" in text
-    assert "R 4 s" in text
-    assert "loop: [0] (default: each rule once)" in text
+    assert_mentions(text, "0: (AND (emergency T) (part-in-gripper nil)) -> push-emergency-button", "R 4 s",
+                    "loop: [0] (default: each rule once)")
     assert "engine: latency (default)" in text and "certificate: none named" in text
 
 
@@ -115,8 +111,6 @@ def test_unused_features_and_idle_actions_are_pointed_out():
     plan_text = render_lint(lint_file(str(DATA / "handover-split.yaml")))
     assert "actions no rule does: ack" in plan_text
     domain = parse_domain("FEATURES\n a: T nil\n spare: x y z\nEVENT e POSTCONDS: ((a T))", "m.circa")
-    from circa_verify.language.lint import lint_domain
-
     report = lint_domain(domain)
     assert report.unused_features == ("spare",) and report.states == 6
     assert "spare : x y z  (unused: no transition mentions it)" in render_lint(report)
@@ -125,8 +119,6 @@ def test_unused_features_and_idle_actions_are_pointed_out():
 def test_inferred_feature_close_to_another_is_a_warning(tmp_path, capsys):
     """Without FEATURES a misspelt name makes a new feature, not an error:
     lint says so, located, and still exits 0 (the file is valid)."""
-    from circa_verify.cli import main
-
     domain = tmp_path / "typo.circa"
     domain.write_text("EVENT alert\n  PRECONDS: ((emergency nil))\n  POSTCONDS: ((emergncy T))\n"
                       "EVENT valve-2-opens\n  PRECONDS: ((valve-1 T))\n  POSTCONDS: ((valve-2 T))\n")
@@ -141,10 +133,6 @@ def test_inferred_feature_close_to_another_is_a_warning(tmp_path, capsys):
 
 
 def test_lint_json_and_one_bad_file_among_several(tmp_path, capsys):
-    from fractions import Fraction
-
-    from circa_verify.cli import main
-
     models = Path(__file__).resolve().parent.parent / "models"
     assert main(["lint", str(models / "cassini.yaml"), "--format", "json"]) == 0
     data = json.loads(capsys.readouterr().out)
