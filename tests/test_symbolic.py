@@ -1,9 +1,10 @@
 """Conformance of every BDD backend with the StateSpace Protocol (issue 3).
 
-One suite (:class:`SpaceConformance`), subclassed per backend as dd's
-``tests/common.py`` does. Property tests compare each operation with a plain
-``frozenset`` of explicit states on random small domains; explicit states
-are tuples of values in declaration order, enumerated by
+One suite (:class:`TestSpaceConformance`), run per backend by a class
+parameter (dd's ``tests/common.py`` subclasses instead). Property tests
+compare each operation with a plain ``frozenset`` of explicit states on
+random small domains; explicit states are tuples of values in declaration
+order, enumerated by
 :class:`circa_verify.semantics.world.World`.
 """
 
@@ -143,11 +144,31 @@ def build(space, ref, expr):
 # -- the conformance suite --------------------------------------------------------
 
 
-class SpaceConformance:
-    """Every test here runs against every backend (subclasses set it)."""
+def _backend_available(name):
+    return pytest.mark.skipif(name not in available_backends(), reason=f"{name} is not installed")
+
+
+#: the (backend, encoding) pairs the suite runs against, each skipped
+#: where its package is not installed
+SPACE_KINDS = [
+    pytest.param((backend, encoding), id=name, marks=_backend_available(backend))
+    for name, backend, encoding in [("cudd", "cudd", "binary"), ("autoref", "autoref", "binary"),
+                                    ("pyeda", "pyeda", "binary"), ("cudd-onehot", "cudd", "onehot")]
+]
+
+
+class TestSpaceConformance:
+    """Every test here runs against every backend and encoding of
+    :data:`SPACE_KINDS` (a class-scoped parameter, so that the property
+    tests see one backend for all their examples)."""
 
     backend: str = ""
     encoding: str = "binary"
+
+    @pytest.fixture(scope="class", autouse=True, params=SPACE_KINDS)
+    @classmethod
+    def space_kind(cls, request):
+        cls.backend, cls.encoding = request.param
 
     def make(self, features, extra=(), order=None):
         return make_space(features, self.backend, extra, encoding=self.encoding, order=order)
@@ -416,31 +437,6 @@ class SpaceConformance:
         assert len(cubes) <= max(1, len(ra))
         assert space.node_count(a) >= 1
         assert space.node_count([a, space.full]) >= space.node_count(a)
-
-
-def _backend_available(name):
-    return pytest.mark.skipif(name not in available_backends(), reason=f"{name} is not installed")
-
-
-@_backend_available("cudd")
-class TestCudd(SpaceConformance):
-    backend = "cudd"
-
-
-@_backend_available("autoref")
-class TestAutoref(SpaceConformance):
-    backend = "autoref"
-
-
-@_backend_available("pyeda")
-class TestPyeda(SpaceConformance):
-    backend = "pyeda"
-
-
-@_backend_available("cudd")
-class TestCuddOneHot(SpaceConformance):
-    backend = "cudd"
-    encoding = "onehot"
 
 
 # -- outside the per-backend suite ----------------------------------------------
