@@ -30,6 +30,14 @@ def located(error: InputError, path: str, line: int, column: int | None = None) 
     return text
 
 
+def file_error(path: str, line: int, column: int | None = None) -> str:
+    """Load the domain file ``path``, assert the error is located at
+    ``path:line[:column]`` and return the rendered text."""
+    with pytest.raises(InputError) as caught:
+        load_domain(path)
+    return located(caught.value, path, line, column)
+
+
 def parse_error(text: str, line: int, column: int, *fragments: str, path: str = "m.circa") -> str:
     with pytest.raises(InputError) as caught:
         parse_domain(text, path)
@@ -190,10 +198,7 @@ def test_byte_order_mark_is_accepted(tmp_path):
 
 
 def test_conformance_bad_syntax_reports_line_3():
-    path = str(DATA / "bad-syntax.circa")
-    with pytest.raises(InputError) as caught:
-        load_domain(path)
-    text = located(caught.value, path, 3, 3)
+    text = file_error(str(DATA / "bad-syntax.circa"), 3, 3)
     assert "found POSTCONDS where a closing parenthesis was expected" in text
     assert "the '(' at line 2, column 13 is not closed" in text
     # source line and caret
@@ -215,10 +220,7 @@ def test_syntax_error_is_located(name):
 
 
 def test_conformance_bad_temporal_reports_the_temporal_line():
-    path = str(DATA / "bad-temporal.circa")
-    with pytest.raises(InputError) as caught:
-        load_domain(path)
-    text = located(caught.value, path, 6, 1)
+    text = file_error(str(DATA / "bad-temporal.circa"), 6, 1)
     assert "TEMPORAL burn-out has no MIN-DELAY" in text
     assert "hint:" in text
 
@@ -290,10 +292,7 @@ def test_missing_file_and_bad_encoding(tmp_path):
     assert "no such domain file" in str(caught.value)
     bad = tmp_path / "latin1.circa"
     bad.write_bytes(b"EVENT a\n  POSTCONDS: ((caf\xe9 T))\n")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(bad))
-    located(caught.value, str(bad), 2, 19)
-    assert "not valid UTF-8" in str(caught.value)
+    assert "not valid UTF-8" in file_error(str(bad), 2, 19)
     with pytest.raises(InputError):
         load_domain(str(tmp_path))
 
@@ -301,9 +300,7 @@ def test_missing_file_and_bad_encoding(tmp_path):
 def test_errors_render_from_load_domain_with_caret(tmp_path):
     path = tmp_path / "x.circa"
     path.write_text("FEATURES\n  light: T nil\nEVENT a\n  POSTCONDS: ((light on))\n", encoding="utf-8")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(path))
-    lines = located(caught.value, str(path), 4, 22).splitlines()
+    lines = file_error(str(path), 4, 22).splitlines()
     assert lines[1] == "    POSTCONDS: ((light on))"
     assert lines[2] == "  " + " " * 21 + "^^"
     assert os.fspath(path) in lines[0]
@@ -324,9 +321,7 @@ def test_keywords_may_name_things_where_no_keyword_fits():
 def test_windows_line_endings(tmp_path):
     path = tmp_path / "crlf.circa"
     path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light on))\r\n")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(path))
-    text = located(caught.value, str(path), 4, 22)
+    text = file_error(str(path), 4, 22)
     assert text.split("\n")[1] == "    POSTCONDS: ((light on))"
     path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light T))\r\n")
     assert load_domain(str(path)).feature("light").values == ("T", "nil")

@@ -329,13 +329,17 @@ class TestSpaceConformance:
 
     # properties against the explicit reference
 
+    def both_sets(self, scenario):
+        """The space and explicit reference of a scenario's features, and its
+        two sets built in both: ``space, ref, (a, ra), (b, rb)``."""
+        features, ea, eb, _, _ = scenario
+        space, ref = self.make(features), Explicit(features)
+        return space, ref, build(space, ref, ea), build(space, ref, eb)
+
     @PROPERTY
     @given(scenarios())
     def test_boolean_operations(self, scenario):
-        features, ea, eb, _, _ = scenario
-        space, ref = self.make(features), Explicit(features)
-        a, ra = build(space, ref, ea)
-        b, rb = build(space, ref, eb)
+        space, ref, (a, ra), (b, rb) = self.both_sets(scenario)
         assert states_of(space, ref, a) == ra
         assert states_of(space, ref, space.full) == ref.all
         assert states_of(space, ref, space.union(a, b)) == ra | rb
@@ -375,10 +379,8 @@ class TestSpaceConformance:
     @PROPERTY
     @given(scenarios())
     def test_image_and_preimage(self, scenario):
-        features, ea, eb, literals, outcome = scenario
-        space, ref = self.make(features), Explicit(features)
-        a, ra = build(space, ref, ea)
-        b, rb = build(space, ref, eb)
+        features, _, _, literals, outcome = scenario
+        space, ref, (a, ra), (b, rb) = self.both_sets(scenario)
         image = frozenset(ref.update(s, outcome) for s in ra)
         assert states_of(space, ref, space.image(a, outcome)) == image
         preimage = frozenset(s for s in ref.universe if ref.update(s, outcome) in ra)
