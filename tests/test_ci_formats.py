@@ -167,21 +167,9 @@ def test_cli_sarif_and_junit(capsys):
     assert [c.get("name") for c in root.iter("testcase")] == plans
 
 
-UNPLANNABLE = """FEATURES
-  emergency: T nil
-INITIAL ((emergency nil))
-EVENT emergency-alert
-  PRECONDS: ((emergency nil))
-  POSTCONDS: ((emergency T))
-TEMPORAL emergency-failure
-  PRECONDS: ((emergency T))
-  POSTCONDS: ((failure T))
-  MIN-DELAY: 3 [seconds]
-ACTION push-emergency-button
-  PRECONDS: ((emergency T))
-  POSTCONDS: ((emergency nil))
-  WORST-CASE-EXEC-TIME: 2 [seconds]
-"""
+#: the emergency alone, failing 3 s after the alert while the button takes 2 s: no
+#: controller is fast enough (tests/cases/emergency-slow.circa)
+UNPLANNABLE = (CASES / "emergency-slow.circa").read_text(encoding="utf-8")
 
 
 @pytest.fixture

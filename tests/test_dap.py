@@ -35,23 +35,11 @@ ROOT = Path(__file__).resolve().parent.parent
 # outside the checkout; .ci/run runs ../shared's own copies through the CLI)
 CONFORMANCE = Path(__file__).parent / "cases"
 
-EMERGENCY = """
-FEATURES
-  emergency: T nil
-  part-in-gripper: T nil
-INITIAL ((emergency nil) (part-in-gripper nil))
-EVENT emergency-alert
-  PRECONDS: ((emergency nil))
-  POSTCONDS: ((emergency T))
-TEMPORAL emergency-failure
-  PRECONDS: ((emergency T))
-  POSTCONDS: ((failure T))
-  MIN-DELAY: {deadline} [seconds]
-ACTION push-emergency-button
-  PRECONDS: ((part-in-gripper nil))
-  POSTCONDS: ((emergency nil))
-  WORST-CASE-EXEC-TIME: 2.0 [seconds]
-"""
+def emergency(deadline: int) -> str:
+    """The emergency answered by the button (tests/cases/emergency-answered.circa),
+    failing ``deadline`` seconds after the alert."""
+    text = (CONFORMANCE / "emergency-answered.circa").read_text(encoding="utf-8")
+    return text.replace("MIN-DELAY: 30 [seconds]", f"MIN-DELAY: {deadline} [seconds]")
 
 
 def domain_of(text: str, name: str = "test.circa") -> Domain:
@@ -72,7 +60,7 @@ def region(plan: Plan, action: str) -> set[tuple[int, ...]]:
 
 @pytest.mark.parametrize("abstraction", [True, False])
 def test_emergency_plans_and_verifies(abstraction: bool) -> None:
-    result = synthesize(domain_of(EMERGENCY.format(deadline=30)), abstraction=abstraction)
+    result = synthesize(domain_of(emergency(30)), abstraction=abstraction)
     assert result.found and result.why is None
     assert [r.action for r in result.plan.rules] == ["push-emergency-button"]
     assert result.verdict.verified and result.stats.verified_by == "latency"
@@ -83,7 +71,7 @@ def test_emergency_plans_and_verifies(abstraction: bool) -> None:
 
 
 def test_dap_starts_from_one_node_and_splits_on_the_threat() -> None:
-    result = synthesize(domain_of(EMERGENCY.format(deadline=30)), verify=False)
+    result = synthesize(domain_of(emergency(30)), verify=False)
     stats = result.stats
     assert stats.planner == "dap" and stats.phase in ("eager", "lazy")
     assert stats.splits >= 1
@@ -114,7 +102,7 @@ def test_conformance_domains_with_a_plan(name: str, abstraction: bool, tmp_path:
 # -- plans that do not exist: a located why ---------------------------------------------
 
 def test_deadline_too_short_names_state_and_bounds() -> None:
-    result = synthesize(domain_of(EMERGENCY.format(deadline=3)))
+    result = synthesize(domain_of(emergency(3)))
     assert result.plan is None
     why = result.why
     assert why.kind == "deadline" and why.proved
@@ -128,7 +116,7 @@ def test_deadline_too_short_names_state_and_bounds() -> None:
 
 
 def test_unpreemptable_event_to_failure() -> None:
-    text = EMERGENCY.format(deadline=30) + """
+    text = emergency(30) + """
 EVENT gripper-jams
   PRECONDS: ((emergency T) (part-in-gripper nil))
   POSTCONDS: ((failure T))
@@ -255,7 +243,7 @@ def test_no_loop_fast_enough_is_explained() -> None:
 
 
 def test_render_synthesis_lists_nodes_taps_and_loop() -> None:
-    text = render_synthesis(synthesize(domain_of(EMERGENCY.format(deadline=30))))
+    text = render_synthesis(synthesize(domain_of(emergency(30))))
     assert text.startswith("PLAN FOUND: 1 TAPs")
     assert "-> push-emergency-button" in text and "loop: [0]" in text and "nodes created" in text
 
@@ -401,7 +389,7 @@ def test_classic_planner_finds_the_missed_plan() -> None:
 
 def test_cli_synth_writes_a_plan_that_verifies(tmp_path: Path, capsys) -> None:
     domain = tmp_path / "emergency.circa"
-    domain.write_text(EMERGENCY.format(deadline=30))
+    domain.write_text(emergency(30))
     out = tmp_path / "plan.yaml"
     assert main(["synth", str(domain), "-o", str(out)]) == 0
     assert "PLAN FOUND" in capsys.readouterr().out
@@ -414,7 +402,7 @@ def test_cli_synth_writes_a_plan_that_verifies(tmp_path: Path, capsys) -> None:
 
 def test_cli_synth_without_a_plan_says_why(tmp_path: Path, capsys) -> None:
     domain = tmp_path / "tight.circa"
-    domain.write_text(EMERGENCY.format(deadline=3))
+    domain.write_text(emergency(3))
     out = tmp_path / "plan.yaml"
     assert main(["synth", str(domain), "-o", str(out)]) == 1
     text = capsys.readouterr().out

@@ -17,25 +17,8 @@ from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
 
 DATA = Path(__file__).parent / "cases"
 
-LAMP = """\
-FEATURES
-  light: T nil
-  switch: on off yes no true false
-EVENT light-on
-  PRECONDS: ((light nil))
-  POSTCONDS: ((light T))
-TEMPORAL burn-out
-  PRECONDS: ((light T))
-  POSTCONDS: ((failure T))
-  MIN-DELAY: 30 [seconds]
-ACTION switch-off
-  PRECONDS: ((light T))
-  POSTCONDS: ((light nil) (switch off))
-  WORST-CASE-EXEC-TIME: 1 [seconds]
-ACTION flip
-  POSTCONDS: ((switch on))
-  WORST-CASE-EXEC-TIME: 500 [ms]
-"""
+#: the lamp domain every plan of these tests names (tests/cases/lamp.circa)
+LAMP = (DATA / "lamp.circa").read_text(encoding="utf-8")
 
 
 def write_plan(tmp_path: Path, plan: str, domain: str = LAMP) -> str:
