@@ -19,8 +19,11 @@ from __future__ import annotations
 
 import shutil
 from pathlib import Path
+from typing import Callable
 
 import yaml
+
+from circa_verify.language.errors import InputError
 
 #: the folder of the shared cases
 CASES = Path(__file__).resolve().parent / "cases"
@@ -110,3 +113,13 @@ def assert_mentions(text: str, *fragments: str) -> None:
     missing = [fragment for fragment in fragments if fragment not in text]
     if missing:
         raise AssertionError(f"missing {missing!r} in:\n{text}")
+
+
+def input_error(load: Callable[[str], object], path: str | Path) -> str:
+    """The text of the :class:`InputError` that ``load(path)`` raises (a
+    loader of INTERFACE.md sections 1-2); fails if the file loads."""
+    try:
+        load(str(path))
+    except InputError as error:
+        return str(error)
+    raise AssertionError(f"{path} loaded without an error")

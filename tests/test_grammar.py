@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from casebook import located_errors
+from casebook import input_error, located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
 from circa_verify.model import BOOLEAN_VALUES, Kind, Outcome
@@ -287,14 +287,11 @@ def test_failure_in_one_of_member():
 
 
 def test_missing_file_and_bad_encoding(tmp_path):
-    with pytest.raises(InputError) as caught:
-        load_domain(str(tmp_path / "nope.circa"))
-    assert "no such domain file" in str(caught.value)
+    assert "no such domain file" in input_error(load_domain, tmp_path / "nope.circa")
     bad = tmp_path / "latin1.circa"
     bad.write_bytes(b"EVENT a\n  POSTCONDS: ((caf\xe9 T))\n")
     assert "not valid UTF-8" in file_error(str(bad), 2, 19)
-    with pytest.raises(InputError):
-        load_domain(str(tmp_path))
+    input_error(load_domain, tmp_path)
 
 
 def test_errors_render_from_load_domain_with_caret(tmp_path):

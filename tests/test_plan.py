@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from circa_verify.semantics.bounds import response_bounds, rule_timings
-from casebook import located_errors
+from casebook import input_error, located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
@@ -270,24 +270,16 @@ def test_malformed_times(tmp_path, written, fragment):
 
 def test_domain_errors_point_into_the_domain(tmp_path):
     path = write_plan(tmp_path, "domain: lamp.circa\n", domain="EVENT a\n  POSTCONDS: ((x T)\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(path)
-    assert str(caught.value).startswith(f"{tmp_path / 'lamp.circa'}:2:")
+    assert input_error(load_plan, path).startswith(f"{tmp_path / 'lamp.circa'}:2:")
 
 
 def test_missing_plan_and_bad_bytes(tmp_path):
-    with pytest.raises(InputError) as caught:
-        load_plan(str(tmp_path / "missing.yaml"))
-    assert "no such plan file" in str(caught.value)
+    assert "no such plan file" in input_error(load_plan, tmp_path / "missing.yaml")
     path = tmp_path / "bin.yaml"
     path.write_bytes(b"domain: lamp.circa\nengine: \xff\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(str(path))
-    assert str(caught.value).startswith(f"{path}:2:9: error: the file is not valid UTF-8")
+    assert input_error(load_plan, path).startswith(f"{path}:2:9: error: the file is not valid UTF-8")
     path.write_bytes(b"domain: lamp.circa\nengine: \x07\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(str(path))
-    assert str(caught.value).startswith(f"{path}:2:9: error:")
+    assert input_error(load_plan, path).startswith(f"{path}:2:9: error:")
 
 
 def test_windows_line_endings_and_lone_cr(tmp_path):
