@@ -11,8 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from circa_verify.language.errors import InputError
-from circa_verify.language.errors import shown_line
+from circa_verify.language.errors import InputError, shown_line
 from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.language.lint import lint_file, render_lint
 from circa_verify.language.plan import load_plan
@@ -101,45 +100,38 @@ def folder(tmp_path_factory):
     return target
 
 
-@pytest.mark.parametrize("name", DOMAINS)
-def test_mutated_domains_fail_only_with_located_errors(folder, name):
-    original = (DATA / name).read_bytes()
-    path = folder / f"mutant-{name}"
+def check_mutants(path: Path, original: bytes, load, transitions_of, also_named=lambda: (), *, yaml=False) -> None:
+    """Write mutants of ``original`` to ``path``: each either fails to
+    ``load`` with an error located in ``path`` (or in one of the files
+    ``also_named()`` lists), or loads, has transitions and is summarized."""
 
     @SETTINGS
     @given(mutated(original))
     def check(data):
         path.write_bytes(data)
         try:
-            domain = load_domain(str(path))
+            loaded = load(str(path))
         except InputError as error:
-            assert_located(error, str(path), data=data)
+            assert_located(error, str(path), *also_named(), data=data, yaml=yaml)
         else:
-            assert domain.transitions
+            assert transitions_of(loaded)
             render_lint(lint_file(str(path)))  # a clean load also summarizes
 
     check()
 
 
+@pytest.mark.parametrize("name", DOMAINS)
+def test_mutated_domains_fail_only_with_located_errors(folder, name):
+    check_mutants(folder / f"mutant-{name}", (DATA / name).read_bytes(), load_domain,
+                  lambda domain: domain.transitions)
+
+
 @pytest.mark.parametrize("plan, domain", PLANS)
 def test_mutated_plans_fail_only_with_located_errors(folder, plan, domain):
-    original = (DATA / plan).read_bytes()
-    path = folder / plan  # the plan names its domain relative to itself
-
-    @SETTINGS
-    @given(mutated(original))
-    def check(data):
-        path.write_bytes(data)
-        try:
-            loaded = load_plan(str(path))
-        except InputError as error:
-            # a mutated `domain:` may name another file of the folder
-            assert_located(error, str(path), *(str(p) for p in folder.iterdir()), data=data, yaml=True)
-        else:
-            render_lint(lint_file(str(path)))
-            assert loaded.domain.transitions
-
-    check()
+    # the plan names its domain relative to itself, and a mutated `domain:`
+    # may name another file of the folder
+    check_mutants(folder / plan, (DATA / plan).read_bytes(), load_plan, lambda loaded: loaded.domain.transitions,
+                  lambda: [str(p) for p in folder.iterdir()], yaml=True)
 
 
 _SOUP = list("()[]:;-_ \n\tabTnil0123.5") + [
