@@ -205,3 +205,18 @@ def test_write_family_refuses_a_plan_naming_another_domain(tmp_path):
 def test_write_member_names_the_families():
     with pytest.raises(ValueError, match="alarms"):
         families.write_member("/nonexistent", "no-such-family", 2)
+
+
+@pytest.mark.parametrize("family, size, args", [("alarms", 3, (21,)), ("alarms-domain-only", 2, (10,)),
+                                                ("puma", 4, ()), ("puma-domain-only", 3, ())])
+def test_load_member_is_the_written_member_loaded(tmp_path, family, size, args):
+    loaded = families.load_member(family, size, *args)
+    read = load_plan(str(families.write_member(tmp_path, family, size, *args)[1]))
+    assert loaded.path == read.path.rsplit("/", 1)[1]
+    assert (loaded.rules, loaded.schedule.test_time, loaded.schedule.loop) == (read.rules, read.schedule.test_time,
+                                                                              read.schedule.loop)
+    assert loaded.domain.transitions == read.domain.transitions and loaded.domain.features == read.domain.features
+    if loaded.rules is not None:
+        assert verify_latency(loaded).verified is verify_latency(read).verified
+    with pytest.raises(ValueError, match="alarms"):
+        families.load_member("no-such-family", 2)
