@@ -19,8 +19,11 @@ from __future__ import annotations
 
 import shutil
 from pathlib import Path
+from typing import Callable
 
 import yaml
+
+from circa_verify.language.errors import InputError
 
 #: the folder of the shared cases
 CASES = Path(__file__).resolve().parent / "cases"
@@ -82,3 +85,41 @@ def copy_cases(folder: Path) -> Path:
         if source.suffix in (".circa", ".yaml") and source != TABLE:
             shutil.copy(source, folder / source.name)
     return folder
+
+
+#: the located errors of the domain and plan loaders, by section
+#: (``syntax``, ``domain``, ``plan``): name -> text, ``at: [line, column]``
+#: and fragments of the message
+LOCATED_ERRORS = CASES.parent / "located-errors.yaml"
+
+
+def located_errors(section: str) -> dict[str, tuple[str, int, int, tuple[str, ...]]]:
+    """One section of ``located-errors.yaml``: case name -> (text, line,
+    column, fragments the message must contain). A name given twice is an
+    error (YAML would keep only the last)."""
+    text = LOCATED_ERRORS.read_text(encoding="utf-8")
+    section_node = next(value for key, value in yaml.compose(text).value if key.value == section)
+    names = [key.value for key, _ in section_node.value]
+    rows = yaml.safe_load(text)[section]
+    if len(names) != len(rows):
+        raise ValueError(f"{LOCATED_ERRORS.name}: a case name is given twice in section {section}")
+    return {name: (row["text"], row["at"][0], row["at"][1], tuple(row["message"])) for name, row in rows.items()}
+
+
+def assert_mentions(text: str, *fragments: str) -> None:
+    """Fail, naming the missing fragments and showing ``text``, unless
+    ``text`` contains every fragment (what a user reads, checked piece by
+    piece)."""
+    missing = [fragment for fragment in fragments if fragment not in text]
+    if missing:
+        raise AssertionError(f"missing {missing!r} in:\n{text}")
+
+
+def input_error(load: Callable[[str], object], path: str | Path) -> str:
+    """The text of the :class:`InputError` that ``load(path)`` raises (a
+    loader of INTERFACE.md sections 1-2); fails if the file loads."""
+    try:
+        load(str(path))
+    except InputError as error:
+        return str(error)
+    raise AssertionError(f"{path} loaded without an error")

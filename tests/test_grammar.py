@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from casebook import input_error, located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.language.grammar import grammar_text, load_domain, parse_domain
 from circa_verify.language.model import BOOLEAN_VALUES, Kind, Outcome
@@ -27,6 +28,14 @@ def located(error: InputError, path: str, line: int, column: int | None = None) 
     else:
         assert head.startswith(f"{path}:{line}:{column}: error: "), text
     return text
+
+
+def file_error(path: str, line: int, column: int | None = None) -> str:
+    """Load the domain file ``path``, assert the error is located at
+    ``path:line[:column]`` and return the rendered text."""
+    with pytest.raises(InputError) as caught:
+        load_domain(path)
+    return located(caught.value, path, line, column)
 
 
 def parse_error(text: str, line: int, column: int, *fragments: str, path: str = "m.circa") -> str:
@@ -189,105 +198,42 @@ def test_byte_order_mark_is_accepted(tmp_path):
 
 
 def test_conformance_bad_syntax_reports_line_3():
-    path = str(DATA / "bad-syntax.circa")
-    with pytest.raises(InputError) as caught:
-        load_domain(path)
-    text = located(caught.value, path, 3, 3)
+    text = file_error(str(DATA / "bad-syntax.circa"), 3, 3)
     assert "found POSTCONDS where a closing parenthesis was expected" in text
     assert "the '(' at line 2, column 13 is not closed" in text
     # source line and caret
     assert "  POSTCONDS: ((light T))" in text and "\n    ^^^^^^^^^" in text
 
 
-def test_unexpected_character():
-    parse_error("EVENT x\n PRECONDS: ((a %))", 2, 16, "found the character '%'", "a name")
+#: the syntax errors: domain text -> where the error is and what it says
+#: (tests/located-errors.yaml, section syntax, read by casebook.located_errors)
+SYNTAX_ERRORS = located_errors("syntax")
 
 
-def test_unexpected_end_of_file():
-    parse_error("EVENT x\n PRECONDS: ((a b)", 2, 18, "found the end of the file where a closing parenthesis")
-
-
-def test_missing_transition_name():
-    parse_error("EVENT\n  PRECONDS: ((a b))", 2, 3, "found PRECONDS where a name was expected")
-
-
-def test_garbage_at_top_level():
-    parse_error("hello world", 1, 1, "found 'hello'", "a new block (DOMAIN, FEATURES")
-
-
-def test_nul_byte_is_a_located_error():
-    parse_error("EVENT a\x00", 1, 8, "U+0000")
-
-
-def test_malformed_time_text():
-    parse_error("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: soon", 1, 42, "where a number was expected")
+@pytest.mark.parametrize("name", list(SYNTAX_ERRORS))
+def test_syntax_error_is_located(name):
+    text, line, column, fragments = SYNTAX_ERRORS[name]
+    parse_error(text, line, column, *fragments)
 
 
 # -- semantic checks ------------------------------------------------------------------
 
 
 def test_conformance_bad_temporal_reports_the_temporal_line():
-    path = str(DATA / "bad-temporal.circa")
-    with pytest.raises(InputError) as caught:
-        load_domain(path)
-    text = located(caught.value, path, 6, 1)
+    text = file_error(str(DATA / "bad-temporal.circa"), 6, 1)
     assert "TEMPORAL burn-out has no MIN-DELAY" in text
     assert "hint:" in text
 
 
-def test_unknown_feature_did_you_mean():
-    parse_error("FEATURES\n light: T nil\nEVENT a POSTCONDS: ((lihgt T))", 3, 22,
-                "no feature lihgt (did you mean light?)")
+#: the errors in well-formed domain texts: text -> where the error is and what it says
+#: (tests/located-errors.yaml, section domain, read by casebook.located_errors)
+DOMAIN_ERRORS = located_errors("domain")
 
 
-def test_unknown_feature_lists_features():
-    parse_error("FEATURES\n light: T nil\nEVENT a PRECONDS: ((zzz T)) POSTCONDS: ((light T))", 3, 21,
-                "no feature zzz", "hint: the features that exist: light")
-
-
-def test_unknown_value_did_you_mean():
-    parse_error("FEATURES\n mode: cruise insertion\nEVENT a POSTCONDS: ((mode insertoin))", 3, 27,
-                "mode has no value insertoin (did you mean insertion?)")
-
-
-def test_unknown_value_in_initial_and_goals():
-    parse_error("FEATURES\n light: T nil\nINITIAL ((light maybe))\nEVENT a POSTCONDS: ((light T))", 3, 17,
-                "light has no value maybe", "T, nil")
-    parse_error("FEATURES\n light: T nil\nGOALS ((lite T))\nEVENT a POSTCONDS: ((light T))", 3, 9,
-                "no feature lite (did you mean light?)")
-
-
-def test_duplicate_transition_names_case_insensitive():
-    parse_error("EVENT light_on POSTCONDS: ((x T))\nEVENT Light-On POSTCONDS: ((x nil))", 2, 7,
-                "a second transition named light-on", "the first is at line 1")
-
-
-def test_duplicate_feature_and_value():
-    parse_error("FEATURES\n a: x y\n A: z\nEVENT e POSTCONDS: ((a x))", 3, 2, "feature a is declared twice")
-    parse_error("FEATURES\n a: x y X\nEVENT e POSTCONDS: ((a x))", 2, 9, "value x is listed twice for feature a")
-
-
-def test_empty_feature_domain():
-    parse_error("FEATURES\n light:\nEVENT a POSTCONDS: ((light T))", 2, 2, "feature light has an empty domain")
-
-
-def test_duplicate_blocks():
-    parse_error("INITIAL ((x T))\nINITIAL ((x nil))\nEVENT a POSTCONDS: ((x T))", 2, 1,
-                "a second INITIAL block", "the first is at line 1")
-
-
-def test_no_transitions():
-    parse_error("", 1, 1, "the domain defines no transitions")
-    parse_error(";; just a comment\nFEATURES\n x: T nil\n", 1, 1, "defines no transitions")
-
-
-def test_missing_postconds():
-    parse_error("FEATURES x: T nil\nACTION a\n  PRECONDS: ((x T))\n  WORST-CASE-EXEC-TIME: 1", 2, 1,
-                "ACTION a has no POSTCONDS")
-
-
-def test_duplicate_field():
-    parse_error("EVENT a\n POSTCONDS: ((x T))\n POSTCONDS: ((x nil))", 3, 2, "EVENT a has a second POSTCONDS")
+@pytest.mark.parametrize("name", list(DOMAIN_ERRORS))
+def test_domain_error_is_located(name):
+    text, line, column, fragments = DOMAIN_ERRORS[name]
+    parse_error(text, line, column, *fragments)
 
 
 @pytest.mark.parametrize(
@@ -309,42 +255,9 @@ def test_timing_fields_per_kind(kind, fields, line, col, fragment):
     parse_error(f"{kind} r POSTCONDS: ((x T)) {fields}", line, col, fragment)
 
 
-def test_temporal_max_delay_hint_names_reliable_temporal():
-    parse_error("TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1\nMAX-DELAY: 2", 2, 1, "hint: a transition that surely "
-                "fires by MAX-DELAY is a RELIABLE-TEMPORAL")
-
-
-def test_min_delay_above_max_delay():
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 1 [minutes]",
-                3, 17, "unknown time unit [minutes]")
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n  MIN-DELAY: 61 [seconds]\n  MAX-DELAY: 60000 [ms]",
-                2, 14, "MIN-DELAY of r is greater than its MAX-DELAY")
-
-
 def test_min_equal_max_is_fine():
     domain = parse_domain("RELIABLE-TEMPORAL r POSTCONDS: ((x T)) MIN-DELAY: 1 MAX-DELAY: 1000 [ms]", "m.circa")
     assert domain.transition("r").dmax == domain.transition("r").dmin == 1
-
-
-def test_max_delay_must_be_positive():
-    parse_error("RELIABLE-TEMPORAL r POSTCONDS: ((x T))\n MIN-DELAY: 0\n MAX-DELAY: 0", 3, 13,
-                "MAX-DELAY of r must be greater than 0")
-
-
-def test_wcet_must_be_positive():
-    parse_error("ACTION a POSTCONDS: ((x T))\n WORST-CASE-EXEC-TIME: 0.000 [ms]", 2, 24,
-                "WORST-CASE-EXEC-TIME of a must be greater than 0")
-
-
-def test_negative_time():
-    parse_error("TEMPORAL t POSTCONDS: ((x T))\n MIN-DELAY: -1", 2, 13, "MIN-DELAY cannot be negative: -1")
-
-
-def test_unknown_unit_did_you_mean():
-    parse_error("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [msec]", 1, 54,
-                "unknown time unit [msec]", "did you mean")
-    parse_error("ACTION a POSTCONDS: ((x T)) WORST-CASE-EXEC-TIME: 5 [fortnights]", 1, 54,
-                "unknown time unit [fortnights]", "units:")
 
 
 @pytest.mark.parametrize(
@@ -373,64 +286,21 @@ def test_failure_in_one_of_member():
     assert domain.feature_names == ("x",)  # failure is no feature
 
 
-def test_postcondition_forms():
-    parse_error("EVENT a POSTCONDS: ((x T) (x nil))", 1, 27, "x is assigned twice in one outcome of a")
-    parse_error("EVENT a POSTCONDS: ((NOT (x T)))", 1, 21, "a postcondition assigns one value")
-    parse_error("EVENT a POSTCONDS: ((x (ONE-OF T nil)))", 1, 21, "a postcondition assigns one value")
-
-
-def test_contradictions_and_empty_literals():
-    parse_error("EVENT a PRECONDS: ((x T) (x nil)) POSTCONDS: ((x T))", 1, 26,
-                "(x nil) contradicts an earlier literal on x: the PRECONDS of a can never hold")
-    parse_error("FEATURES\n x: T nil\nINITIAL ((NOT (x (ONE-OF T nil))))\nEVENT a POSTCONDS: ((x T))", 3, 10,
-                "excludes every value of x: INITIAL can never hold")
-    parse_error("EVENT a PRECONDS: ((x (ONE-OF T T))) POSTCONDS: ((x T))", 1, 33, "value T is listed twice")
-
-
 def test_missing_file_and_bad_encoding(tmp_path):
-    with pytest.raises(InputError) as caught:
-        load_domain(str(tmp_path / "nope.circa"))
-    assert "no such domain file" in str(caught.value)
+    assert "no such domain file" in input_error(load_domain, tmp_path / "nope.circa")
     bad = tmp_path / "latin1.circa"
     bad.write_bytes(b"EVENT a\n  POSTCONDS: ((caf\xe9 T))\n")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(bad))
-    located(caught.value, str(bad), 2, 19)
-    assert "not valid UTF-8" in str(caught.value)
-    with pytest.raises(InputError):
-        load_domain(str(tmp_path))
+    assert "not valid UTF-8" in file_error(str(bad), 2, 19)
+    input_error(load_domain, tmp_path)
 
 
 def test_errors_render_from_load_domain_with_caret(tmp_path):
     path = tmp_path / "x.circa"
     path.write_text("FEATURES\n  light: T nil\nEVENT a\n  POSTCONDS: ((light on))\n", encoding="utf-8")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(path))
-    lines = located(caught.value, str(path), 4, 22).splitlines()
+    lines = file_error(str(path), 4, 22).splitlines()
     assert lines[1] == "    POSTCONDS: ((light on))"
     assert lines[2] == "  " + " " * 21 + "^^"
     assert os.fspath(path) in lines[0]
-
-
-def test_syntax_hints_for_common_slips():
-    parse_error("EVNT a POSTCONDS: ((x T))", 1, 1, "found 'EVNT' where a new block", "hint: did you mean EVENT?")
-    parse_error("EVENT a PRECONDITIONS: ((x T)) POSTCONDS: ((x T))", 1, 9, "hint: did you mean PRECONDS?")
-    # after a complete transition a typo is a keyword, not a missing ')'
-    parse_error("EVENT a POSTCONDS: ((x T))\nTEMPORL b POSTCONDS: ((failure T)) MIN-DELAY: 3", 2, 1,
-                "'TEMPORL' is not a keyword", "hint: did you mean TEMPORAL?")
-    parse_error("TEMPORAL a POSTCONDS: ((x T))\n MIN-DELAY: 30 seconds", 2, 16,
-                "hint: write the unit in brackets: 30 [seconds]")
-    parse_error("EVENT a PRECONDS: (NOT (x T)) POSTCONDS: ((x T))", 1, 20,
-                "found NOT where an opening parenthesis '(' (a literal) was expected")
-    parse_error("FEATURES\n emergency T nil\nEVENT a POSTCONDS: ((emergency T))", 2, 2,
-                "hint: a feature is declared as  name: value value")
-    parse_error("EVENT a PRECONDS: ((x ONE-OF a b)) POSTCONDS: ((x T))", 1, 23,
-                "found ONE-OF where a name was expected")
-    # nondeterministic outcomes wrapped in one parenthesis too many
-    parse_error("EVENT flip\n  POSTCONDS: ((ONE-OF ((mode a)) ((mode b))))", 2, 16,
-                "ONE-OF of outcomes inside a list of literals", "hint: several outcomes replace the whole list",
-                "POSTCONDS: (ONE-OF ((f v)) ((f w)))")
-    parse_error("EVENT flip POSTCONDS: (( one_of ((m a))))", 1, 26, "ONE-OF of outcomes inside a list")
 
 
 def test_keywords_may_name_things_where_no_keyword_fits():
@@ -448,9 +318,7 @@ def test_keywords_may_name_things_where_no_keyword_fits():
 def test_windows_line_endings(tmp_path):
     path = tmp_path / "crlf.circa"
     path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light on))\r\n")
-    with pytest.raises(InputError) as caught:
-        load_domain(str(path))
-    text = located(caught.value, str(path), 4, 22)
+    text = file_error(str(path), 4, 22)
     assert text.split("\n")[1] == "    POSTCONDS: ((light on))"
     path.write_bytes(b"FEATURES\r\n  light: T nil\r\nEVENT a\r\n  POSTCONDS: ((light T))\r\n")
     assert load_domain(str(path)).feature("light").values == ("T", "nil")
@@ -470,7 +338,3 @@ def test_two_values_without_one_of_and_multiline_features():
     assert domain.feature("flag").values == ("T", "nil")
 
 
-def test_unclosed_paren_hint_skips_comments():
-    parse_error("EVENT a ;; (not this one\n  PRECONDS: ((x T)\n  POSTCONDS: ((x nil))", 3, 3,
-                "found POSTCONDS where a closing parenthesis was expected", "the '(' at line 2, column 13 is not closed")
-    parse_error("TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: 30 40", 1, 45, "found the number 40 where")

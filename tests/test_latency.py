@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+import circa_verify.latency.timed as latency_timed
+from circa_verify.language.families import load_member
 from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import PlanGraph, explicit_plan_graph
@@ -158,14 +160,9 @@ def test_unknown_backend_is_named():
         verify_latency(load_plan(str(DATA / "emergency.yaml")), backend="quantum")
 
 
-sys.path.insert(0, str(Path(__file__).parent.parent / "benchmarks"))
-
-
 @pytest.mark.parametrize("n,deadline", [(2, 9), (2, 10), (3, 20), (3, 21)])
 def test_alarms_family_threshold_matches_the_reference(n, deadline):
-    from alarms import alarms_plan
-
-    plan = alarms_plan(n, deadline)
+    plan = load_member("alarms", n, deadline)
     expected = reference_verdict(plan)[0]
     assert expected is (deadline == (2 * n - 1) * (n + 1) + 1)
     for backend in BACKENDS:
@@ -176,9 +173,7 @@ def test_alarms_family_threshold_matches_the_reference(n, deadline):
 
 
 def test_alarms_statistics_count_the_finest_graph():
-    from alarms import alarms_plan
-
-    plan = alarms_plan(3, 21)
+    plan = load_member("alarms", 3, 21)
     verdict = verify_latency(plan, coarse=False)
     graph = explicit_plan_graph(plan)
     assert verdict.stats["nodes"] == len(graph.nodes)
@@ -192,11 +187,8 @@ def test_fine_grained_times_take_either_bound_computation(monkeypatch, explicit_
     """Many threshold sets (R = 30 ms against deadlines in seconds): the
     bounds on enumerated nodes and on threshold sets give the same verdict,
     the reference's."""
-    import circa_verify.latency.timed as latency
-    from alarms import alarms_plan
-
-    monkeypatch.setattr(latency, "EXPLICIT_NODES", explicit_nodes)
-    plan = alarms_plan(2, deadline, wcet="0.01")
+    monkeypatch.setattr(latency_timed, "EXPLICIT_NODES", explicit_nodes)
+    plan = load_member("alarms", 2, deadline, wcet="0.01")
     expected = reference_verdict(plan)[0]
     verdict = verify_latency(plan, coarse=False)
     assert verdict.verified is expected

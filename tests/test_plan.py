@@ -10,31 +10,15 @@ from pathlib import Path
 import pytest
 
 from circa_verify.semantics.bounds import response_bounds, rule_timings
+from casebook import input_error, located_errors
 from circa_verify.language.errors import InputError
 from circa_verify.language.model import Domain, Feature, Kind, Literal, Outcome, Transition
 from circa_verify.language.plan import PlanLoader, load_plan, plan_from_data
 
 DATA = Path(__file__).parent / "cases"
 
-LAMP = """\
-FEATURES
-  light: T nil
-  switch: on off yes no true false
-EVENT light-on
-  PRECONDS: ((light nil))
-  POSTCONDS: ((light T))
-TEMPORAL burn-out
-  PRECONDS: ((light T))
-  POSTCONDS: ((failure T))
-  MIN-DELAY: 30 [seconds]
-ACTION switch-off
-  PRECONDS: ((light T))
-  POSTCONDS: ((light nil) (switch off))
-  WORST-CASE-EXEC-TIME: 1 [seconds]
-ACTION flip
-  POSTCONDS: ((switch on))
-  WORST-CASE-EXEC-TIME: 500 [ms]
-"""
+#: the lamp domain every plan of these tests names (tests/cases/lamp.circa)
+LAMP = (DATA / "lamp.circa").read_text(encoding="utf-8")
 
 
 def write_plan(tmp_path: Path, plan: str, domain: str = LAMP) -> str:
@@ -231,42 +215,15 @@ def test_conformance_bad_name_line_3():
     assert "  - when: {emergncy: T}" in text and "\n             ^^^^^^^^" in text
 
 
-def test_unknown_top_level_key(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroler: []\n", 2, 1,
-               "unknown key 'controler' in the plan (did you mean controller?)")
-    plan_error(tmp_path, "domain: lamp.circa\nwhatever: 1\n", 2, 1, "unknown key 'whatever'",
-               "hint: the keys of the plan that exist: certificate, controller, domain")
+#: the errors in plans over the lamp domain: plan text -> where the error is and what it says
+#: (tests/located-errors.yaml, section plan, read by casebook.located_errors)
+PLAN_ERRORS = located_errors("plan")
 
 
-def test_unknown_keys_in_rule_and_schedule(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    does: flip\n", 4, 5,
-               "unknown key 'does' in rule 0 (did you mean do?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller: []\nschedule:\n  test-tme: 1ms\n", 4, 3,
-               "unknown key 'test-tme' in schedule (did you mean test-time?)")
-
-
-def test_unknown_value_in_when(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {switch: [on, offf]}\n    do: flip\n", 3, 25,
-               "switch has no value offf (did you mean off?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: maybe}}\n    do: flip\n", 3, 25,
-               "light has no value maybe", "hint: the values of light that exist: T, nil")
-
-
-def test_unknown_feature_without_close_match(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {zebra: T}\n    do: flip\n", 3, 12,
-               "no feature zebra", "hint: the features that exist: light, switch")
-
-
-def test_do_must_be_an_action(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: switch-of\n", 4, 9,
-               "no action switch-of in the domain (did you mean switch-off?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: burn-out\n", 4, 9,
-               "burn-out is a TEMPORAL, not an ACTION")
-
-
-def test_rule_needs_when_and_do(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - do: flip\n", 3, 5, "rule 0 has no 'when'")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n", 3, 5, "rule 0 has no 'do'")
+@pytest.mark.parametrize("name", list(PLAN_ERRORS))
+def test_plan_error_is_located(tmp_path, name):
+    text, line, column, fragments = PLAN_ERRORS[name]
+    plan_error(tmp_path, text, line, column, *fragments)
 
 
 def test_loop_checks(tmp_path):
@@ -296,12 +253,6 @@ def test_stated_response_equal_to_runtime_is_fine(tmp_path):
     assert response_bounds(plan) == (Fraction(1),)
 
 
-def test_response_names_an_action(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  light-on: 1s\n", 3, 3, "light-on is an EVENT, not an ACTION")
-    plan_error(tmp_path, "domain: lamp.circa\nresponse:\n  flip: 0ms\n", 3, 9,
-               "the response bound of flip must be greater than 0")
-
-
 @pytest.mark.parametrize(
     "written, fragment",
     [
@@ -317,83 +268,18 @@ def test_malformed_times(tmp_path, written, fragment):
     plan_error(tmp_path, f"domain: lamp.circa\nschedule:\n  test-time: {written}\n", 3, 14, fragment)
 
 
-def test_unknown_engine(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nengine: zones\n", 2, 9, "unknown engine zones (did you mean zone?)")
-    plan_error(tmp_path, "domain: lamp.circa\nengine: smt\n", 2, 9, "unknown engine smt", "latency, zone")
-
-
-def test_wrong_yaml_types(tmp_path):
-    plan_error(tmp_path, "- domain: lamp.circa\n", 1, 1, "the plan must be a mapping")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller: {when: 1}\n", 2, 13, "controller must be a list")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - flip\n", 3, 5, "rule 0 must be a mapping")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: light\n    do: flip\n", 3, 11,
-               "the 'when' of rule 0 must be a mapping")
-    plan_error(tmp_path, "domain: [lamp.circa]\n", 1, 9, "domain must be a single value")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T}\n    do: [flip]\n", 4, 9,
-               "do must be a single value")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: }\n    do: flip\n", 3, 18,
-               "the value of light is missing")
-
-
-def test_not_form_and_empty_lists(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {nott: T}}\n    do: flip\n", 3, 20,
-               "unknown key 'nott' in the test of light (did you mean not?)")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: []}\n    do: flip\n", 3, 19,
-               "an empty list of values for light")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: []\n    do: flip\n", 3, 11,
-               "is an empty list: it would never hold")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: {not: [T, nil]}}\n    do: flip\n", 3, 12,
-               "excludes every value of light")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: [T, t]}\n    do: flip\n", 3, 23,
-               "value T is listed twice for light")
-
-
-def test_duplicate_keys(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\nengine: zone\nengine: latency\n", 3, 1, "engine is given twice in the plan",
-               "the first is at line 2")
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T, LIGHT: nil}\n    do: flip\n", 3, 22,
-               "light is given twice")
-
-
-def test_empty_file_and_missing_domain(tmp_path):
-    plan_error(tmp_path, "", 1, 1, "the plan file is empty")
-    plan_error(tmp_path, "# only a comment\n", 1, 1, "the plan file is empty")
-    plan_error(tmp_path, "engine: zone\n", 1, 1, "the plan names no domain")
-    plan_error(tmp_path, "domain: nowhere.circa\n", 1, 9, "no such domain file: nowhere.circa")
-    plan_error(tmp_path, "domain: lamb.circa\n", 1, 9, "no such domain file: lamb.circa", "did you mean lamp.circa?")
-    plan_error(tmp_path, "domain: .\n", 1, 9, "the domain . is a folder, not a domain file")
-
-
-def test_yaml_syntax_errors_are_located(tmp_path):
-    plan_error(tmp_path, "domain: lamp.circa\ncontroller:\n  - when: {light: T\n    do: flip\n", 4, 7, "YAML syntax")
-    plan_error(tmp_path, "domain: lamp.circa\n\tengine: zone\n", 2, 1, "YAML syntax")
-    plan_error(tmp_path, "domain: lamp.circa\n---\ndomain: lamp.circa\n", 2, 1, "YAML syntax")
-
-
-def test_yaml_tags_are_refused(tmp_path):
-    plan_error(tmp_path, "domain: !!python/object:os.system lamp.circa\n", 1, 9, "unsupported YAML tag")
-
-
 def test_domain_errors_point_into_the_domain(tmp_path):
     path = write_plan(tmp_path, "domain: lamp.circa\n", domain="EVENT a\n  POSTCONDS: ((x T)\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(path)
-    assert str(caught.value).startswith(f"{tmp_path / 'lamp.circa'}:2:")
+    assert input_error(load_plan, path).startswith(f"{tmp_path / 'lamp.circa'}:2:")
 
 
 def test_missing_plan_and_bad_bytes(tmp_path):
-    with pytest.raises(InputError) as caught:
-        load_plan(str(tmp_path / "missing.yaml"))
-    assert "no such plan file" in str(caught.value)
+    assert "no such plan file" in input_error(load_plan, tmp_path / "missing.yaml")
     path = tmp_path / "bin.yaml"
     path.write_bytes(b"domain: lamp.circa\nengine: \xff\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(str(path))
-    assert str(caught.value).startswith(f"{path}:2:9: error: the file is not valid UTF-8")
+    assert input_error(load_plan, path).startswith(f"{path}:2:9: error: the file is not valid UTF-8")
     path.write_bytes(b"domain: lamp.circa\nengine: \x07\n")
-    with pytest.raises(InputError) as caught:
-        load_plan(str(path))
-    assert str(caught.value).startswith(f"{path}:2:9: error:")
+    assert input_error(load_plan, path).startswith(f"{path}:2:9: error:")
 
 
 def test_windows_line_endings_and_lone_cr(tmp_path):

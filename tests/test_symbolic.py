@@ -1,9 +1,10 @@
 """Conformance of every BDD backend with the StateSpace Protocol (issue 3).
 
-One suite (:class:`SpaceConformance`), subclassed per backend as dd's
-``tests/common.py`` does. Property tests compare each operation with a plain
-``frozenset`` of explicit states on random small domains; explicit states
-are tuples of values in declaration order, enumerated by
+One suite (:class:`TestSpaceConformance`), run per backend by a class
+parameter (dd's ``tests/common.py`` subclasses instead). Property tests
+compare each operation with a plain ``frozenset`` of explicit states on
+random small domains; explicit states are tuples of values in declaration
+order, enumerated by
 :class:`circa_verify.semantics.world.World`.
 """
 
@@ -143,11 +144,31 @@ def build(space, ref, expr):
 # -- the conformance suite --------------------------------------------------------
 
 
-class SpaceConformance:
-    """Every test here runs against every backend (subclasses set it)."""
+def _backend_available(name):
+    return pytest.mark.skipif(name not in available_backends(), reason=f"{name} is not installed")
+
+
+#: the (backend, encoding) pairs the suite runs against, each skipped
+#: where its package is not installed
+SPACE_KINDS = [
+    pytest.param((backend, encoding), id=name, marks=_backend_available(backend))
+    for name, backend, encoding in [("cudd", "cudd", "binary"), ("autoref", "autoref", "binary"),
+                                    ("pyeda", "pyeda", "binary"), ("cudd-onehot", "cudd", "onehot")]
+]
+
+
+class TestSpaceConformance:
+    """Every test here runs against every backend and encoding of
+    :data:`SPACE_KINDS` (a class-scoped parameter, so that the property
+    tests see one backend for all their examples)."""
 
     backend: str = ""
     encoding: str = "binary"
+
+    @pytest.fixture(scope="class", autouse=True, params=SPACE_KINDS)
+    @classmethod
+    def space_kind(cls, request):
+        cls.backend, cls.encoding = request.param
 
     def make(self, features, extra=(), order=None):
         return make_space(features, self.backend, extra, encoding=self.encoding, order=order)
@@ -308,13 +329,17 @@ class SpaceConformance:
 
     # properties against the explicit reference
 
+    def both_sets(self, scenario):
+        """The space and explicit reference of a scenario's features, and its
+        two sets built in both: ``space, ref, (a, ra), (b, rb)``."""
+        features, ea, eb, _, _ = scenario
+        space, ref = self.make(features), Explicit(features)
+        return space, ref, build(space, ref, ea), build(space, ref, eb)
+
     @PROPERTY
     @given(scenarios())
     def test_boolean_operations(self, scenario):
-        features, ea, eb, _, _ = scenario
-        space, ref = self.make(features), Explicit(features)
-        a, ra = build(space, ref, ea)
-        b, rb = build(space, ref, eb)
+        space, ref, (a, ra), (b, rb) = self.both_sets(scenario)
         assert states_of(space, ref, a) == ra
         assert states_of(space, ref, space.full) == ref.all
         assert states_of(space, ref, space.union(a, b)) == ra | rb
@@ -354,10 +379,8 @@ class SpaceConformance:
     @PROPERTY
     @given(scenarios())
     def test_image_and_preimage(self, scenario):
-        features, ea, eb, literals, outcome = scenario
-        space, ref = self.make(features), Explicit(features)
-        a, ra = build(space, ref, ea)
-        b, rb = build(space, ref, eb)
+        features, _, _, literals, outcome = scenario
+        space, ref, (a, ra), (b, rb) = self.both_sets(scenario)
         image = frozenset(ref.update(s, outcome) for s in ra)
         assert states_of(space, ref, space.image(a, outcome)) == image
         preimage = frozenset(s for s in ref.universe if ref.update(s, outcome) in ra)
@@ -416,31 +439,6 @@ class SpaceConformance:
         assert len(cubes) <= max(1, len(ra))
         assert space.node_count(a) >= 1
         assert space.node_count([a, space.full]) >= space.node_count(a)
-
-
-def _backend_available(name):
-    return pytest.mark.skipif(name not in available_backends(), reason=f"{name} is not installed")
-
-
-@_backend_available("cudd")
-class TestCudd(SpaceConformance):
-    backend = "cudd"
-
-
-@_backend_available("autoref")
-class TestAutoref(SpaceConformance):
-    backend = "autoref"
-
-
-@_backend_available("pyeda")
-class TestPyeda(SpaceConformance):
-    backend = "pyeda"
-
-
-@_backend_available("cudd")
-class TestCuddOneHot(SpaceConformance):
-    backend = "cudd"
-    encoding = "onehot"
 
 
 # -- outside the per-backend suite ----------------------------------------------
