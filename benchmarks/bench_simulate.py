@@ -30,8 +30,8 @@ sys.path.insert(0, str(ROOT))
 
 from circa_verify.language.errors import InputError  # noqa: E402
 from circa_verify.language.plan import load_plan  # noqa: E402
-from circa_verify.simulate.engine import simulate  # noqa: E402
-from circa_verify.simulate.replay import replay_trace  # noqa: E402
+from circa_verify.simulator.engine import simulate  # noqa: E402
+from circa_verify.simulator.replay import replay_trace  # noqa: E402
 from circa_verify.language.times import format_time  # noqa: E402
 
 MUST_FAIL = {"ghost", "fig2"}

@@ -2,40 +2,47 @@
 CIRCA model (Goldman, Musliner, Boddy and Krebsbach, "The CIRCA Model of
 Planning and Execution").
 
-The public API is :mod:`circa_verify.api`, imported here: ``verify``,
+The public API is :mod:`circa_verify.api`, re-exported here: ``verify``,
 ``load_domain``, ``load_plan``, ``synthesize``, ``compile_taps``,
 ``simulate``, ``export`` and ``check_certificate``, and the types they
-return. The names in ``__all__`` are stable.
+return. The names in ``__all__`` are stable; each is imported on first use.
 
 >>> import circa_verify as cv
 >>> cv.verify("models/puma.yaml").verified
 True
 """
 
+import importlib
+
 from ._version import __version__
-from .api import (
-    BACKENDS,
-    ENGINES,
-    EXPORT_FORMATS,
-    CertificateCheck,
-    ExportedModel,
-    certificate_text,
-    check_certificate,
-    compile_taps,
-    export,
-    load_domain,
-    load_plan,
-    simulate,
-    synthesize,
-    verify,
-    write_certificate,
-)
-from .language.errors import CircaError, InputError, SourceLocation
-from .language.model import Domain, Plan, Rule, Transition
-from .results import Reason, Trace, TraceStep, Verdict
-from .simulate.report import SimulationReport
-from .synthesis.planner import SynthesisResult
-from .synthesis.taps import TapReport
+
+#: where each public name lives; loaded on first use, so that a command (or
+#: ``import circa_verify.language.grammar``) pays only for the engines it runs
+_HOMES = {
+    **dict.fromkeys(["BACKENDS", "ENGINES", "EXPORT_FORMATS", "CertificateCheck", "ExportedModel",
+                     "certificate_text", "check_certificate", "compile_taps", "export", "load_domain",
+                     "load_plan", "simulate", "synthesize", "verify", "write_certificate"], "api"),
+    **dict.fromkeys(["CircaError", "InputError", "SourceLocation"], "language.errors"),
+    **dict.fromkeys(["Domain", "Plan", "Rule", "Transition"], "language.model"),
+    **dict.fromkeys(["Reason", "Trace", "TraceStep", "Verdict"], "results"),
+    "SimulationReport": "simulator.report",
+    "SynthesisResult": "synthesis.planner",
+    "TapReport": "synthesis.taps",
+}
+
+
+def __getattr__(name: str):
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module 'circa_verify' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOMES))
+
 
 __all__ = [
     "__version__",

@@ -25,32 +25,28 @@ import time
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Callable, Mapping, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
 from .certify.certificate import certificate_data, certificate_text
 from .certify.certificate import write_certificate as _write_certificate_file
-from .certify.checker import check_certificate_data
-from .certify.checker import check_certificate as _check_certificate_file
-from .export.tchecker import export_tchecker
-from .export.uppaal import export_uppaal
 from .language.errors import InputError, SourceLocation, did_you_mean
 from .language.grammar import load_domain as _load_domain_file
+from .language.model import Domain, Plan
 from .language.plan import ENGINES
 from .language.plan import load_plan as _load_plan_file
 from .latency.engine import verify_latency
-from .language.model import Domain, Plan
 from .results import Trace, Verdict
-from .language.trace_json import trace_from_data
-from .simulate.engine import simulate as _simulate
-from .simulate.replay import replay_trace
-from .simulate.report import SimulationReport
 from .symbolic import BACKENDS as _BDD_PACKAGES
-from .synthesis.planner import SynthesisResult, with_plan_settings
-from .synthesis.planner import synthesize as _synthesize
-from .synthesis.taps import TapReport
-from .synthesis.taps import compile_taps as _compile_taps
-from .zones.engine import verify_zone
-from .zones.replay import replay_run
+
+if TYPE_CHECKING:
+    from .simulator.report import SimulationReport
+    from .synthesis.planner import SynthesisResult
+    from .synthesis.taps import TapReport
+
+# The zone engine, the planner, the TAP compiler, the simulator, the exporters
+# and the certificate checker are imported by the function that runs them
+# (marked "deferred: startup time"): together they cost the command line most of a second
+# at every start, and a command runs one of them.
 
 __all__ = [
     "ENGINES",
@@ -236,7 +232,11 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     >>> step.transition
     'part-arrives'
     """
-    synthesis = plan if isinstance(plan, SynthesisResult) else None
+    synthesis = None
+    if not isinstance(plan, (str, os.PathLike, Plan)):
+        from .synthesis.planner import SynthesisResult  # deferred: startup time
+
+        synthesis = plan if isinstance(plan, SynthesisResult) else None
     if synthesis is not None:
         if synthesis.plan is None:
             raise InputError("the planner found no controller to verify: verify(result) needs result.plan")
@@ -255,6 +255,8 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     if chosen == "latency":
         verdict = verify_latency(loaded, backend=backend, evidence=evidence)
     else:
+        from .zones.engine import verify_zone  # deferred: startup time
+
         verdict = verify_zone(loaded, evidence=evidence, progress=progress)
     verdict.stats.setdefault("seconds", round(time.perf_counter() - started, 6))
     verdict.plan = loaded
@@ -317,6 +319,8 @@ def synthesize(domain: PathLike | Domain | Plan, *, backend: str = "auto", abstr
     >>> result.found, result.plan.rules[0].action
     (True, 'pack-part-in-box')
     """
+    from .synthesis.planner import synthesize as _synthesize, with_plan_settings  # deferred: startup time
+
     _check_backend(backend)
     if isinstance(domain, Plan):
         result = _synthesize(domain.domain, backend=backend, abstraction=abstraction,
@@ -367,6 +371,8 @@ def compile_taps(plan: PathLike | Plan, *, backend: str = "auto") -> TapReport:
     >>> report.schedulable, len(report.taps)
     (True, 5)
     """
+    from .synthesis.taps import compile_taps as _compile_taps  # deferred: startup time
+
     loaded = load_plan(plan)
     require_controller(loaded, "taps")
     _check_backend(backend)
@@ -407,6 +413,10 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
     >>> report.runs, report.failures
     (20, 0)
     """
+    from .language.trace_json import trace_from_data  # deferred: startup time
+    from .simulator.engine import simulate as _simulate  # deferred: startup time
+    from .simulator.replay import replay_trace  # deferred: startup time
+
     loaded = require_controller(load_plan(plan), "simulate")
     if replay is not None:
         if isinstance(replay, Trace):
@@ -438,6 +448,9 @@ def export(plan: PathLike | Plan, to: str) -> ExportedModel:
     >>> exported.model.startswith("#"), exported.query is None
     (True, True)
     """
+    from .exporters.tchecker import export_tchecker  # deferred: startup time
+    from .exporters.uppaal import export_uppaal  # deferred: startup time
+
     if to not in EXPORT_FORMATS:
         raise InputError(f"unknown export format {to!r}: {did_you_mean(to, EXPORT_FORMATS, 'formats')}")
     loaded = require_controller(load_plan(plan), "export")
@@ -504,6 +517,9 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
     if data is not None and not isinstance(data, dict):
         raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
     # a .json file is read once: the certificate already loaded is checked
+    from .certify.checker import check_certificate as _check_certificate_file  # deferred: startup time
+    from .certify.checker import check_certificate_data  # deferred: startup time
+
     result = _check_certificate_file(path) if data is None else check_certificate_data(data, folder)
     return CertificateCheck(path, "certificate", result.ok, result.message)
 
@@ -528,6 +544,9 @@ def _is_counterexample(data: Any) -> bool:
 
 def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, folder: Path) -> tuple[bool, str]:
     """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
+    from .language.trace_json import trace_from_data  # deferred: startup time
+    from .zones.replay import replay_run  # deferred: startup time
+
     if plan is None:
         named = data.get("plan")
         if not isinstance(named, str):

@@ -29,17 +29,9 @@ from . import api
 from ._version import __version__
 from .api import BACKENDS, ENGINES, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
-from .language.lint import lint_data, lint_file, render_lint
 from .language.times import parse_time_text
 from .reports.ci_formats import input_problem, no_plan_problem, render_junit, render_sarif
-from .reports.dot import render_dot
-from .reports.pictures import dot_to_svg
 from .reports.text import render_verdict
-from .reports.timeline import render_timeline_svg
-from .semantics.plangraph import explicit_plan_graph
-from .reports.simulation import render_simulation, render_simulation_line, simulation_data
-from .reports.synthesis import no_plan_data, render_no_plan, render_synthesis, synthesized_plan_text
-from .reports.taps import render_taps, tap_plan_text
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
@@ -290,6 +282,8 @@ def _cmd_verify(args, out: _Output) -> int:
                 _refuse_inputs(option, [plan.domain.path])  # before the search, not after it
         target = plan
         if plan.rules is None:
+            from .reports.synthesis import no_plan_data, render_no_plan, render_synthesis  # deferred: startup time
+
             # a plan without a controller is planned first (INTERFACE.md s. 3)
             out.info(f"{plan.path}: no controller: synthesizing one")
             synthesis = api.synthesize(plan, backend=args.backend)
@@ -377,6 +371,11 @@ def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
 
 
 def _pictures(plan, verdict, args, out: _Output) -> None:
+    from .reports.dot import render_dot  # deferred: startup time
+    from .reports.pictures import dot_to_svg  # deferred: startup time
+    from .reports.timeline import render_timeline_svg  # deferred: startup time
+    from .semantics.plangraph import explicit_plan_graph  # deferred: startup time
+
     if not (args.dot or args.svg or args.timeline):
         return
     if args.dot or args.svg:
@@ -410,6 +409,8 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
 
 def _cmd_lint(args, out: _Output) -> int:
     """Each file on its own: a bad one is reported (exit 2), the rest summarized."""
+    from .language.lint import lint_data, lint_file, render_lint  # deferred: startup time
+
     bad_input = False
     summaries = []
     for path in args.files:
@@ -462,6 +463,8 @@ def _cmd_check(args, out: _Output) -> int:
 
 
 def _cmd_synth(args, out: _Output) -> int:
+    from .reports.synthesis import render_synthesis, synthesized_plan_text  # deferred: startup time
+
     domain = api.load_domain(args.domain)
     _check_output(args.output, force=args.force, protect=[args.domain])
     result = api.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
@@ -478,6 +481,8 @@ def _cmd_synth(args, out: _Output) -> int:
 
 
 def _cmd_taps(args, out: _Output) -> int:
+    from .reports.taps import render_taps, tap_plan_text  # deferred: startup time
+
     plan = api.require_controller(api.load_plan(args.plan), "taps")
     _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
     report = api.compile_taps(plan, backend=args.backend)
@@ -530,6 +535,8 @@ def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
 
 
 def _cmd_simulate(args, out: _Output) -> int:
+    from .reports.simulation import render_simulation, render_simulation_line, simulation_data  # deferred: startup time
+
     plan = api.require_controller(api.load_plan(args.plan), "simulate")
     if args.runs <= 0:
         raise InputError(f"--runs must be positive, not {args.runs}")

@@ -19,7 +19,7 @@ from circa_verify.reports.ci_formats import render_junit, render_sarif
 from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
 from circa_verify.results import Verdict
-from circa_verify.simulate.engine import simulate
+from circa_verify.simulator.engine import simulate
 
 from casebook import CASES, SIMULATOR
 

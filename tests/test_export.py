@@ -32,8 +32,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from circa_verify.export.tchecker import export_tchecker
-from circa_verify.export.uppaal import export_uppaal
+from circa_verify.exporters.tchecker import export_tchecker
+from circa_verify.exporters.uppaal import export_uppaal
 from circa_verify.language.plan import load_plan
 from circa_verify.zones import dbm
 from circa_verify.zones.engine import verify_zone
@@ -430,7 +430,7 @@ def test_transitions_named_like_keywords_get_legal_names(tmp_path):
     assert not re.search(r"^edge:[^#]*:(sync|int|event)\{", text, re.MULTILINE)
     auto = read_tchecker(text)
     assert failure_reachable(auto) is (not verify_zone(plan).verified)
-    from circa_verify.export.common import RESERVED
+    from circa_verify.exporters.common import RESERVED
 
     xml_text, query = export_uppaal(plan)
     uppaal = read_uppaal(xml_text, query)

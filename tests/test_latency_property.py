@@ -70,7 +70,7 @@ def test_every_proof_is_a_valid_certificate(tmp_path_factory, plan):
     from dataclasses import replace
 
     located = replace(plan, path=str(plan_file), domain=replace(plan.domain, path=str(domain_file)))
-    import circa_verify.language.plan as plan_module
+    import circa_verify.certify.checker as checker_module
 
     for coarse, thresholds in ((True, latency.MAX_THRESHOLDS), (False, latency.MAX_THRESHOLDS), (False, 0)):
         saved = latency.MAX_THRESHOLDS
@@ -80,10 +80,10 @@ def test_every_proof_is_a_valid_certificate(tmp_path_factory, plan):
         finally:
             latency.MAX_THRESHOLDS = saved
         write_certificate(located, verdict, folder / "random.cert.json")
-        original = plan_module.load_plan
-        plan_module.load_plan = lambda path: located  # the files are stand-ins for the in-memory plan
+        original = checker_module.load_plan
+        checker_module.load_plan = lambda path: located  # the files are stand-ins for the in-memory plan
         try:
             result = check_certificate(str(folder / "random.cert.json"))
         finally:
-            plan_module.load_plan = original
+            checker_module.load_plan = original
         assert result.ok, result.message

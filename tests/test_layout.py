@@ -1,7 +1,12 @@
 """The package's shape as issue 11 fixed it: folders by pipeline stage, no
 import cycle among its modules, no module over 800 lines, at most 16
-modules and packages at the top, no function-level import of the package's
-own modules (an import inside a function only hides the import graph)."""
+modules and packages at the top, and no function-level import of the
+package's own modules (an import inside a function hides the import graph)
+except those marked ``# deferred: startup time`` in :mod:`circa_verify.api`
+and :mod:`circa_verify.cli`:
+the engines a command does not run are not loaded at its start. A deferred
+import counts as an edge of the import graph all the same, so it cannot
+hide a cycle."""
 
 from __future__ import annotations
 
@@ -12,8 +17,8 @@ import networkx as nx
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "circa_verify"
-STAGES = ("language", "semantics", "symbolic", "latency", "zones", "synthesis", "simulate", "certify",
-          "reports", "export")
+STAGES = ("language", "semantics", "symbolic", "latency", "zones", "synthesis", "simulator", "certify",
+          "reports", "exporters")
 
 
 def _modules() -> dict[str, Path]:
@@ -83,6 +88,12 @@ def test_no_import_cycle_among_modules():
 
 def test_no_function_level_import_of_the_package():
     modules = _modules()
-    hidden = sorted({f"{name}:{node.lineno}" for name, path in modules.items()
-                     for _target, node, top in _imports(name, path) if not top})
-    assert not hidden, hidden
+    hidden = set()
+    for name, path in modules.items():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for _target, node, top in _imports(name, path):
+            deferred = (name in ("circa_verify.api", "circa_verify.cli")
+                        and lines[node.lineno - 1].endswith("# deferred: startup time"))
+            if not top and not deferred:
+                hidden.add(f"{name}:{node.lineno}")
+    assert not hidden, sorted(hidden)

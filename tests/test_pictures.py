@@ -16,7 +16,7 @@ import pytest
 from circa_verify.latency.engine import verify_latency
 from circa_verify.reports.pictures import GraphvizFailed, GraphvizMissing, dot_available, dot_to_svg
 from circa_verify.language.plan import load_plan
-from circa_verify.simulate.engine import simulate
+from circa_verify.simulator.engine import simulate
 from circa_verify.reports.timeline import build_timeline, render_timeline_svg
 
 HERE = Path(__file__).parent

@@ -21,9 +21,9 @@ from circa_verify.language.errors import InputError
 from circa_verify.language.plan import load_plan
 from circa_verify.reports.text import render_trace
 from circa_verify.reports.simulation import render_simulation
-from circa_verify.simulate.engine import simulate
-from circa_verify.simulate.replay import replay_trace
-from circa_verify.simulate.timing import default_horizon, largest_finite_bound
+from circa_verify.simulator.engine import simulate
+from circa_verify.simulator.replay import replay_trace
+from circa_verify.simulator.timing import default_horizon, largest_finite_bound
 
 from casebook import CASES, SIMULATOR, stem
 

@@ -23,8 +23,8 @@ from circa_verify.language.plan import load_plan
 from circa_verify.reports.text import render_verdict
 from circa_verify.language.trace_json import trace_from_data, trace_to_data
 from circa_verify.reports.simulation import render_simulation
-from circa_verify.simulate.engine import simulate
-from circa_verify.simulate.replay import replay_trace
+from circa_verify.simulator.engine import simulate
+from circa_verify.simulator.replay import replay_trace
 
 zone_engine = pytest.importorskip("circa_verify.zones.engine")
 verify_zone = zone_engine.verify_zone

@@ -1,7 +1,7 @@
 """The simulator's report as text and JSON (INTERFACE.md section 3, ``simulate``).
 
 Renderers never compute (STYLE.md, habit 1): everything printed here is in
-the :class:`~circa_verify.simulate.report.SimulationReport` the simulator or
+the :class:`~circa_verify.simulator.report.SimulationReport` the simulator or
 its replay returned. A kept failing run prints exactly like an engine's
 counterexample (:func:`circa_verify.reports.text.render_trace`), and its JSON
 is the verifier's trace JSON (:mod:`circa_verify.language.trace_json`).
@@ -15,7 +15,7 @@ from ..language.times import exact_text, format_time
 from ..language.trace_json import trace_to_data
 from ..language.model import Plan
 from ..results import Trace
-from ..simulate.report import Distributions, SimulationReport
+from ..simulator.report import Distributions, SimulationReport
 from .text import render_trace
 
 __all__ = ["render_simulation", "render_simulation_line", "simulation_data", "describe_distributions",

@@ -2,7 +2,7 @@
 
 SEMANTICS.md section 3 (seed, "Transition timing", "Ghosting"): this is THE
 construction of that automaton; the zone engine (:mod:`circa_verify.zones`)
-and both exporters (:mod:`circa_verify.export`) read it, and nothing else
+and both exporters (:mod:`circa_verify.exporters`) read it, and nothing else
 builds section 3 edges except the independent re-derivations kept on purpose
 for replaying runs and checking certificates (:mod:`circa_verify.zones.reference`).
 

@@ -38,12 +38,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable, Generic, Hashable, Iterable, Iterator, Mapping, Protocol, Sequence, TypeVar
+from typing import TYPE_CHECKING, Callable, Generic, Hashable, Iterable, Iterator, Mapping, Protocol, Sequence, TypeVar
 
-import networkx as nx
 
 from ..language.times import time_lt
 from ..language.model import Domain, Kind, Transition
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = [
     "RegionAlgebra",
@@ -326,6 +328,8 @@ def latency_weights(enabled: Iterable[Hashable], edges: Iterable[tuple[Hashable,
     """``W(t, n) = D_max(n) + max over ep(t, n) of W(t, p)`` for every node of
     ``enabled`` (None: infinite, when a cycle of enabling predecessors or an
     infinite dwell reaches ``n``), and the enabling-predecessor graph."""
+    import networkx as nx  # deferred: 0.3 s at the start of every command, needed by explicit graphs only
+
     enabled = set(enabled)
     graph = nx.DiGraph()
     graph.add_nodes_from(enabled)

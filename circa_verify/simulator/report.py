@@ -3,7 +3,7 @@ replay), with the worst response per TAP and the failing runs as traces.
 
 Engines never print (STYLE.md, habit 1): :mod:`circa_verify.reports.simulation`
 renders these. SEMANTICS.md sections 1 and 2 are the world they describe;
-:mod:`circa_verify.simulate.engine` and :mod:`circa_verify.simulate.replay`
+:mod:`circa_verify.simulator.engine` and :mod:`circa_verify.simulator.replay`
 fill them in.
 """
 

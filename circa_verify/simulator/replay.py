@@ -3,7 +3,7 @@
 A zone-engine counterexample (a :class:`~circa_verify.results.Trace` with
 exact delays, read from trace JSON by
 :func:`circa_verify.language.trace_json.trace_from_data`) is driven step by
-step through the world of :mod:`circa_verify.simulate.engine`, with this
+step through the world of :mod:`circa_verify.simulator.engine`, with this
 module's own clocks, to show the failure happen (or say which step the world
 cannot take). It does not reuse section 3's edges: it is an independent
 witness, as the simulator is.

@@ -44,9 +44,9 @@ as fine as 1 us that divides every bound of the plan; random draws are
 rounded to it. Runs are reproducible: run ``k`` of seed ``S`` uses its own
 ``random.Random`` seeded from ``(S, k)``.
 
-The report types are in :mod:`circa_verify.simulate.report`, the time grid
-in :mod:`circa_verify.simulate.timing`, the replay of a counterexample in
-:mod:`circa_verify.simulate.replay`; :mod:`circa_verify.reports.simulation`
+The report types are in :mod:`circa_verify.simulator.report`, the time grid
+in :mod:`circa_verify.simulator.timing`, the replay of a counterexample in
+:mod:`circa_verify.simulator.replay`; :mod:`circa_verify.reports.simulation`
 renders the report.
 """
 
