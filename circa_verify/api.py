@@ -27,14 +27,11 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
-from .certify.certificate import certificate_data, certificate_text
-from .certify.certificate import write_certificate as _write_certificate_file
 from .language.errors import InputError, SourceLocation, did_you_mean
 from .language.grammar import load_domain as _load_domain_file
 from .language.model import Domain, Plan
 from .language.plan import ENGINES
 from .language.plan import load_plan as _load_plan_file
-from .latency.engine import verify_latency
 from .results import Trace, Verdict
 from .symbolic import BACKENDS as _BDD_PACKAGES
 
@@ -43,7 +40,7 @@ if TYPE_CHECKING:
     from .synthesis.planner import SynthesisResult
     from .synthesis.taps import TapReport
 
-# The zone engine, the planner, the TAP compiler, the simulator, the exporters
+# The engines (latency and zone), the certificate writer, the planner, the TAP compiler, the simulator, the exporters
 # and the certificate checker are imported by the function that runs them
 # (marked "deferred: startup time"): together they cost the command line most of a second
 # at every start, and a command runs one of them.
@@ -253,6 +250,8 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     evidence = evidence or certificate is not None
     started = time.perf_counter()
     if chosen == "latency":
+        from .latency.engine import verify_latency  # deferred: startup time
+
         verdict = verify_latency(loaded, backend=backend, evidence=evidence)
     else:
         from .zones.engine import verify_zone  # deferred: startup time
@@ -265,6 +264,8 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
         where = os.fspath(certificate) if certificate is not None else certificate_path(loaded)
         if where is None:
             where = str(Path(loaded.path).parent / "certificate.json")
+        from .certify.certificate import certificate_data  # deferred: startup time
+
         try:
             verdict.certificate = certificate_data(loaded, verdict, where, synthesized=synthesis is not None)
         except OSError:
@@ -272,6 +273,14 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     if certificate is not None and verdict.verified:
         write_certificate(verdict, certificate)
     return verdict
+
+
+def certificate_text(certificate: Mapping[str, Any]) -> str:
+    """The bytes of a certificate file (sorted keys, fixed layout), as
+    ``--cert`` writes them: ``certificate_text(verify(plan).certificate)``."""
+    from .certify.certificate import certificate_text as _certificate_text  # deferred: startup time
+
+    return _certificate_text(dict(certificate))
 
 
 def write_certificate(verdict: Verdict, path: PathLike) -> None:
@@ -286,6 +295,8 @@ def write_certificate(verdict: Verdict, path: PathLike) -> None:
     """
     if verdict.plan is None:
         raise ValueError("only a verdict of verify() carries the plan its certificate names")
+    from .certify.certificate import write_certificate as _write_certificate_file  # deferred: startup time
+
     _write_certificate_file(verdict.plan, verdict, path, synthesized=verdict.synthesis is not None)
 
 
