@@ -17,7 +17,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from ..language.model import Literal, Plan, Transition
 from ..semantics.bounds import response_bounds
-from ..semantics.definitions import DwellTerm, dwell_classes, is_enabling_label, node_dwell, plan_dwell_terms
+from ..semantics.definitions import SAME_GHOST, DwellTerm, dwell_classes, is_enabling_label, node_dwell, plan_dwell_terms
 from ..semantics.regions import StateRegions
 from ..semantics.world import World
 from ..symbolic import make_space
@@ -212,8 +212,15 @@ class SymbolicRegions:
     def enabled_part(self, region: Set, transition: Transition) -> Set:
         return self.space.intersect(region, self.pre[transition.name])
 
-    def image(self, part: Set, transition: Transition, outcome: int, ghost: int | None) -> Set:
-        return self.space.image(part, {**transition.outcomes[outcome].as_dict(), GHOST: ghost_value(ghost)})
+    def image(self, part: Set, transition: Transition, outcome: int, ghost: int | None | object) -> Set:
+        assignments = transition.outcomes[outcome].as_dict()
+        if ghost is SAME_GHOST:
+            return self.space.image(part, assignments)
+        if ghost is None:   # an action's arc: the ghost is cleared with the outcome
+            return self.space.image(part, {**assignments, GHOST: "none"})
+        # a ghost created: tag first, then the outcome, so that the space's
+        # image cache holds one entry per outcome and one per rule, not their product
+        return self.space.image(self.space.image(part, {GHOST: ghost_value(ghost)}), assignments)
 
     def leaving(self, region: Set, rule: int) -> Set:
         """``region`` (whose ghost is ``rule``) where rule ``rule`` does not apply."""

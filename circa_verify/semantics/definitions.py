@@ -59,6 +59,7 @@ __all__ = [
     "term_applies",
     "node_dwell",
     "dwell_classes",
+    "SAME_GHOST",
     "node_weight",
     "Arc",
     "node_arcs",
@@ -90,10 +91,11 @@ class RegionAlgebra(Protocol[Region]):
     def enabled_part(self, region: Region, transition: Transition) -> Region:
         """The states of ``region`` that satisfy ``pre(transition)``."""
 
-    def image(self, part: Region, transition: Transition, outcome: int, ghost: int | None) -> Region:
+    def image(self, part: Region, transition: Transition, outcome: int, ghost: int | None | object) -> Region:
         """The successors of ``part`` (inside ``pre(transition)``) by the
         transition's non-failure outcome number ``outcome``, as nodes with
-        pending ghost ``ghost``."""
+        pending ghost ``ghost`` (:data:`SAME_GHOST`: the ghost of ``part``,
+        unchanged)."""
 
     def leaving(self, region: Region, rule: int) -> Region:
         """The states of ``region`` where rule ``rule`` does not apply."""
@@ -127,6 +129,13 @@ def possibly_enabled(algebra: RegionAlgebra[Region], region: Region, transition:
 def necessarily_enabled(algebra: RegionAlgebra[Region], region: Region, transition: Transition) -> bool:
     """``t`` is necessarily enabled in a node: in every one of its states."""
     return algebra.within(region, transition)
+
+
+#: the ``ghost`` of :meth:`RegionAlgebra.image` for an arc that keeps the
+#: source's pending ghost (a nonvolitional arc out of ``(S, g)``, or out of
+#: ``(S, none)`` to ``(S', none)``): a representation that carries the
+#: ghost in its sets need not rewrite it
+SAME_GHOST = object()
 
 
 # -- D_max ------------------------------------------------------------------------
@@ -281,9 +290,9 @@ def node_arcs(algebra: RegionAlgebra[Region], region: Region, rule: int | None, 
             if outcome.failure:
                 yield Arc(t.name, t.kind.value, "failure-outcome", None, None)
             elif ghost is not None:
-                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, ghost), ghost)
+                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, SAME_GHOST), ghost)
             else:
-                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, None), None)
+                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, SAME_GHOST), None)
                 if rule is not None:
                     created = algebra.leaving(algebra.image(part, t, k, rule), rule)
                     if not algebra.is_empty(created):

@@ -34,7 +34,7 @@ class StateRegions:
     def enabled_part(self, state: State, transition: Transition) -> State | None:
         return state if self.world.enabled(transition, state) else None
 
-    def image(self, state: State, transition: Transition, outcome: int, ghost: int | None) -> State | None:
+    def image(self, state: State, transition: Transition, outcome: int, ghost: int | None | object) -> State | None:
         return self.world.successor(transition, outcome, state)
 
     def leaving(self, state: State | None, rule: int) -> State | None:
@@ -85,7 +85,7 @@ class CubeRegions:
     def enabled_part(self, cube: Cube, transition: Transition) -> Cube:
         return tuple(x & y for x, y in zip(cube, self.compiled.pre[self.position[transition.name]]))
 
-    def image(self, part: Cube, transition: Transition, outcome: int, ghost: int | None) -> Cube:
+    def image(self, part: Cube, transition: Transition, outcome: int, ghost: int | None | object) -> Cube:
         k = self.position[transition.name]
         return self.compiled.image(part, k, self.compiled.effects[k][outcome] or ())
 
