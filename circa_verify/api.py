@@ -40,10 +40,11 @@ if TYPE_CHECKING:
     from .synthesis.planner import SynthesisResult
     from .synthesis.taps import TapReport
 
-# The engines (latency and zone), the certificate writer, the planner, the TAP compiler, the simulator, the exporters
-# and the certificate checker are imported by the function that runs them
-# (marked "deferred: startup time"): together they cost the command line most of a second
-# at every start, and a command runs one of them.
+# The engines (latency and zone), the certificate writer, the planner, the
+# TAP compiler, the simulator, the exporters and the certificate checker are
+# imported by the function that runs them (marked "deferred: startup time"):
+# together they cost the command line most of a second at every start, and a
+# command runs one of them.
 
 __all__ = [
     "ENGINES",
@@ -295,9 +296,14 @@ def write_certificate(verdict: Verdict, path: PathLike) -> None:
     """
     if verdict.plan is None:
         raise ValueError("only a verdict of verify() carries the plan its certificate names")
-    from .certify.certificate import write_certificate as _write_certificate_file  # deferred: startup time
+    from .certify.certificate import certificate_data, certificate_files  # deferred: startup time
+    from .certify.certificate import write_certificate_data  # deferred: startup time
 
-    _write_certificate_file(verdict.plan, verdict, path, synthesized=verdict.synthesis is not None)
+    data = verdict.certificate
+    if data is None or data.get("files") != certificate_files(verdict.plan, path):
+        # made for another folder (or not made): the evidence is written again, relative to this one
+        data = certificate_data(verdict.plan, verdict, path, synthesized=verdict.synthesis is not None)
+    write_certificate_data(data, path)
 
 
 # -- synthesis, TAPs, simulation, export --------------------------------------

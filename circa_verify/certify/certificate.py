@@ -110,7 +110,6 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
         raise ValueError("the plan has no controller")
     if verdict.evidence is None:
         raise ValueError("the verdict carries no evidence: run the engine with evidence=True")
-    base = Path(path).parent
     timings = rule_timings(plan.domain, plan.rules, plan.schedule, dict(plan.response))
     if verdict.engine == "latency":
         if not isinstance(verdict.evidence, PlanGraph):
@@ -123,10 +122,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
         "tool": "circa-verify",
         "tool_version": __version__,
         "engine": verdict.engine,
-        "files": {
-            "domain": {"path": _relative(plan.domain.path, base), "sha256": sha256_of(plan.domain.path)},
-            "plan": {"path": _relative(plan.path, base), "sha256": sha256_of(plan.path)},
-        },
+        "files": certificate_files(plan, path),
         "response_bounds": [
             {"rule": t.rule, "action": plan.rules[t.rule].action, "R": exact_text(t.response), "stated": t.stated}
             for t in timings
@@ -143,11 +139,27 @@ def certificate_text(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=True) + "\n"
 
 
+def certificate_files(plan: Plan, path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The ``files`` entry of a certificate written to ``path``: the domain
+    and plan files, relative to the certificate's folder, with their sha256."""
+    base = Path(path).parent
+    return {
+        "domain": {"path": _relative(plan.domain.path, base), "sha256": sha256_of(plan.domain.path)},
+        "plan": {"path": _relative(plan.path, base), "sha256": sha256_of(plan.path)},
+    }
+
+
 def write_certificate(plan: Plan, verdict: Verdict, path: str | os.PathLike[str], *,
                       synthesized: bool = False) -> None:
     """Write the certificate of a verified plan to ``path`` (byte-identical
     across runs on the same inputs)."""
-    text = certificate_text(certificate_data(plan, verdict, path, synthesized=synthesized))
+    write_certificate_data(certificate_data(plan, verdict, path, synthesized=synthesized), path)
+
+
+def write_certificate_data(data: dict[str, Any], path: str | os.PathLike[str]) -> None:
+    """Write certificate ``data`` (:func:`certificate_data` made for this
+    ``path``) atomically."""
+    text = certificate_text(data)
     target = Path(path)
     if target.parent and not target.parent.exists():
         target.parent.mkdir(parents=True, exist_ok=True)
