@@ -9,7 +9,8 @@ re-derivation agrees with them.
    give the same ``D_max``, possibly / necessarily enabled and arcs; the
    latency engine's bulk forms (``D_max`` by value, the image of a node set
    under every arc, the nodes with an arc to FAILURE) equal the per-node
-   definitions.
+   definitions, and so are its arc count and its witness's predecessor
+   search on the least fixpoint.
 2. The certificate checker (:mod:`circa_verify.certify.checker`), which
    re-derives ``R``, ``D_max`` and the ``L_min`` constraints on purpose,
    agrees with the core on the finest plan graph: the same ``R``, the same
@@ -29,7 +30,10 @@ from hypothesis import strategies as st
 
 from circa_verify.certify.certificate import latency_evidence
 from circa_verify.certify.checker import _Invalid, _check_plan_graph, _responses
+from circa_verify.latency.evidence import arc_count
 from circa_verify.latency.loop import GHOST, Loop, ghost_value
+from circa_verify.latency.timed import least_fixpoint
+from circa_verify.latency.witness import _predecessor_sets
 from circa_verify.semantics.bounds import response_bounds
 from circa_verify.semantics.definitions import (necessarily_enabled, node_arcs, node_dwell, plan_dwell_terms,
                                                 possibly_enabled)
@@ -116,7 +120,7 @@ def test_three_representations_read_a_single_node_alike(plan):
                 assert explicit == with_cubes == with_bdds, (state, ghost)
                 # the engine's image of a node set under every arc is the union of the core's arcs
                 full = {t.name: loop.pre[t.name] for t in loop.timed}
-                post = loop.post(node, full, loop.tagged(full))
+                post = loop.post(node, full)
                 expected = set()
                 for a in bdd_arcs:
                     if a.image is not None:
@@ -172,6 +176,47 @@ def test_cubes_and_bdds_read_a_coarse_node_alike(case):
                                  for a in node_arcs(loop.regions, region, rule, ghost, *common)
                                  if a.why != "ghost-created"}
                     assert from_cubes == from_bdds
+
+
+@SETTINGS
+@given(plans())
+def test_the_latency_engine_counts_and_reads_back_the_core_arcs_of_its_fixpoint(plan):
+    """On the least fixpoint's reached nodes, the engine's arc count and its
+    witness's predecessor search (the arcs read backwards) are those of the
+    per-node arcs of the core."""
+    if not controlled(plan):
+        return
+    world = World(plan.domain, plan.rules)
+    for backend in BACKENDS:
+        loop = Loop(plan, backend)
+        sp = loop.space
+        fix = least_fixpoint(loop)
+        reached = [dict(n) for n in sp.iter_states(fix.reached)]
+
+        def key(node):
+            return (world.encode({f.name: node[f.name] for f in world.features}),
+                    None if node[GHOST] == "none" else int(node[GHOST]))
+
+        expected_count = 0
+        into: dict = {key(n): set() for n in reached}
+        for node in reached:
+            single = sp.state(node)
+            state, ghost = key(node)
+
+            def allowed(t, single=single):
+                return t.dmin == 0 or sp.subset(single, fix.unpreempted[t.name])
+            for arc in node_arcs(loop.regions, single, world.rule_of(state), ghost, plan.domain.nonvolitional,
+                                 world.action_of, allowed):
+                expected_count += 1
+                if arc.image is None:
+                    continue
+                for target in _as_nodes(loop, world, arc.image):
+                    into[target].add(((state, ghost), (arc.transition, arc.kind, arc.why)))
+        assert arc_count(loop, fix) == expected_count
+        for node in reached:
+            found = {(key(p), label) for part, label in _predecessor_sets(loop, fix, node, fix.reached)
+                     for p in sp.iter_states(part)}
+            assert found == into[key(node)], node
 
 
 # -- the certificate checker's re-derivation against the core ---------------------------

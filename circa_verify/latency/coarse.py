@@ -179,10 +179,9 @@ def coarse_pass(loop: Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
     # every node of the finest graph and is closed under every arc, so the
     # coarse graph's nodes cover every image.
     everything = {t.name: loop.pre[t.name] for t in loop.timed}
-    tagged_all = loop.tagged(everything)
     untimed = frontier = loop.init
     while not sp.is_empty(frontier):
-        frontier = sp.difference(loop.post(frontier, everything, tagged_all), untimed)
+        frontier = sp.difference(loop.post(frontier, everything), untimed)
         untimed = sp.union(untimed, frontier)
     blocks: list[Block] = []
     regions = [(i, loop.region[i]) for i in range(n)] + [(None, loop.norule)]

@@ -13,10 +13,10 @@ from __future__ import annotations
 from fractions import Fraction
 
 from ..language.model import Kind, Transition
-from ..semantics.definitions import is_preempted, node_arcs
+from ..semantics.definitions import arcs_of, is_preempted, node_arcs
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
 from .coarse import node_cubes
-from .loop import GHOST, Loop, Set
+from .loop import GHOST, Loop, Set, SingleNodeSets
 from .timed import Fixpoint, TimedBounds
 
 __all__ = ["finest_evidence", "arc_count"]
@@ -50,7 +50,7 @@ def finest_evidence(loop: Loop, fix: Fixpoint) -> PlanGraph:
         split([("on", loop.pre[rel.name]), ("off", sp.complement(loop.pre[rel.name]))])
     lmin_classes: dict[str, list[tuple[Fraction, Set]]] = {}
     for t in loop.timed:
-        bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+        bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted)
         table = bounds.lmin_classes()
         enabled = bounds.enabled
         lmin_classes[t.name] = table
@@ -105,23 +105,9 @@ def finest_evidence(loop: Loop, fix: Fixpoint) -> PlanGraph:
 
 
 def arc_count(loop: Loop, fix: Fixpoint) -> int:
-    """Arcs of the finest graph: one per source node, label and outcome."""
+    """Arcs of the finest graph: one per source node, label and outcome (a
+    ``ghost-created`` arc: from each source node whose image leaves its rule)."""
     sp = loop.space
-    total = 0
-    for t in loop.nonvolitional:
-        src = loop.allowed(t, fix.reached, fix.unpreempted)
-        if sp.is_empty(src):
-            continue
-        tsrc = sp.intersect(sp.intersect(loop.tag(src), loop.pre[t.name]), fix.tagged_unpreempted[t.name])
-        for o in t.outcomes:
-            total += sp.count(src)
-            if not o.failure and not sp.is_empty(tsrc):
-                total += sp.count(sp.intersect(sp.image(tsrc, o.as_dict()), loop.leave_tag))
-    for name in loop.actions:
-        acting = sp.intersect(fix.reached, loop.acting[name])
-        ok = sp.intersect(acting, loop.pre[name])
-        total += sp.count(sp.difference(acting, loop.pre[name]))
-        total += sp.count(ok) * len(loop.domain.transition(name).outcomes)
-    return total
-
-
+    nodes = SingleNodeSets(loop, fix.unpreempted, labelled=False)
+    return sum(sp.count(nodes.preimage(arc, arc.image) if arc.why == "ghost-created" else arc.source)
+               for arc in arcs_of(nodes, fix.reached, loop.nonvolitional))

@@ -13,16 +13,17 @@ pass evaluates the definitions of section 4 block by block.
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from ..language.model import Literal, Plan, Transition
 from ..semantics.bounds import response_bounds
-from ..semantics.definitions import SAME_GHOST, DwellTerm, dwell_classes, is_enabling_label, node_dwell, plan_dwell_terms
+from ..semantics.definitions import (CREATES_GHOST, SAME_GHOST, Arc, DwellTerm, arcs_of, dwell_classes, node_dwell,
+                                     plan_dwell_terms)
 from ..semantics.regions import StateRegions
 from ..semantics.world import World
 from ..symbolic import make_space
 
-__all__ = ["GHOST", "Set", "ghost_value", "Loop", "SymbolicRegions"]
+__all__ = ["GHOST", "Set", "ghost_value", "Loop", "SingleNodeSets", "SymbolicRegions"]
 
 #: The engine's own feature: the pending ghost (``none`` or a rule index).
 GHOST = "@ghost"
@@ -83,8 +84,13 @@ class Loop:
             current = sp.intersect(self.none, self.union_of(self.region[i] for i in indices))
             ghosts = self.union_of(self.ghost_is[i] for i in indices)
             self.acting[name] = sp.union(current, ghosts)
-        #: nodes whose action can take effect (its precondition holds)
-        self.acting_ok = {name: sp.intersect(self.acting[name], self.pre[name]) for name in self.actions}
+        #: the same, from the rule that applies / from a pending ghost
+        self.acting_current = {name: sp.intersect(self.acting[name], self.none) for name in self.actions}
+        self.acting_ghost = {name: sp.difference(self.acting[name], self.none) for name in self.actions}
+        #: ``(s, none)`` where a rule applies: where a nonvolitional arc creates a ghost
+        self.ruled_none = sp.difference(self.none, self.norule)
+        #: ``(s, i)`` where rule ``i`` applies: what tagging a node gives
+        self.tags = self.union_of(sp.intersect(self.region[i], self.ghost_is[i]) for i in range(n))
         self.dwell_terms = plan_dwell_terms(domain, [rule.action for rule in self.rules], self.response)
         self.regions = SymbolicRegions(self)
         self.state_regions = StateRegions(self.world)
@@ -99,6 +105,12 @@ class Loop:
         for s in sets:
             result = self.space.union(result, s)
         return result
+
+    def tag(self, nodes: Set) -> Set:
+        """``(s, i)`` for every ``(s, none)`` of ``nodes`` where rule ``i``
+        applies (``nodes`` holds only such nodes)."""
+        sp = self.space
+        return sp.intersect(sp.forget(nodes, [GHOST]), self.tags)
 
     def _test(self, test: Sequence[Sequence[Literal]]) -> Set:
         return self.union_of(self.space.conjunction(cube) for cube in test)
@@ -121,77 +133,100 @@ class Loop:
         #: the nodes with infinite dwell: no rule, no reliable, no ghost
         self.infinite = infinite
 
-    # -- arcs -----------------------------------------------------------------
-    def tag(self, nodes: Set) -> Set:
-        """``(s, i)`` for every ``(s, none)`` in ``nodes`` where rule ``i`` applies."""
-        sp = self.space
-        plain = sp.intersect(nodes, self.none)
-        return self.union_of(
-            sp.image(sp.intersect(plain, self.region[i]), {GHOST: str(i)}) for i in range(len(self.rules))
-        )
+    def arcs(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None,
+             labelled: bool = False) -> Iterator[Arc[Set]]:
+        """The arcs of :func:`circa_verify.semantics.definitions.arcs_of` out of
+        every single node of ``sources`` at once (``unpreempted[t]``: the nodes
+        where timed ``t`` is not preempted), over labels other than ``exclude``;
+        ``labelled``: an action's arcs from current rules and from pending
+        ghosts apart (their kinds differ), else together."""
+        return arcs_of(SingleNodeSets(self, unpreempted, labelled), sources, self.nonvolitional, exclude)
 
-    def allowed(self, t: Transition, sources: Set, unpreempted: Mapping[str, Set]) -> Set:
-        """The nodes of ``sources`` with an arc of nonvolitional ``t``
-        (``unpreempted[t]`` holds only nodes where ``t`` is enabled)."""
-        if t.dmin > 0:
-            return self.space.intersect(sources, unpreempted[t.name])
-        return self.space.intersect(sources, self.pre[t.name])
-
-    def post(self, sources: Set, unpreempted: Mapping[str, Set], tagged_unpreempted: Mapping[str, Set],
-             exclude: Transition | None = None) -> Set:
+    def post(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None) -> Set:
         """Every node an arc from ``sources`` reaches (FAILURE aside), over
-        arcs labelled other than ``exclude`` (a nonvolitional transition).
-
-        The arcs of :func:`circa_verify.semantics.definitions.node_arcs`, for
-        every single node of ``sources`` at once (tested against it in
-        ``tests/test_semantics_core.py``)."""
-        sp = self.space
-        out = []
-        tagged = None
-        for t in self.nonvolitional:
-            if exclude is not None and not is_enabling_label(exclude, t.name, t.kind.value):
-                continue
-            src = self.allowed(t, sources, unpreempted)
-            if sp.is_empty(src):
-                continue
-            if tagged is None:
-                tagged = self.tag(sources)
-            tsrc = sp.intersect(tagged, tagged_unpreempted[t.name])
-            for o in t.outcomes:
-                if o.failure:
-                    continue
-                out.append(sp.image(src, o.as_dict()))
-                if not sp.is_empty(tsrc):
-                    out.append(sp.intersect(sp.image(tsrc, o.as_dict()), self.leave_tag))
-        for name in self.actions:
-            src = sp.intersect(sources, self.acting_ok[name])
-            if sp.is_empty(src):
-                continue
-            for o in self.domain.transition(name).outcomes:
-                if not o.failure:
-                    out.append(sp.image(src, {**o.as_dict(), GHOST: "none"}))
-        return self.union_of(out)
-
-    def tagged(self, unpreempted: Mapping[str, Set]) -> dict[str, Set]:
-        """``tag`` of every preemption set (events: of every node where they
-        are enabled)."""
-        everything = self.tag(self.space.full)
-        return {t.name: (self.tag(unpreempted[t.name]) if t.dmin > 0
-                         else self.space.intersect(everything, self.pre[t.name])) for t in self.nonvolitional}
+        arcs labelled other than ``exclude`` (a nonvolitional transition)."""
+        return self.union_of(arc.image for arc in self.arcs(sources, unpreempted, exclude) if not arc.failure)
 
     def bad(self, reached: Set, unpreempted: Mapping[str, Set]) -> Set:
         """Reached nodes with an arc to FAILURE, or an ambiguous state."""
         sp = self.space
-        result = sp.intersect(reached, self.ambiguous)
-        for t in self.nonvolitional:
-            if t.leads_to_failure:
-                result = sp.union(result, self.allowed(t, reached, unpreempted))
-        for name in self.actions:
-            acting = sp.intersect(reached, self.acting[name])
-            result = sp.union(result, sp.difference(acting, self.pre[name]))
-            if self.domain.transition(name).leads_to_failure:
-                result = sp.union(result, sp.intersect(acting, self.pre[name]))
-        return result
+        failing = (arc.source for arc in self.arcs(reached, unpreempted) if arc.failure)
+        return sp.union(sp.intersect(reached, self.ambiguous), self.union_of(failing))
+
+
+class SingleNodeSets:
+    """Every single-state node ``(s, g)`` of a BDD node set at once, as the
+    :class:`circa_verify.semantics.definitions.NodeSets` the arcs of section 4
+    are read from: on one state, *possibly* and *necessarily enabled*
+    coincide, so each question is a set operation on the whole set. The
+    targets' ghosts are inside the images (``@ghost``)."""
+
+    def __init__(self, loop: Loop, unpreempted: Mapping[str, Set], labelled: bool) -> None:
+        self.loop, self.space = loop, loop.space
+        self.unpreempted_at = unpreempted
+        self.labelled = labelled
+        self._tagged: tuple[Set | None, Set | None] = (None, None)
+
+    def enabled_part(self, nodes: Set, transition: Transition) -> Set:
+        return self.space.intersect(nodes, self.loop.pre[transition.name])
+
+    def firing_part(self, nodes: Set, transition: Transition) -> Set:
+        if transition.dmin > 0:   # the unpreempted nodes enable it
+            return self.space.intersect(nodes, self.unpreempted_at[transition.name])
+        return self.space.intersect(nodes, self.loop.pre[transition.name])
+
+    def creating(self, part: Set) -> Set:
+        return self.space.intersect(part, self.loop.ruled_none)
+
+    def actions(self, nodes: Set) -> Iterator[tuple[Transition, str, Set]]:
+        sp, loop = self.space, self.loop
+        for name in loop.actions:
+            action = loop.domain.transition(name)
+            if self.labelled:
+                for kind, acting in (("action", loop.acting_current[name]), ("ghost", loop.acting_ghost[name])):
+                    part = sp.intersect(nodes, acting)
+                    if not sp.is_empty(part):
+                        yield action, kind, part
+            else:
+                part = sp.intersect(nodes, loop.acting[name])
+                if not sp.is_empty(part):
+                    yield action, "action or ghost", part
+
+    def not_necessarily(self, nodes: Set, transition: Transition) -> Set:
+        return self.space.difference(nodes, self.loop.pre[transition.name])
+
+    def image(self, part: Set, transition: Transition, outcome: int, mode: object) -> Set:
+        sp, loop = self.space, self.loop
+        assignments = transition.outcomes[outcome].as_dict()
+        if mode is SAME_GHOST:
+            return sp.image(part, assignments)
+        if mode is CREATES_GHOST:
+            if self._tagged[0] is not part:   # one tagging for all outcomes of a transition
+                self._tagged = (part, loop.tag(part))
+            return sp.intersect(sp.image(self._tagged[1], assignments), loop.leave_tag)
+        return sp.image(part, {**assignments, GHOST: "none"})
+
+    def preimage(self, arc: Arc[Set], targets: Set) -> Set:
+        """The nodes of ``arc.source`` whose arc of this label reaches ``targets``."""
+        sp, loop = self.space, self.loop
+        assignments = arc.via.outcomes[arc.outcome].as_dict()  # type: ignore[index]
+        if arc.mode is SAME_GHOST:
+            return sp.intersect(arc.source, sp.preimage(targets, assignments))
+        if arc.mode is CREATES_GHOST:
+            found = sp.empty
+            for i, tagged in enumerate(loop.ghost_is):
+                landing = sp.intersect(sp.intersect(targets, tagged), loop.leave_tag)
+                if not sp.is_empty(landing):
+                    found = sp.union(found, sp.intersect(sp.preimage(landing, {**assignments, GHOST: str(i)}),
+                                                         loop.region[i]))
+            return sp.intersect(arc.source, found)
+        return sp.intersect(arc.source, sp.preimage(targets, {**assignments, GHOST: "none"}))
+
+    def target_ghost(self, mode: object) -> int | None:
+        return None
+
+    def is_empty(self, region: Set) -> bool:
+        return self.space.is_empty(region)
 
 
 class SymbolicRegions:

@@ -37,7 +37,6 @@ class Fixpoint:
     layers: list[Set]
     reached: Set
     unpreempted: dict[str, Set]
-    tagged_unpreempted: dict[str, Set]
     iterations: int
     thresholds: int
     explicit: int = 0
@@ -68,8 +67,7 @@ def _sums_below(values: Sequence[Fraction], limit: Fraction, cap: int | None = N
     return [Fraction(x, scale) for x in sorted(found)]
 
 
-def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set],
-                 tagged_unpreempted: Mapping[str, Set]) -> tuple[list[Fraction], dict[Fraction, Set], dict[Fraction, Set], Set]:
+def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set]) -> tuple[list[Fraction], dict[Fraction, Set], dict[Fraction, Set], Set]:
     """``Ge_s(t)`` for every threshold ``s``: the reached, ``t``-enabled nodes
     with ``W(t, n) >= s``, and the cached ``Post_{!=t}(Ge_s)``.
 
@@ -90,7 +88,7 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
     def post_of(level: Fraction) -> Set:
         if level not in posts:
             posts[level] = sp.intersect(
-                loop.post(ge[level], unpreempted, tagged_unpreempted, exclude=t), enabled)
+                loop.post(ge[level], unpreempted, exclude=t), enabled)
         return posts[level]
 
     def ceil(x: Fraction) -> Fraction | None:
@@ -124,10 +122,9 @@ class TimedBounds:
     on the arcs of the current graph (SEMANTICS.md section 4): the symbolic
     threshold sets, or the same definitions on enumerated nodes."""
 
-    def __init__(self, loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set],
-                 tagged_unpreempted: Mapping[str, Set]) -> None:
+    def __init__(self, loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set]) -> None:
         self.loop, self.t = loop, t
-        self.unpreempted_arcs, self.tagged_arcs = unpreempted, tagged_unpreempted
+        self.unpreempted_arcs = unpreempted
         sp = loop.space
         self.enabled = enabled = sp.intersect(reached, loop.pre[t.name])
         present = [d for d, part in loop.dwell_classes if not sp.is_empty(sp.intersect(part, enabled))]
@@ -137,7 +134,7 @@ class TimedBounds:
             self.thresholds = 0
             self._explicit()
         else:
-            self.levels, self.ge, self.posts, _ = _weight_sets(loop, t, reached, unpreempted, tagged_unpreempted)
+            self.levels, self.ge, self.posts, _ = _weight_sets(loop, t, reached, unpreempted)
             self.thresholds = len(self.levels)
             #: the nodes where ``t`` is not preempted: ``W(t, n) >= dmin(t)``
             self.unpreempted = self.ge[t.dmin]
@@ -174,7 +171,7 @@ class TimedBounds:
         sp = self.loop.space
         if level not in self.posts:
             self.posts[level] = sp.intersect(
-                self.loop.post(self.ge[level], self.unpreempted_arcs, self.tagged_arcs, exclude=self.t),
+                self.loop.post(self.ge[level], self.unpreempted_arcs, exclude=self.t),
                 self.enabled)
         return self.posts[level]
 
@@ -229,24 +226,23 @@ def least_fixpoint(loop: Loop) -> Fixpoint:
     explicit = 0
     while True:
         iterations += 1
-        tagged = loop.tagged(unpreempted)
         layers = [loop.init]
         reached = loop.init
         frontier = loop.init
         while not sp.is_empty(frontier):
-            frontier = sp.difference(loop.post(frontier, unpreempted, tagged), reached)
+            frontier = sp.difference(loop.post(frontier, unpreempted), reached)
             if sp.is_empty(frontier):
                 break
             layers.append(frontier)
             reached = sp.union(reached, frontier)
         fresh = {}
         for t in loop.timed:
-            bounds = TimedBounds(loop, t, reached, unpreempted, tagged)
+            bounds = TimedBounds(loop, t, reached, unpreempted)
             thresholds = max(thresholds, bounds.thresholds)
             explicit += bounds.explicit
             fresh[t.name] = bounds.unpreempted
         if all(sp.equal(fresh[name], unpreempted[name]) for name in fresh):
-            return Fixpoint(layers, reached, unpreempted, tagged, iterations, thresholds, explicit)
+            return Fixpoint(layers, reached, unpreempted, iterations, thresholds, explicit)
         unpreempted = fresh
 
 

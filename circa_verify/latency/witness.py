@@ -17,8 +17,8 @@ from typing import Iterator, Mapping, Sequence
 from ..language.times import format_time
 from ..language.model import Kind, Literal, Transition
 from ..results import Reason, Trace, TraceStep
-from ..semantics.definitions import is_enabling_label
-from .loop import GHOST, Loop, Set
+from ..semantics.definitions import arcs_of
+from .loop import GHOST, Loop, Set, SingleNodeSets
 from .timed import Fixpoint, TimedBounds
 
 __all__ = ["witness"]
@@ -110,42 +110,17 @@ def _step(loop: Loop, before: Mapping[str, str], after: Mapping[str, str] | None
 def _predecessor_sets(loop: Loop, fix: Fixpoint, node: Mapping[str, str], sources: Set,
                       exclude: Transition | None = None) -> Iterator[tuple[Set, tuple[str, str, str]]]:
     """The nodes of ``sources`` with an arc to ``node``, per arc label
-    (transition, kind, why), over labels other than ``exclude``."""
+    (transition, kind, why), over labels other than ``exclude``: the arcs of
+    :meth:`Loop.arcs` read backwards."""
     sp = loop.space
     here = sp.state(node)
-    ghost = node[GHOST]
-    for t in loop.nonvolitional:
-        if exclude is not None and not is_enabling_label(exclude, t.name, t.kind.value):
+    nodes = SingleNodeSets(loop, fix.unpreempted, labelled=True)
+    for arc in arcs_of(nodes, sources, loop.nonvolitional, exclude):
+        if arc.failure:
             continue
-        src_ok = loop.allowed(t, sources, fix.unpreempted)
-        if sp.is_empty(src_ok):
-            continue
-        for o in t.outcomes:
-            if o.failure:
-                continue
-            kept = sp.intersect(sp.preimage(here, o.as_dict()), src_ok)
-            kept = sp.intersect(kept, loop.none if ghost == "none" else loop.ghost_is[int(ghost)])
-            if not sp.is_empty(kept):
-                yield kept, (t.name, t.kind.value, "")
-            if ghost != "none" and sp.subset(here, loop.leave_tag):
-                i = int(ghost)
-                created = sp.preimage(here, {**o.as_dict(), GHOST: ghost})
-                created = sp.intersect(sp.intersect(created, sp.intersect(loop.none, loop.region[i])), src_ok)
-                if not sp.is_empty(created):
-                    yield created, (t.name, t.kind.value, "ghost-created")
-    if ghost == "none":
-        for name in loop.actions:
-            for o in loop.domain.transition(name).outcomes:
-                if o.failure:
-                    continue
-                src = sp.preimage(here, {**o.as_dict(), GHOST: "none"})
-                src = sp.intersect(sp.intersect(src, sources), loop.acting_ok[name])
-                current = sp.intersect(src, loop.none)
-                if not sp.is_empty(current):
-                    yield current, (name, "action", "")
-                ghosts = sp.difference(src, loop.none)
-                if not sp.is_empty(ghosts):
-                    yield ghosts, (name, "ghost", "")
+        found = nodes.preimage(arc, here)
+        if not sp.is_empty(found):
+            yield found, (arc.transition, arc.kind, arc.why)
 
 
 def _predecessor(loop: Loop, fix: Fixpoint, node: Mapping[str, str], layer: Set
@@ -162,7 +137,7 @@ def _lmin_at(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) 
     """``L_min(t, node)`` of the finest graph, from the weight sets, and the
     chain of enabling predecessors it comes from (the seed's DFS path)."""
     sp = loop.space
-    bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted, fix.tagged_unpreempted)
+    bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted)
     enabled = bounds.enabled
     weight = bounds.weight
 
@@ -223,8 +198,10 @@ def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]) -> tuple[Reason,
                    f"{loop.world.describe(state)}")
         return Reason("ambiguous", message, rules=(a, b)), None
     here = sp.state(node)
+    failing = {arc.transition for arc in loop.arcs(here, fix.unpreempted)
+               if arc.failure and not arc.via.volitional}
     for t in loop.nonvolitional:
-        if not t.leads_to_failure or not sp.subset(here, loop.allowed(t, fix.reached, fix.unpreempted)):
+        if t.name not in failing:
             continue
         d, source = loop.dwell_of(state, ghost)
         lmin, story = _lmin_at(loop, fix, t, node) if t.dmin > 0 else (Fraction(0), ("an event: L_min = 0" if t.kind is Kind.EVENT else "MIN-DELAY 0: L_min = 0"))

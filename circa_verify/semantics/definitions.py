@@ -24,7 +24,10 @@ One function per definition:
   partitioned by ``D_max`` with a few set operations) is computed from the
   same candidates;
 - the arcs out of a node (ghost creation, inappropriate actions, failure
-  outcomes): :func:`node_arcs`;
+  outcomes): :func:`arcs_of`, over :class:`NodeSets`: one node of a region
+  algebra (:func:`node_arcs`), or every single-state node of a BDD set at
+  once (the latency engine's images, failures, arc count and predecessor
+  search);
 - enabling predecessors: :func:`enabling_edges` (the label test
   :func:`is_enabling_label`);
 - ``W`` and ``L_min``: :func:`latency_weights`, :func:`lmin_from_weights`
@@ -61,7 +64,11 @@ __all__ = [
     "dwell_classes",
     "SAME_GHOST",
     "node_weight",
+    "CREATES_GHOST",
     "Arc",
+    "NodeSets",
+    "arcs_of",
+    "OneNode",
     "node_arcs",
     "is_enabling_label",
     "enabling_edges",
@@ -254,63 +261,203 @@ def dwell_classes(terms: Sequence[DwellTerm], where: Callable[[DwellTerm], S],
 
 # -- arcs -------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Arc(Generic[Region]):
-    """An arc out of a node before its targets are looked up: to every node
-    that meets ``image`` and carries ``ghost``; ``image`` None is FAILURE.
-    ``kind`` is the transition's kind, ``action`` or ``ghost``; ``why`` is
-    ``failure-outcome``, ``inappropriate``, ``ghost-created`` or empty."""
+#: the ``mode`` of an arc whose targets carry the ghost it creates (the
+#: source's rule): :meth:`NodeSets.image` tags before the outcome
+CREATES_GHOST = object()
 
-    transition: str
-    kind: str
-    why: str
-    image: Region | None
-    ghost: int | None
+
+class Arc(Generic[Region]):
+    """An arc out of a set of nodes (one node, or many at once), before its
+    targets are looked up: from the nodes ``source`` to every node that meets
+    ``image`` (None: FAILURE), carrying ``ghost`` (the target's pending ghost,
+    where the nodes name it; a BDD node set carries it inside ``image``).
+
+    ``kind`` is the transition's kind, ``action`` or ``ghost``; ``why`` is
+    ``failure-outcome``, ``inappropriate``, ``ghost-created`` or empty;
+    ``via`` and ``outcome`` are the transition and outcome number (None for
+    an inappropriate action), ``mode`` how the targets' ghost is set
+    (:data:`SAME_GHOST`, :data:`CREATES_GHOST`, or None: cleared). The image
+    is computed when first read (a predecessor search reads ``source`` only).
+    """
+
+    __slots__ = ("transition", "kind", "why", "source", "ghost", "via", "outcome", "mode", "_nodes", "_image")
+
+    def __init__(self, via: Transition, kind: str, why: str, source: Region, ghost: int | None,
+                 outcome: int | None, mode: object, nodes: "NodeSets[Region] | None") -> None:
+        self.transition = via.name
+        self.via, self.kind, self.why, self.source, self.ghost = via, kind, why, source, ghost
+        self.outcome, self.mode = outcome, mode
+        self._nodes: NodeSets[Region] | None = nodes
+        self._image: Region | None = None
+
+    @property
+    def failure(self) -> bool:
+        return self.outcome is None or self.via.outcomes[self.outcome].failure
+
+    @property
+    def image(self) -> Region | None:
+        """The nodes the arc reaches (None: FAILURE)."""
+        nodes = self._nodes
+        if nodes is not None:
+            self._nodes = None
+            if not self.failure:
+                self._image = nodes.image(self.source, self.via, self.outcome, self.mode)  # type: ignore[arg-type]
+        return self._image
+
+    def __repr__(self) -> str:
+        return f"Arc({self.transition!r}, {self.kind!r}, {self.why!r})"
+
+
+class NodeSets(Protocol[Region]):
+    """A set of plan-graph nodes, each with its rule and pending ghost, as
+    :func:`arcs_of` reads it: one node of a :class:`RegionAlgebra`
+    (:class:`OneNode`: the coarse blocks, the planner's cubes, explicit
+    states), or every single-state node of a BDD set at once
+    (:class:`circa_verify.latency.loop.SingleNodeSets`: the latency engine's
+    images, failures and predecessor search).
+    """
+
+    def enabled_part(self, nodes: Region, transition: Transition) -> Region:
+        """The states of ``nodes`` where ``transition`` is enabled."""
+
+    def firing_part(self, nodes: Region, transition: Transition) -> Region:
+        """The states of ``nodes`` where nonvolitional ``transition`` is
+        enabled, of the nodes where it is not preempted."""
+
+    def creating(self, part: Region) -> Region:
+        """The nodes of ``part`` with no pending ghost where a rule applies."""
+
+    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str, Region]]:
+        """``(action, kind, the nodes of nodes it acts on)``: ``kind``
+        ``action`` for the rule that applies (no ghost pending), ``ghost``
+        for a pending ghost."""
+
+    def not_necessarily(self, nodes: Region, transition: Transition) -> Region:
+        """The nodes of ``nodes`` where ``transition`` is not necessarily enabled."""
+
+    def image(self, part: Region, transition: Transition, outcome: int, mode: object) -> Region:
+        """The nodes reached from ``part`` by the outcome, their ghost per
+        ``mode``; under :data:`CREATES_GHOST` only those where the created
+        ghost's rule does not apply."""
+
+    def target_ghost(self, mode: object) -> int | None:
+        """The pending ghost of the targets of an arc of ``mode``, where the
+        nodes name it (None otherwise)."""
+
+    def is_empty(self, region: Region) -> bool: ...
+
+
+def arcs_of(nodes: NodeSets[Region], region: Region, nonvolitional: Iterable[Transition],
+            exclude: Transition | None = None) -> Iterator[Arc[Region]]:
+    """The arcs out of the nodes ``region`` (SEMANTICS.md section 4), over
+    labels other than ``exclude`` (:func:`is_enabling_label`); their images
+    are computed when read, and a ``ghost-created`` arc's may be empty.
+
+    Every possibly enabled nonvolitional ``t`` not preempted, one arc per
+    outcome: a failure outcome to FAILURE; the pending ghost (or none) is
+    kept; out of ``(S, none)`` where rule ``i`` applies, also to ``(S', i)``
+    into states where ``i`` does not apply (``ghost-created``). Then the
+    acting rule's action (the current one, none while a ghost is pending;
+    or the pending ghost): to FAILURE where it is not necessarily enabled
+    (``inappropriate``), and one arc per outcome from where it is enabled,
+    to ``(S', none)``.
+    """
+    for t in nonvolitional:
+        if exclude is not None and not is_enabling_label(exclude, t.name, t.kind.value):
+            continue
+        part = nodes.firing_part(region, t)
+        if nodes.is_empty(part):
+            continue
+        kind = t.kind.value
+        creating: Region | None = None
+        for k, outcome in enumerate(t.outcomes):
+            if outcome.failure:
+                yield Arc(t, kind, "failure-outcome", part, None, k, None, None)
+                continue
+            yield Arc(t, kind, "", part, nodes.target_ghost(SAME_GHOST), k, SAME_GHOST, nodes)
+            if creating is None:
+                creating = nodes.creating(part)
+            if not nodes.is_empty(creating):
+                yield Arc(t, kind, "ghost-created", creating, nodes.target_ghost(CREATES_GHOST), k, CREATES_GHOST,
+                          nodes)
+    for action, kind, acting in nodes.actions(region):
+        wrong = nodes.not_necessarily(acting, action)
+        if not nodes.is_empty(wrong):
+            yield Arc(action, kind, "inappropriate", wrong, None, None, None, None)
+        part = nodes.enabled_part(acting, action)
+        if nodes.is_empty(part):
+            continue
+        for k, outcome in enumerate(action.outcomes):
+            yield Arc(action, kind, "failure-outcome" if outcome.failure else "", part, None, k, None,
+                      None if outcome.failure else nodes)
+
+
+#: "none of the node's states" in :class:`OneNode` (each algebra spells its
+#: own empty region differently; this one needs no algebra to make)
+_EMPTY: object = object()
+
+
+class OneNode(Generic[Region]):
+    """One node ``(region, rule, ghost)`` of a :class:`RegionAlgebra` as
+    :class:`NodeSets`: each question is answered for the node as a whole
+    (all of its states or none), as section 4 asks of a coarse node.
+    ``allowed(t)``: nonvolitional ``t`` is not preempted at the node;
+    ``acting`` False: leave out the acting action's arcs (the planner adds a
+    transition's arcs when it stops being preempted, apart from the rest)."""
+
+    def __init__(self, algebra: RegionAlgebra[Region], rule: int | None, ghost: int | None,
+                 action_of: Callable[[int], Transition], allowed: Callable[[Transition], bool],
+                 acting: bool = True) -> None:
+        self.algebra, self.rule, self.ghost = algebra, rule, ghost
+        self.action_of, self.allowed, self.acting = action_of, allowed, acting
+
+    def enabled_part(self, nodes: Region, transition: Transition) -> Region:
+        if nodes is _EMPTY or not possibly_enabled(self.algebra, nodes, transition):
+            return _EMPTY  # type: ignore[return-value]
+        return self.algebra.enabled_part(nodes, transition)
+
+    def firing_part(self, nodes: Region, transition: Transition) -> Region:
+        part = self.enabled_part(nodes, transition)
+        if part is _EMPTY or not self.allowed(transition):
+            return _EMPTY  # type: ignore[return-value]
+        return part
+
+    def creating(self, part: Region) -> Region:
+        return part if self.ghost is None and self.rule is not None else _EMPTY  # type: ignore[return-value]
+
+    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str, Region]]:
+        acting = self.rule if self.ghost is None else self.ghost
+        if acting is None or not self.acting:
+            return ()
+        return ((self.action_of(acting), "action" if self.ghost is None else "ghost", nodes),)
+
+    def not_necessarily(self, nodes: Region, transition: Transition) -> Region:
+        return _EMPTY if necessarily_enabled(self.algebra, nodes, transition) else nodes  # type: ignore[return-value]
+
+    def image(self, part: Region, transition: Transition, outcome: int, mode: object) -> Region:
+        if mode is CREATES_GHOST:
+            return self.algebra.leaving(self.algebra.image(part, transition, outcome, self.rule), self.rule)  # type: ignore[arg-type]
+        return self.algebra.image(part, transition, outcome, mode)
+
+    def target_ghost(self, mode: object) -> int | None:
+        if mode is SAME_GHOST:
+            return self.ghost
+        return self.rule if mode is CREATES_GHOST else None
+
+    def is_empty(self, region: Region) -> bool:
+        return region is _EMPTY or self.algebra.is_empty(region)
 
 
 def node_arcs(algebra: RegionAlgebra[Region], region: Region, rule: int | None, ghost: int | None,
               nonvolitional: Iterable[Transition], action_of: Callable[[int], Transition],
               allowed: Callable[[Transition], bool]) -> Iterator[Arc[Region]]:
-    """The arcs out of the node ``(region, rule, ghost)`` (SEMANTICS.md s. 4).
-
-    Every possibly enabled nonvolitional ``t`` with ``allowed(t)`` (not
-    preempted), one arc per outcome: a failure outcome to FAILURE; out of
-    ``(S, g)`` the ghost is kept; out of ``(S, none)`` where rule ``i``
-    applies, both to ``(S', none)`` and, into states where ``i`` does not
-    apply, to ``(S', i)`` (``ghost-created``). Then the acting rule's action
-    (the current one, none while a ghost is pending; or the pending ghost):
-    to FAILURE where it is not necessarily enabled (``inappropriate``), and
-    one arc per outcome from where it is enabled, to ``(S', none)``.
-    """
-    for t in nonvolitional:
-        if not possibly_enabled(algebra, region, t) or not allowed(t):
+    """The arcs out of the node ``(region, rule, ghost)``: :func:`arcs_of`
+    on :class:`OneNode` (``allowed(t)``: ``t`` is not preempted there),
+    without the ``ghost-created`` arcs whose image is empty."""
+    for arc in arcs_of(OneNode(algebra, rule, ghost, action_of, allowed), region, nonvolitional):
+        if arc.why == "ghost-created" and algebra.is_empty(arc.image):
             continue
-        part = algebra.enabled_part(region, t)
-        for k, outcome in enumerate(t.outcomes):
-            if outcome.failure:
-                yield Arc(t.name, t.kind.value, "failure-outcome", None, None)
-            elif ghost is not None:
-                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, SAME_GHOST), ghost)
-            else:
-                yield Arc(t.name, t.kind.value, "", algebra.image(part, t, k, SAME_GHOST), None)
-                if rule is not None:
-                    created = algebra.leaving(algebra.image(part, t, k, rule), rule)
-                    if not algebra.is_empty(created):
-                        yield Arc(t.name, t.kind.value, "ghost-created", created, rule)
-    acting = rule if ghost is None else ghost
-    if acting is None:
-        return
-    action = action_of(acting)
-    kind = "action" if ghost is None else "ghost"
-    if not necessarily_enabled(algebra, region, action):
-        yield Arc(action.name, kind, "inappropriate", None, None)
-    if possibly_enabled(algebra, region, action):
-        part = algebra.enabled_part(region, action)
-        for k, outcome in enumerate(action.outcomes):
-            if outcome.failure:
-                yield Arc(action.name, kind, "failure-outcome", None, None)
-            else:
-                yield Arc(action.name, kind, "", algebra.image(part, action, k, None), None)
+        yield arc
 
 
 # -- enabling predecessors, W and L_min -----------------------------------------------

@@ -32,11 +32,11 @@ from __future__ import annotations
 
 import heapq
 from fractions import Fraction
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 from ..semantics.cubes import NOOP, CompiledDomain, states_of
-from ..semantics.definitions import (DwellTerm, action_dwell_terms, is_preempted, lmin_from_weights, node_dwell,
-                                     node_weight)
+from ..semantics.definitions import (Arc, DwellTerm, OneNode, action_dwell_terms, arcs_of, is_preempted,
+                                     lmin_from_weights, node_dwell, node_weight)
 from ..semantics.regions import CubeRegions
 
 __all__ = ["AbstractPlanGraph", "Conflict", "NV_ARC", "ACT_ARC", "GHOST_ARC"]
@@ -71,6 +71,8 @@ class AbstractPlanGraph:
         #: section 4's definitions read this graph's cubes through the core
         self.regions = CubeRegions(c.domain, compiled=c)
         self.dwell_terms = action_dwell_terms(c.domain, response)
+        #: a rule is named by its action's transition index (one TAP per action)
+        self._action_of = c.trans.__getitem__
         self._dwell_candidates: dict[tuple[int | None, int | None], tuple[DwellTerm, ...]] = {}
         self.concrete = concrete
         self.cubes: list[tuple[int, ...]] = []
@@ -213,19 +215,44 @@ class AbstractPlanGraph:
         else:
             heapq.heappush(self.heap, leaf)
 
-    def _add_arc(self, source: tuple[int, int], kind: int, t: int, image: tuple[int, ...], ghost_mode: int) -> None:
-        """Arcs from ``source`` to every leaf meeting ``image``.
+    def _follow(self, source: tuple[int, int], kind: int, t: int, arc: Arc) -> None:
+        """Link ``source`` along one arc of the core (:func:`arcs_of`) to every
+        leaf meeting its image; FAILURE is a :class:`Conflict`.
 
-        ``ghost_mode``: the ghost the target carries (NOOP: none); for a
-        nonvolitional arc out of ``(S, none)`` where rule ``i`` applies, the
-        target ``(S', i)`` is added where ``S'``'s rule is not ``i``.
+        A ``ghost-created`` arc out of ``(S, none)`` with rule ``i`` reaches
+        ``(S', i)`` for the leaves whose action is known and is not ``i``
+        (a cube cannot hold "where the rule is not ``i``"; a leaf without an
+        action yet gets its ghosts when it gets one, :meth:`assign_action`).
         """
-        for leaf in self.leaves_meeting(image):
-            self._link(source, kind, t, image, (leaf, ghost_mode))
-            if kind == NV_ARC and source[1] == NOOP and ghost_mode == NOOP:
-                rule = self.assign.get(source[0], NOOP)
-                if rule != NOOP and leaf in self.assign and self.assign[leaf] != rule:
+        if arc.failure:
+            if arc.why == "inappropriate":
+                raise Conflict("inappropriate", source, t)
+            if kind != NV_ARC:
+                raise Conflict("failure-outcome", source, t)
+            if self.c.trans[t].dmin == 0:
+                raise Conflict("event", source, t)
+            raise Conflict("missed-preemption", source, t, self.dmax(source), self.lmin(t, source))
+        image = arc.image
+        if arc.why == "ghost-created":
+            rule = self.assign[source[0]]
+            for leaf in self.leaves_meeting(image):
+                if leaf in self.assign and self.assign[leaf] != rule:
                     self._link(source, kind, t, image, (leaf, rule))
+            return
+        ghost = NOOP if arc.ghost is None else arc.ghost
+        for leaf in self.leaves_meeting(image):
+            self._link(source, kind, t, image, (leaf, ghost))
+
+    def _arcs(self, node: tuple[int, int], nonvolitional: Sequence[int], acting: bool) -> Iterator[Arc]:
+        """The core's arcs out of ``node`` (its cube, assigned action and
+        pending ghost): of the nonvolitional ``nonvolitional``, then, if
+        ``acting``, of the acting action."""
+        leaf, ghost = node
+        act = self.assign.get(leaf, NOOP)
+        rule = None if act == NOOP else act
+        pending = None if ghost == NOOP else ghost
+        nodes = OneNode(self.regions, rule, pending, self._action_of, lambda t: True, acting)
+        return arcs_of(nodes, self.cubes[leaf], [self.c.trans[t] for t in nonvolitional])
 
     def _link(self, source, kind, t, image, target) -> None:
         outs = self.out.setdefault(source, [])
@@ -292,17 +319,12 @@ class AbstractPlanGraph:
             self._fire(node, u)
 
     def _fire(self, node, t: int) -> None:
-        c = self.c
+        """The arcs of nonvolitional ``t`` out of ``node`` (not preempted there)."""
         key = (node, t)
         self.fired.add(key)
         self.trail.append(lambda: self.fired.discard(key))
-        cube = self.cubes[node[0]]
-        for effect in c.effects[t]:
-            if effect is None:
-                if c.trans[t].dmin == 0:
-                    raise Conflict("event", node, t)
-                raise Conflict("missed-preemption", node, t, self.dmax(node), self.lmin(t, node))
-            self._add_arc(node, NV_ARC, t, c.image(cube, t, effect), node[1])
+        for arc in self._arcs(node, (t,), acting=False):
+            self._follow(node, NV_ARC, t, arc)
 
     def _activate(self, node) -> None:
         c = self.c
@@ -318,16 +340,9 @@ class AbstractPlanGraph:
                 continue
             if c.trans[t].dmin == 0 or not is_preempted(d, self.lmin(t, node)):
                 self._fire(node, t)
-        acting = self.assign[leaf] if ghost == NOOP else ghost
-        if acting == NOOP:
-            return
         kind = ACT_ARC if ghost == NOOP else GHOST_ARC
-        if not c.within(cube, c.pre[acting]):
-            raise Conflict("inappropriate", node, acting)
-        for effect in c.effects[acting]:
-            if effect is None:
-                raise Conflict("failure-outcome", node, acting)
-            self._add_arc(node, kind, acting, c.image(cube, acting, effect), NOOP)
+        for arc in self._arcs(node, (), acting=True):
+            self._follow(node, kind, self.regions.position[arc.transition], arc)
 
     def _run(self) -> None:
         work = self.work
