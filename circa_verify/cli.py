@@ -19,7 +19,6 @@ import difflib
 import json
 import os
 import sys
-import tempfile
 import traceback
 from fractions import Fraction
 from pathlib import Path
@@ -31,6 +30,7 @@ from .api import BACKENDS, ENGINES, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
 from .language.times import parse_time_text
 from .reports.ci_formats import input_problem, no_plan_problem, render_junit, render_sarif
+from .reports.output_files import OutputPlace, check_output, write_output
 from .reports.text import render_verdict
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
@@ -178,56 +178,6 @@ def _normalize_argv(argv: list[str]) -> list[str]:
     return argv
 
 
-# -- output files ----------------------------------------------------------
-
-def _refuse_inputs(path: str, protect: Sequence[str]) -> None:
-    """Raise InputError if ``path`` is (or links to) one of the inputs."""
-    target = Path(path)
-    for source in protect:
-        try:
-            if target.exists() and target.resolve() == Path(source).resolve():
-                raise InputError(f"refusing to overwrite the input file {source}", hint="choose another output path")
-        except OSError:
-            pass
-
-
-def _check_output(path: str | None, *, force: bool = True, protect: Sequence[str] = ()) -> None:
-    """Refuse an output path before any work is done: an input the user
-    wrote, an existing file without --force, or a folder that is missing."""
-    if path is None:
-        return
-    target = Path(path)
-    _refuse_inputs(path, protect)
-    if target.exists() and not force:
-        raise InputError(f"{path} exists already", hint="pass --force to overwrite it, or choose another path")
-    if target.is_dir():
-        raise InputError(f"cannot write {path}: it is a folder")
-    parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"cannot write {path}: the folder {parent} does not exist")
-
-
-def _write_file(path: str, text: str, *, force: bool = True, protect: Sequence[str] = ()) -> None:
-    """Write atomically; never overwrite an input the user wrote."""
-    _check_output(path, force=force, protect=protect)
-    target = Path(path)
-    parent = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=parent)
-    try:
-        # mkstemp makes the file private (0600): give it the mode a new file
-        # would have, or keep the mode of the file it replaces
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~umask)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 # -- commands --------------------------------------------------------------
 
 def _zone_progress(engine: str) -> Callable[[int, int], None] | None:
@@ -242,6 +192,16 @@ def _zone_progress(engine: str) -> Callable[[int, int], None] | None:
     return progress
 
 
+def _plan_file(path: str, command: str):
+    """The plan a command was given; a domain file in its place is told
+    what to do with it, not parsed as YAML."""
+    if Path(path).suffix.lower() == ".circa":
+        raise InputError(f"{command} takes a plan (.yaml); {path} is a domain: lint it, "
+                         f"or synth it with `circa-verify synth`",
+                         hint=f"circa-verify lint {path}, or circa-verify synth {path} -o PLAN.yaml")
+    return api.load_plan(path)
+
+
 def _cmd_verify(args, out: _Output) -> int:
     if args.cert and args.no_cert:
         raise InputError("--cert and --no-cert contradict each other: give one")
@@ -250,12 +210,8 @@ def _cmd_verify(args, out: _Output) -> int:
     for option in ("dot", "svg", "timeline"):
         if getattr(args, option) and len(args.plans) > 1:
             raise InputError(f"--{option} draws one plan: give one plan with it")
-    for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
-        _check_output(option, protect=args.plans)
-        if option and Path(option).suffix.lower() in (".circa", ".yaml", ".yml") and Path(option).exists():
-            # reports, pictures and certificates are rewritten freely; a domain or plan never is
-            raise InputError(f"refusing to write over {option}: it looks like a domain or plan file",
-                             hint="name the report .txt, .json, .sarif or .xml, and the certificate .cert.json")
+    # output paths are checked when written, after the verdicts: a path that
+    # cannot be written never costs the verdict (INTERFACE.md section 3)
     items = []
     worst = EXIT_OK
     reports: list[str] = []
@@ -264,9 +220,10 @@ def _cmd_verify(args, out: _Output) -> int:
     inputs = list(args.plans)  # never overwritten: the plans and their domains
     # plans that gave no verdict still reach every report (a gate loses none)
     problems = []
+    unwritten: list[InputError] = []  # outputs that could not be written: said after the verdicts, exit 2
     for path in args.plans:
         try:
-            plan = api.load_plan(path)
+            plan = _plan_file(path, "verify")
         except InputError as error:
             # one bad plan does not stop the others: report it, go on, exit 2
             out.error(error)
@@ -277,9 +234,6 @@ def _cmd_verify(args, out: _Output) -> int:
                 reports.append(f"{path}: BAD INPUT\n{error.render()}")   # -o keeps every plan
             continue
         inputs.append(plan.domain.path)
-        for option in (args.output, args.dot, args.svg, args.timeline, args.cert):
-            if option:
-                _refuse_inputs(option, [plan.domain.path])  # before the search, not after it
         target = plan
         if plan.rules is None:
             from .reports.synthesis import no_plan_data, render_no_plan, render_synthesis  # deferred: startup time
@@ -306,9 +260,7 @@ def _cmd_verify(args, out: _Output) -> int:
                 out.result(render_synthesis(synthesis))
             target, plan = synthesis, synthesis.plan
         engine = api.engine_for(plan, args.engine)
-        cert_path = _certificate_path(plan, engine, args, out)
-        if cert_path:
-            _check_output(cert_path, protect=[path, plan.domain.path])
+        cert_path, cert_place, not_written = _certificate_path(plan, engine, args)
         progress = _zone_progress(engine)
         verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path), progress=progress)
         if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
@@ -318,9 +270,19 @@ def _cmd_verify(args, out: _Output) -> int:
             reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
             if streaming:
                 out.result(reports.pop())
+        if verdict.verified and not_written:
+            out.info(not_written)
         if verdict.verified and cert_path:
-            api.write_certificate(verdict, cert_path)
-            out.info(f"certificate written to {cert_path}")
+            # a violation owes no certificate: its path is not even looked at
+            try:
+                write_output(cert_path, lambda where: api.write_certificate(verdict, where), cert_place,
+                             protect=inputs, keep_user_files=True)
+            except InputError as error:
+                unwritten.append(error)
+                if streaming:
+                    out.error(unwritten[-1])
+            else:
+                out.info(f"certificate written to {cert_path}")
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)
     if args.format == "sarif":
@@ -332,12 +294,20 @@ def _cmd_verify(args, out: _Output) -> int:
     if not streaming:
         text = "\n".join(r.rstrip("\n") for r in reports if r)
         if args.output:
-            _write_file(args.output, text + "\n", protect=inputs)
+            try:
+                write_output(args.output, text + "\n", OutputPlace("--output"), protect=inputs, keep_user_files=True)
+            except InputError as error:
+                out.result(text)   # the report the file would have held
+                unwritten.append(error)
         else:
             out.result(text)
+        for error in unwritten:   # after the verdicts they follow
+            out.error(error)
     for plan, verdict in items:
-        _pictures(plan, verdict, args, out)
-    bad_input = any(problem.kind == "input-error" for problem in problems)
+        for error in _pictures(plan, verdict, args, out, protect=inputs):
+            out.error(error)
+            unwritten.append(error)
+    bad_input = bool(unwritten) or any(problem.kind == "input-error" for problem in problems)
     return EXIT_BAD_INPUT if bad_input else worst
 
 
@@ -354,30 +324,39 @@ def _problem_data(problem) -> dict:
             "location": _location_data(problem.span), "text": problem.text}
 
 
-def _certificate_path(plan, engine: str, args, out: _Output) -> str | None:
+def _certificate_path(plan, engine: str, args) -> tuple[str | None, OutputPlace, str]:
     """Where this run's certificate goes: ``--cert``, else the plan's
     ``certificate:`` when the run uses the plan's own engine (another engine's
-    proof does not replace it), else nowhere."""
-    if args.no_cert:
-        return None
+    proof does not replace it), else nowhere; where that path was given; and
+    what to say, once the plan is verified, of a certificate not written."""
     if args.cert:
-        return args.cert
-    named = api.certificate_path(plan)
+        return args.cert, OutputPlace("--cert"), ""
+    named = None if args.no_cert else api.certificate_path(plan)
     if named and engine != (plan.engine or "latency"):
-        out.info(f"{plan.path}: the {engine} engine's proof is not written over {named} "
-                 f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
-        return None
-    return named
+        return None, OutputPlace("--cert"), (
+            f"{plan.path}: the {engine} engine's proof is not written over {named} "
+            f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
+    return named, OutputPlace("certificate:", plan.span_of("certificate"),
+                              hint="--cert PATH writes the certificate elsewhere, --no-cert writes none"), ""
 
 
-def _pictures(plan, verdict, args, out: _Output) -> None:
+def _pictures(plan, verdict, args, out: _Output, protect: Sequence[str]) -> list[InputError]:
+    """Draw the pictures asked for; the errors of those that could not be written."""
     from .reports.dot import render_dot  # deferred: startup time
     from .reports.pictures import dot_to_svg  # deferred: startup time
     from .reports.timeline import render_timeline_svg  # deferred: startup time
     from .semantics.plangraph import explicit_plan_graph  # deferred: startup time
 
-    if not (args.dot or args.svg or args.timeline):
-        return
+    unwritten: list[InputError] = []
+
+    def write(option: str, path: str, text: str, what: str) -> None:
+        try:
+            write_output(path, text, OutputPlace(option), protect=protect, keep_user_files=True)
+        except InputError as error:
+            unwritten.append(error)
+        else:
+            out.info(f"{what} written to {path}")
+
     if args.dot or args.svg:
         if verdict.engine == "latency":
             dot_text = render_dot(explicit_plan_graph(plan), verdict.trace)
@@ -389,22 +368,20 @@ def _pictures(plan, verdict, args, out: _Output) -> None:
             dot_text = render_dot(explicit_plan_graph(plan), None)
             dot_text = dot_text.replace("{", "{\n  label=" + json.dumps(caption) + ";\n  labelloc=t;", 1)
         if args.dot:
-            _write_file(args.dot, dot_text, protect=[plan.path, plan.domain.path])
-            out.info(f"plan graph written to {args.dot}")
+            write("--dot", args.dot, dot_text, "plan graph")
         if args.svg:
             try:
                 svg_text = dot_to_svg(dot_text)
             except EngineUnavailable as error:
                 out.info(f"circa-verify: warning: no SVG written: {error}")
             else:
-                _write_file(args.svg, svg_text, protect=[plan.path, plan.domain.path])
-                out.info(f"plan graph picture written to {args.svg}")
+                write("--svg", args.svg, svg_text, "plan graph picture")
     if args.timeline:
         if verdict.trace is None:
             out.info("no counterexample: no timeline to draw")
         else:
-            _write_file(args.timeline, render_timeline_svg(verdict.trace, plan), protect=[plan.path, plan.domain.path])
-            out.info(f"timeline written to {args.timeline}")
+            write("--timeline", args.timeline, render_timeline_svg(verdict.trace, plan), "timeline")
+    return unwritten
 
 
 def _cmd_lint(args, out: _Output) -> int:
@@ -466,7 +443,6 @@ def _cmd_synth(args, out: _Output) -> int:
     from .reports.synthesis import render_synthesis, synthesized_plan_text  # deferred: startup time
 
     domain = api.load_domain(args.domain)
-    _check_output(args.output, force=args.force, protect=[args.domain])
     result = api.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     if args.quiet:
         out.result(render_synthesis(result).splitlines()[0])
@@ -475,16 +451,25 @@ def _cmd_synth(args, out: _Output) -> int:
     if result.plan is None:
         return EXIT_VIOLATION
     text = synthesized_plan_text(result, args.output, args.domain)
-    _write_file(args.output, text, force=True, protect=[args.domain])
-    out.info(f"plan written to {args.output}")
+    return _write_plan(args.output, text, args, out, protect=[args.domain])
+
+
+def _write_plan(path: str, text: str, args, out: _Output, protect: Sequence[str]) -> int:
+    """Write the plan synth or taps made (-o), after its report: exit 0, or
+    2 when the file cannot be written."""
+    try:
+        write_output(path, text, OutputPlace("-o"), force=args.force, protect=protect)
+    except InputError as error:
+        out.error(error)
+        return EXIT_BAD_INPUT
+    out.info(f"plan written to {path}")
     return EXIT_OK
 
 
 def _cmd_taps(args, out: _Output) -> int:
     from .reports.taps import render_taps, tap_plan_text  # deferred: startup time
 
-    plan = api.require_controller(api.load_plan(args.plan), "taps")
-    _check_output(args.output, force=args.force, protect=[args.plan, plan.domain.path])
+    plan = api.require_controller(_plan_file(args.plan, "taps"), "taps")
     report = api.compile_taps(plan, backend=args.backend)
     if args.quiet:
         loop = " ".join(map(str, report.schedule.loop)) if report.schedulable and report.schedule else "none"
@@ -495,28 +480,39 @@ def _cmd_taps(args, out: _Output) -> int:
     if args.output:
         if not report.schedulable:
             # not schedulable is a verdict (exit 1), not bad input
-            out.info(f"no loop meets every Max-per: nothing written to {args.output}")
+            why = "the plan does not verify" if not report.verdict.verified else \
+                report.problem or "no loop meets every Max-per"
+            out.info(f"{why}: nothing written to {args.output}")
             return EXIT_VIOLATION
-        _write_file(args.output, tap_plan_text(report, args.output), force=args.force, protect=[args.plan, plan.domain.path])
-        out.info(f"plan written to {args.output}")
+        return _write_plan(args.output, tap_plan_text(report, args.output), args, out,
+                           protect=[args.plan, plan.domain.path])
     return EXIT_OK if report.schedulable else EXIT_VIOLATION
 
 
 def _cmd_export(args, out: _Output) -> int:
-    plan = api.require_controller(api.load_plan(args.plan), "export")
+    plan = api.require_controller(_plan_file(args.plan, "export"), "export")
     inputs = [args.plan, plan.domain.path]
-    _check_output(args.output, force=args.force, protect=inputs)
+    # export has no verdict to lose: its paths are checked before the work
+    model_place = OutputPlace("-o")
+    query_place = OutputPlace("-o", hint="the UPPAAL query file is written beside the model, as NAME.q")
     query_path = str(Path(args.output).with_suffix(".q"))
+    try:
+        check_output(args.output, force=args.force, protect=inputs)
+    except InputError as error:
+        raise model_place.error(error) from None
     if args.to == "uppaal":
         # the query goes beside the model: both paths are checked before either is written
         if os.path.abspath(query_path) == os.path.abspath(args.output):
             raise InputError(f"the UPPAAL model and its query file would both be {args.output}",
                              hint="name the model NAME.xml: the query is written to NAME.q beside it")
-        _check_output(query_path, force=args.force, protect=inputs)
+        try:
+            check_output(query_path, force=args.force, protect=inputs)
+        except InputError as error:
+            raise query_place.error(error) from None
     exported = api.export(plan, args.to)
-    _write_file(args.output, exported.model, force=args.force, protect=inputs)
+    write_output(args.output, exported.model, model_place, force=args.force, protect=inputs)
     if exported.query is not None:
-        _write_file(query_path, exported.query, force=args.force, protect=inputs)
+        write_output(query_path, exported.query, query_place, force=args.force, protect=inputs)
         out.info(f"query written to {query_path}")
     out.info(f"model written to {args.output}")
     return EXIT_OK
@@ -537,7 +533,7 @@ def _parse_cli_time(text: str | None, option: str) -> Fraction | None:
 def _cmd_simulate(args, out: _Output) -> int:
     from .reports.simulation import render_simulation, render_simulation_line, simulation_data  # deferred: startup time
 
-    plan = api.require_controller(api.load_plan(args.plan), "simulate")
+    plan = api.require_controller(_plan_file(args.plan, "simulate"), "simulate")
     if args.runs <= 0:
         raise InputError(f"--runs must be positive, not {args.runs}")
     if args.replay:

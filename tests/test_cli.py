@@ -236,17 +236,27 @@ def test_zone_picture_says_it_is_the_latency_plan_graph(work):
     assert text.startswith("digraph") and "latency plan graph" in text and "zone engine verified" in text
 
 
-@pytest.mark.parametrize("argv", [
-    ["synth", "{work}/emergency.circa", "-o", "{work}/missing/plan.yaml"],
-    ["{work}/emergency.yaml", "--cert", "{work}/missing/c.json"],
-    ["taps", "{work}/emergency.yaml", "-o", "{work}/missing/t.yaml"],
-    ["export", "{work}/emergency.yaml", "--to", "tchecker", "-o", "{work}/missing/m.tck"],
+@pytest.mark.parametrize("argv, option, verdict", [
+    (["synth", "{work}/emergency.circa", "-o", "{work}/missing/plan.yaml"], "-o", "PLAN FOUND"),
+    (["{work}/emergency.yaml", "--cert", "{work}/missing/c.json"], "--cert", "verified"),
+    (["taps", "{work}/emergency.yaml", "-o", "{work}/missing/t.yaml"], "-o", "TAP 0"),
+    (["{work}/emergency.yaml", "--no-cert", "--dot", "{work}/missing/g.dot"], "--dot", "verified"),
+    (["{work}/emergency.yaml", "--no-cert", "--format", "json", "-o", "{work}/missing/r.json"], "--output",
+     '"verdict": "verified"'),
 ])
-def test_an_unwritable_output_is_refused_before_any_work(work, capsys, argv):
+def test_an_unwritable_output_is_reported_after_the_verdict(work, capsys, argv, option, verdict):
+    # INTERFACE.md section 3: an output path that cannot be written never costs the verdict
     assert main([word.format(work=work) for word in argv]) == 2
     captured = capsys.readouterr()
-    assert "does not exist" in captured.err
-    assert "PLAN FOUND" not in captured.out and "verified" not in captured.out
+    assert verdict in captured.out
+    assert f"error: {option}: cannot write" in captured.err and "does not exist" in captured.err
+    assert not (work / "missing").exists()
+
+
+def test_an_unwritable_export_is_refused_before_the_export(work, capsys):
+    # export has no verdict to lose: its paths are checked first
+    assert main(["export", str(work / "emergency.yaml"), "--to", "tchecker", "-o", str(work / "missing/m.tck")]) == 2
+    assert "error: -o: cannot write" in capsys.readouterr().err
     assert not (work / "missing").exists()
 
 
@@ -295,13 +305,13 @@ def test_uppaal_model_and_query_paths_are_checked_before_writing(work, capsys):
     assert (work / "m.xml").exists() and "A[]" in (work / "m.q").read_text()
 
 
-def test_pictures_onto_the_domain_are_refused_before_the_search(work, capsys):
+def test_pictures_onto_the_domain_are_refused_after_the_verdict(work, capsys):
     domain = work / "emergency.circa"
     before = domain.read_text()
     assert main([str(work / "emergency.yaml"), "--dot", str(domain), "--no-cert"]) == 2
     captured = capsys.readouterr()
-    assert "refusing to" in captured.err and "emergency.circa" in captured.err
-    assert "verified" not in captured.out
+    assert "refusing to" in captured.err and "emergency.circa" in captured.err and "--dot" in captured.err
+    assert "verified" in captured.out
     assert domain.read_text() == before
 
 
