@@ -27,7 +27,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
-from .language.errors import InputError, SourceLocation, did_you_mean
+from .language.errors import InputError, SourceLocation, did_you_mean, read_user_file, shown_line
 from .language.grammar import load_domain as _load_domain_file
 from .language.model import Domain, Plan
 from .language.plan import ENGINES
@@ -438,8 +438,9 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
     if replay is not None:
         if isinstance(replay, Trace):
             return replay_trace(loaded, replay)
-        data = replay if isinstance(replay, Mapping) else _read_json(os.fspath(replay))
-        return replay_trace(loaded, trace_from_data(data))
+        source = "the replay data" if isinstance(replay, Mapping) else os.fspath(replay)
+        data = replay if isinstance(replay, Mapping) else _read_json(source, "trace")
+        return replay_trace(loaded, trace_from_data(data, source), source)
     return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
                      temporal_mean=temporal_mean, temporal_shape=temporal_shape,
                      bound_probability=bound_probability)
@@ -526,7 +527,7 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
         folder = Path(os.fspath(base)) if base is not None else Path(".")
     else:
         path = os.fspath(certificate)
-        data = _read_json(path) if path.endswith(".json") else None
+        data = _read_json(path, "certificate") if path.endswith(".json") else None
         folder = Path(path).parent
     if data is not None and _is_counterexample(data):
         valid, message = _check_counterexample(path, data, plan, folder)
@@ -541,18 +542,15 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
     return CertificateCheck(path, "certificate", result.ok, result.message)
 
 
-def _read_json(path: str) -> Any:
-    """A JSON file the user gave (a certificate, a trace to replay); bad
-    input is located."""
+def _read_json(path: str, what: str) -> Any:
+    """A JSON file the user gave (``what``: a certificate, a trace to
+    replay), read as every file the user wrote is; bad input is located."""
+    text = read_user_file(path, what, shown_line)
     try:
-        with open(path, encoding="utf-8") as handle:
-            return json.load(handle)
-    except OSError as error:
-        raise InputError(f"cannot read {path}: {error.strerror or error}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path} is not UTF-8 text") from None
+        return json.loads(text)
     except json.JSONDecodeError as error:
-        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
+        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno),
+                         hint=f"a {what} file is JSON, as circa-verify writes it") from None
 
 
 def _is_counterexample(data: Any) -> bool:
@@ -573,7 +571,7 @@ def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, f
         if plan is None:
             raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
     loaded = load_plan(plan)
-    trace = trace_from_data(data)
+    trace = trace_from_data(data, path)
     if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
         raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
                          hint="write one with: circa-verify PLAN.yaml --engine zone --format json")

@@ -18,6 +18,7 @@ import argparse
 import difflib
 import json
 import os
+import re
 import sys
 import traceback
 from fractions import Fraction
@@ -27,7 +28,7 @@ from typing import Callable, Sequence
 from . import api
 from ._version import __version__
 from .api import BACKENDS, ENGINES, EXPORT_FORMATS
-from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
+from .language.errors import CircaError, EngineUnavailable, InputError
 from .language.times import parse_time_text
 from .reports.ci_formats import input_problem, no_plan_problem, render_junit, render_sarif
 from .reports.output_files import OutputPlace, check_output, write_output
@@ -163,19 +164,42 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _normalize_argv(argv: list[str]) -> list[str]:
-    """``circa-verify plan.yaml ...`` means ``circa-verify verify plan.yaml ...``."""
-    for position, word in enumerate(argv):
+def _normalize_argv(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
+    """``circa-verify plan.yaml ...`` means ``circa-verify verify plan.yaml ...``;
+    a first word that is no file and reads as a word, not a path, is an
+    unknown command (``circa-verify verfy x.yaml``)."""
+    takes_value = {option for action in _subcommand(parser, "verify")._actions if action.nargs != 0
+                   for option in action.option_strings}
+    skip = False
+    for word in argv:
+        if skip:
+            skip = False
+            continue
         if word in ("-h", "--help", "--version"):
             return argv
         if word.startswith("-"):
+            skip = word in takes_value   # --engine zone: zone is the option's value
             continue
         if word in COMMANDS:
             return argv
-        if not os.path.exists(word) and "." not in word and difflib.get_close_matches(word, COMMANDS, n=1):
-            raise _UsageError(f"circa-verify: error: unknown command {word!r} ({did_you_mean(word, COMMANDS, 'commands')})")
+        if not os.path.exists(word) and re.fullmatch(r"[A-Za-z][A-Za-z0-9_-]*", word):
+            close = difflib.get_close_matches(word.lower(), COMMANDS, n=2, cutoff=0.6)
+            if close:
+                raise _UsageError(f"circa-verify: error: unknown command {word!r} "
+                                  f"(did you mean {' or '.join(close)}?)")
+            raise _UsageError(f"circa-verify: error: unknown command {word!r}, and no file of that name\n"
+                              f"  hint: the commands: {', '.join(COMMANDS)} (circa-verify --help); "
+                              "a plan file alone is verified: circa-verify PLAN.yaml")
         return ["verify"] + argv  # options may come before the plan: verify takes them anywhere
     return argv
+
+
+def _subcommand(parser: argparse.ArgumentParser, name: str | None) -> argparse.ArgumentParser | None:
+    """The parser of command ``name``, or None."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction) and name in action.choices:
+            return action.choices[name]
+    return None
 
 
 # -- commands --------------------------------------------------------------
@@ -586,11 +610,7 @@ _HANDLERS = {
 def _unrecognized(parser: argparse.ArgumentParser, args, extra: list[str]) -> None:
     """An option the command does not take: say so with that command's usage
     and the closest options it has."""
-    command = None
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction) and args.command in action.choices:
-            command = action.choices[args.command]
-    target = command or parser
+    target = _subcommand(parser, args.command) or parser
     options = [o for a in target._actions for o in a.option_strings]
     hints = []
     for word in extra:
@@ -613,7 +633,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = "--debug" in words
     parser = _build_parser()
     try:
-        args, extra = parser.parse_known_args(_normalize_argv(words))
+        args, extra = parser.parse_known_args(_normalize_argv(words, parser))
         if extra:
             _unrecognized(parser, args, extra)
     except _UsageError as error:

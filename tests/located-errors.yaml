@@ -33,6 +33,24 @@ syntax:
     at: [1, 8]
     message:
       - "U+0000"
+  non-ascii-feature-declared-is-shown-whole:
+    text: "FEATURES\n  lumi\u00e8re: T nil"
+    at: [2, 3]
+    message:
+      - "'lumi\u00e8re' is not a name"
+      - "names must be ASCII"
+      - "write, e.g., lumiere"
+  non-ascii-feature-in-a-literal-is-shown-whole:
+    text: "EVENT on PRECONDS: ((lumi\u00e8re nil)) POSTCONDS: ((lumi\u00e8re T))"
+    at: [1, 22]
+    message:
+      - "'lumi\u00e8re' is not a name"
+      - "ASCII (letters, digits and - _"
+  non-ascii-transition-name:
+    text: "EVENT \u00f6n PRECONDS: ((x nil)) POSTCONDS: ((x T))"
+    at: [1, 7]
+    message:
+      - "'\u00f6n' is not a name"
   malformed-time-text:
     text: "TEMPORAL a POSTCONDS: ((x T)) MIN-DELAY: soon"
     at: [1, 42]

@@ -13,6 +13,7 @@ place, a time without its number).
 from __future__ import annotations
 
 import re
+import unicodedata
 from typing import Iterable, Sequence
 
 from lark import Token
@@ -115,7 +116,51 @@ def _close_keyword(token, expected) -> str:
     return close if close.startswith("did you mean") else ""
 
 
+#: A name of the grammar (grammar/circa.lark, NAME): ASCII only.
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+*?!<>=\-]*")
+_NAME_CHARACTERS = "letters, digits and - _ . + * ? ! < > ="
+#: What ends a word of the file, whatever its characters.
+_WORD_END = set("()[]:;")
+
+
+def _non_ascii_name(text: str, offset: int, path: str, lines: Sequence[str]) -> InputError | None:
+    """The error for a word with a non-ASCII character at ``offset`` (the
+    lexer stops inside it, so it is shown whole), or None."""
+    def inside(char: str) -> bool:
+        return not char.isspace() and char not in _WORD_END
+
+    if not 0 <= offset < len(text) or not inside(text[offset]):
+        return None
+    start, end = offset, offset
+    while start > 0 and inside(text[start - 1]):
+        start -= 1
+    while end < len(text) and inside(text[end]):
+        end += 1
+    word = text[start:end]
+    if word.isascii():
+        return None
+    line = text.count("\n", 0, start) + 1
+    column = start - (text.rfind("\n", 0, start) + 1) + 1
+    others = "".join(dict.fromkeys(c for c in word if not c.isascii()))
+    hint = f"{', '.join(repr(c) for c in others)} {'is' if len(others) == 1 else 'are'} not ASCII"
+    # accents dropped, dashes made '-': lumière -> lumiere, emergency–alert -> emergency-alert
+    folded = "".join(c if c.isascii() else "-" if unicodedata.category(c) == "Pd" else ""
+                     for c in unicodedata.normalize("NFKD", word))
+    if _NAME.fullmatch(folded):
+        hint += f": write, e.g., {folded}"
+    return InputError(f"'{word}' is not a name: names must be ASCII ({_NAME_CHARACTERS})",
+                      SourceLocation(path, line, column), hint=hint, source_line=source_line(lines, line),
+                      width=len(word))
+
+
 def syntax_error(error: UnexpectedInput, text: str, lines: Sequence[str], path: str) -> InputError:
+    if isinstance(error, UnexpectedToken) and error.token.type != "$END" and error.token.start_pos is not None:
+        at = error.token.start_pos
+    else:
+        at = error.pos_in_stream if isinstance(error, UnexpectedCharacters) else -1
+    non_ascii = _non_ascii_name(text, at, path, lines) if at is not None else None
+    if non_ascii is not None:
+        return non_ascii
     hint = None
     width = 1
     if isinstance(error, UnexpectedToken):

@@ -76,22 +76,22 @@ def trace_to_data(trace: Trace) -> dict[str, Any]:
 
 # -- reading ---------------------------------------------------------------------
 
-def trace_from_data(data: Any) -> Trace:
+def trace_from_data(data: Any, source: str = "the replay file") -> Trace:
     """The :class:`~circa_verify.results.Trace` in the JSON
     :func:`trace_to_data` writes: either the verdict object of
     ``circa-verify --format json`` (the trace is its ``trace`` member) or
-    the trace itself. Bad input raises :class:`InputError` naming the step
-    and the field."""
+    the trace itself. Bad input raises :class:`InputError` naming
+    ``source`` (the file the data was read from), the step and the field."""
     if not isinstance(data, Mapping):
-        raise InputError("the replay file is not a JSON object")
+        raise InputError(f"{source} is not a JSON object", hint=_HOW_TO_WRITE)
     body: Any = data.get("trace") if isinstance(data.get("trace"), Mapping) else data
     if not isinstance(body.get("steps"), list):
-        raise InputError("the replay file has no counterexample trace (no 'steps' list)", hint=_HOW_TO_WRITE)
+        raise InputError(f"{source} has no counterexample trace (no 'steps' list)", hint=_HOW_TO_WRITE)
     steps = []
     for number, item in enumerate(body["steps"], 1):
         if not isinstance(item, Mapping) or "transition" not in item:
-            raise InputError(f"step {number} of the replay file has no transition")
-        where = f"step {number}"
+            raise InputError(f"{source}: step {number} has no transition")
+        where = f"{source}: step {number}"
         steps.append(TraceStep(
             transition=str(item["transition"]),
             kind=str(item.get("kind", "")),
@@ -113,13 +113,13 @@ def trace_from_data(data: Any) -> Trace:
         kind, str(reason_data.get("message", "") or ""),
         transition=reason_data.get("transition") if isinstance(reason_data.get("transition"), str) else None,
         rules=tuple(r for r in rules if isinstance(r, int)) if isinstance(rules, list) else (),
-        left=_time(reason_data.get("left"), "the reason", "left"),
-        right=_time(reason_data.get("right"), "the reason", "right"),
+        left=_time(reason_data.get("left"), f"{source}: the reason", "left"),
+        right=_time(reason_data.get("right"), f"{source}: the reason", "right"),
         left_label=str(reason_data.get("left_label") or ""),
         right_label=str(reason_data.get("right_label") or ""),
         precondition=reason_data.get("precondition") if isinstance(reason_data.get("precondition"), str) else None)
     return Trace(engine=str(body.get("engine", data.get("engine", "zone"))),
-                 initial=_state(body.get("initial"), "the initial state") or (), steps=tuple(steps), reason=reason,
+                 initial=_state(body.get("initial"), f"{source}: the initial state") or (), steps=tuple(steps), reason=reason,
                  initial_rule=body.get("initial_rule") if isinstance(body.get("initial_rule"), int) else None)
 
 

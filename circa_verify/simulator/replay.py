@@ -25,7 +25,7 @@ from .timing import check_simulable, plan_times, time_grid
 __all__ = ["replay_trace"]
 
 
-def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
+def replay_trace(plan: Plan, trace: Trace, source: str = "the trace") -> SimulationReport:
     """Drive the simulated world along ``trace`` (its delays are real) and
     show the failure happen.
 
@@ -52,7 +52,7 @@ def replay_trace(plan: Plan, trace: Trace) -> SimulationReport:
             return world.encode({name: values[name] for name in world.names})
         except KeyError as error:
             missing = error.args[0] if error.args else "?"
-            raise InputError(f"the trace's state {dict(pairs)} does not fit {plan.domain.path}: {missing} is missing "
+            raise InputError(f"{source}: the state {dict(pairs)} does not fit {plan.domain.path}: {missing} is missing "
                              f"from it or unknown to the domain",
                              hint="replay a counterexample of this plan's domain (check --plan names the plan)") from None
 
