@@ -360,7 +360,7 @@ def _certificate_path(plan, engine: str, args) -> tuple[str | None, OutputPlace,
         return None, OutputPlace("--cert"), (
             f"{plan.path}: the {engine} engine's proof is not written over {named} "
             f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
-    return named, OutputPlace("certificate:", plan.span_of("certificate"),
+    return named, OutputPlace("certificate:", plan.span_of("certificate"), width=len(plan.certificate or ""),
                               hint="--cert PATH writes the certificate elsewhere, --no-cert writes none"), ""
 
 
@@ -466,6 +466,9 @@ def _cmd_check(args, out: _Output) -> int:
 def _cmd_synth(args, out: _Output) -> int:
     from .reports.synthesis import render_synthesis, synthesized_plan_text  # deferred: startup time
 
+    if Path(args.domain).suffix.lower() in (".yaml", ".yml"):
+        raise InputError(f"synth takes a domain (.circa); {args.domain} is a plan: verify it, "
+                         "or synth the domain it names", hint=f"circa-verify {args.domain}")
     domain = api.load_domain(args.domain)
     result = api.synthesize(domain, backend=args.backend, abstraction=not args.no_abstraction)
     if args.quiet:

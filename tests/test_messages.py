@@ -50,6 +50,12 @@ def test_a_domain_given_where_a_plan_is_wanted(work, capsys, command):
     assert "YAML" not in err
 
 
+def test_a_plan_given_to_synth_is_told_to_verify(work, capsys):
+    plan = str(work / "emergency.yaml")
+    assert main(["synth", plan, "-o", str(work / "p.yaml")]) == 2
+    assert f"synth takes a domain (.circa); {plan} is a plan" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, said", [
     (["verfy", "x.yaml"], "unknown command 'verfy' (did you mean verify?)"),
     (["chek"], "unknown command 'chek' (did you mean check?)"),

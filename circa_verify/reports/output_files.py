@@ -28,18 +28,21 @@ _USER_FILE_SUFFIXES = (".circa", ".yaml", ".yml")
 
 class OutputPlace:
     """Where an output path was given: ``option`` (``--timeline``), or the
-    plan key at ``span`` (``certificate:``), for the located error."""
+    plan key whose value is at ``span`` and ``width`` characters wide
+    (``certificate:``), for the located error."""
 
-    def __init__(self, option: str, span: SourceLocation | None = None, hint: str | None = None) -> None:
+    def __init__(self, option: str, span: SourceLocation | None = None, hint: str | None = None,
+                 width: int = 1) -> None:
         self.option = option
         self.span = span
         self.hint = hint
+        self.width = width
 
     def error(self, problem: InputError) -> InputError:
         """``problem`` (what is wrong with the path) located at this place."""
         hint = "; ".join(h for h in (problem.hint, self.hint) if h) or None
         if self.span is not None:
-            return InputError(f"{self.option} {problem.message}", self.span, hint=hint)
+            return InputError(f"{self.option} {problem.message}", self.span, hint=hint, width=self.width)
         return InputError(f"{self.option}: {problem.message}", hint=hint)
 
 
