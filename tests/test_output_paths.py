@@ -8,6 +8,9 @@ Nothing the user wrote is written over."""
 from __future__ import annotations
 
 import json
+import os
+import stat
+import threading
 from pathlib import Path
 
 import pytest
@@ -96,7 +99,7 @@ def test_a_write_the_system_refuses_is_bad_input_not_an_internal_error(work, cap
     def refused(path, text):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(output_files, "_write_atomically", refused)
+    monkeypatch.setattr(output_files, "write_text_atomically", refused)
     (work / "ok.yaml").write_text(VERIFIED)
     assert main([str(work / "ok.yaml"), "--no-cert", "--dot", str(work / "g.dot")]) == 2
     captured = capsys.readouterr()
@@ -122,3 +125,27 @@ def test_taps_never_writes_over_its_input_plan(work, capsys, force):
     captured = capsys.readouterr()
     assert "TAP 0" in captured.out and "refusing to overwrite the input file" in captured.err
     assert plan.read_bytes() == before
+
+
+def test_a_pipe_named_as_an_output_is_written_into_not_replaced(work, capsys):
+    # -o /dev/stdout or --cert /dev/null must not put a file where the device was
+    pipe = work / "pipe"
+    os.mkfifo(pipe)
+    received: list[str] = []
+    reader = threading.Thread(target=lambda: received.append(pipe.read_text()), daemon=True)
+    reader.start()
+    (work / "ok.yaml").write_text(VERIFIED)
+    assert main([str(work / "ok.yaml"), "--cert", str(pipe)]) == 0
+    reader.join(timeout=10)
+    assert stat.S_ISFIFO(os.stat(pipe).st_mode)
+    assert received and json.loads(received[0])["files"]["plan"]["path"] == "ok.yaml"
+
+
+def test_a_link_named_as_an_output_keeps_pointing_at_the_file_written(work, capsys):
+    real = work / "real.txt"
+    real.write_text("old\n")
+    link = work / "link.txt"
+    link.symlink_to(real)
+    (work / "ok.yaml").write_text(VERIFIED)
+    assert main([str(work / "ok.yaml"), "--no-cert", "-o", str(link)]) == 0
+    assert link.is_symlink() and ": verified" in real.read_text()

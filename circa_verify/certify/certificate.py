@@ -27,6 +27,7 @@ from ..semantics.bounds import rule_timings
 from ..language.model import Plan
 from ..semantics.plangraph import PlanGraph
 from ..results import Verdict, json_ready
+from ..language.files import write_text_atomically
 from ..language.times import exact_text, time_text
 
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
@@ -163,6 +164,4 @@ def write_certificate_data(data: dict[str, Any], path: str | os.PathLike[str]) -
     target = Path(path)
     if target.parent and not target.parent.exists():
         target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, target)
+    write_text_atomically(target, text)

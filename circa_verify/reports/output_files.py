@@ -7,17 +7,17 @@ existing file without ``--force``, a path that is one of the inputs, a
 permission) is then bad input, located where the path was given: at the
 plan's key (``certificate:``) with its line, or by the option that named it.
 Nothing the user wrote is written over: an input of the run is refused, and
-every file is written whole or not at all (a temporary file, then a rename).
+every file is written whole or not at all
+(:func:`~circa_verify.language.files.write_text_atomically`).
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Callable, Sequence
 
 from ..language.errors import InputError, SourceLocation
+from ..language.files import write_text_atomically
 
 __all__ = ["OutputPlace", "check_output", "refuse_inputs", "write_output"]
 
@@ -77,25 +77,6 @@ def check_output(path: str, *, force: bool = True, protect: Sequence[str] = (), 
                          hint=f"create it (mkdir -p {parent}), or choose another path")
 
 
-def _write_atomically(path: str, text: str) -> None:
-    target = Path(path)
-    parent = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=parent)
-    try:
-        # mkstemp makes the file private (0600): give it the mode a new file
-        # would have, or keep the mode of the file it replaces
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~umask)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_output(path: str, content: str | Callable[[str], None], place: OutputPlace, *, force: bool = True,
                  protect: Sequence[str] = (), keep_user_files: bool = False) -> None:
     """Write ``content`` (text, or a function that writes the file at the
@@ -106,7 +87,7 @@ def write_output(path: str, content: str | Callable[[str], None], place: OutputP
         if callable(content):
             content(path)
         else:
-            _write_atomically(path, content)
+            write_text_atomically(path, content)
     except InputError as problem:
         raise place.error(problem) from None
     except OSError as error:
