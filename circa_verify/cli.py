@@ -522,11 +522,11 @@ def _cmd_export(args, out: _Output) -> int:
     # export has no verdict to lose: its paths are checked before the work
     model_place = OutputPlace("-o")
     query_place = OutputPlace("-o", hint="the UPPAAL query file is written beside the model, as NAME.q")
-    query_path = str(Path(args.output).with_suffix(".q"))
     try:
         check_output(args.output, force=args.force, protect=inputs)
     except InputError as error:
         raise model_place.error(error) from None
+    query_path = str(Path(args.output).with_suffix(".q"))   # a file name: checked above
     if args.to == "uppaal":
         # the query goes beside the model: both paths are checked before either is written
         if os.path.abspath(query_path) == os.path.abspath(args.output):

@@ -149,3 +149,11 @@ def test_a_link_named_as_an_output_keeps_pointing_at_the_file_written(work, caps
     (work / "ok.yaml").write_text(VERIFIED)
     assert main([str(work / "ok.yaml"), "--no-cert", "-o", str(link)]) == 0
     assert link.is_symlink() and ": verified" in real.read_text()
+
+
+@pytest.mark.parametrize("path", ["", "/", "."])
+def test_an_export_to_a_path_that_names_no_file_is_bad_input(work, capsys, path):
+    for to in ("uppaal", "tchecker"):
+        assert main(["export", str(work / "emergency.yaml"), "--to", to, "-o", path, "--force"]) == 2
+        err = capsys.readouterr().err
+        assert "error: -o: " in err and "internal error" not in err

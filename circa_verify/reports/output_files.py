@@ -62,6 +62,8 @@ def check_output(path: str, *, force: bool = True, protect: Sequence[str] = (), 
     user wrote, not an existing file without ``force`` (nor, with
     ``keep_user_files``, an existing domain or plan file), in a folder that
     exists."""
+    if not path.strip():
+        raise InputError("the output path is empty", hint="name the file to write")
     target = Path(path)
     refuse_inputs(path, protect)
     if target.is_dir():
