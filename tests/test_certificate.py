@@ -54,7 +54,7 @@ def test_certificates_check_and_are_byte_identical(work, case, coarse):
     data = json.loads(first)
     assert data["files"]["plan"]["path"] == f"../{case}.yaml"
     assert data["files"]["domain"]["sha256"] == hashlib.sha256((work / data["files"]["domain"]["path"].replace("../", "")).read_bytes()).hexdigest()
-    assert data["engine"] == "latency" and data["format"] == "circa-verify certificate 1"
+    assert data["engine"] == "latency" and data["format"] == "circa-verify certificate 2"
     assert "seconds" not in first.decode()
 
 
@@ -122,6 +122,7 @@ def move_the_initial_node(data):
     for node in data["evidence"]["nodes"]:
         if node["initial"]:
             node["cubes"] = [{"emergency": ["nil"], "part-in-gripper": ["T"]}]
+            node["initial"] = False  # it holds no initial state now
 
 
 def misstate_a_response_bound(data):
@@ -130,8 +131,9 @@ def misstate_a_response_bound(data):
 
 #: (case, coarse, edit of the certificate, phrases the checker's message names)
 EDITED_EVIDENCE = [
-    pytest.param("emergency-tight", True, lower_the_first_lmin, ("preemption of emergency-failure", "is not <"),
-                 id="lowered-lmin-breaks-its-preemption-inequality"),
+    pytest.param("emergency-tight", True, lower_the_first_lmin,
+                 ("L_min(emergency-failure) at node 0 is 29999/1000", "definition over the stated arcs gives 30"),
+                 id="lowered-lmin-is-not-its-definition"),
     pytest.param("ghost-benign", False, raise_every_lmin, ("above dmin(burn-out)",),
                  id="raised-lmin-exceeds-its-definition"),
     pytest.param("ghost-benign", True, drop_the_first_arc, ("is not stated",), id="removed-arc-is-detected"),

@@ -185,8 +185,8 @@ def test_several_plans_in_json_make_one_array(work, capsys):
 
 
 @pytest.mark.parametrize("body", [
-    {"format": "circa-verify certificate 1", "files": {"domain": 5, "plan": "x"}},
-    {"format": "circa-verify certificate 1", "files": {"domain": {"path": []}, "plan": {}}},
+    {"format": "circa-verify certificate 2", "files": {"domain": 5, "plan": "x"}},
+    {"format": "circa-verify certificate 2", "files": {"domain": {"path": []}, "plan": {}}},
 ])
 def test_a_garbled_certificate_is_invalid_not_an_internal_error(work, capsys, body):
     cert = work / "garbled.cert.json"

@@ -32,7 +32,7 @@ from ..language.times import exact_text, time_text
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
 
 #: the certificate format this module writes and the checker reads
-FORMAT = "circa-verify certificate 1"
+FORMAT = "circa-verify certificate 2"
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:
@@ -74,7 +74,6 @@ def latency_evidence(graph: PlanGraph) -> dict[str, Any]:
         })
     return {
         "kind": "latency plan graph",
-        "finest": graph.finest,
         "features": [[name, list(values)] for name, values in graph.features],
         "nodes": nodes,
         "arcs": arcs,

@@ -47,7 +47,7 @@ from ..zones.certcheck import zone_certificate_summary
 
 __all__ = ["CheckResult", "check_certificate", "check_certificate_data"]
 
-FORMAT = "circa-verify certificate 1"
+FORMAT = "circa-verify certificate 2"
 
 
 @dataclass(frozen=True)
@@ -135,15 +135,43 @@ def check_certificate_data(data: dict[str, Any], base: Path) -> CheckResult:
     return CheckResult(True, message)
 
 
+def fields(entry: Any, where: str, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict[str, Any]:
+    """``entry`` as an object with exactly these fields (``optional`` may be
+    absent): a missing or an unknown field is named. A certificate that
+    ``check`` calls valid says nothing the checker has not recomputed."""
+    if not isinstance(entry, dict):
+        _fail(f"{where} is not an object")
+    missing = [name for name in required if name not in entry]
+    if missing:
+        _fail(f"{where} has no field '{missing[0]}'")
+    unknown = sorted(set(entry) - set(required) - set(optional))
+    if unknown:
+        _fail(f"{where} has the unknown field '{unknown[0]}'")
+    return entry
+
+
+def same(where: str, field: str, stated: Any, recomputed: Any, why: str = "") -> None:
+    """Fail unless a stated field is what the checker recomputes, naming both."""
+    if stated != recomputed:
+        _fail(f"{where}: `{field}` is {json.dumps(stated)} but {why or 'the checker recomputes'} "
+              f"{json.dumps(recomputed)}")
+
+
 def _check(data: dict[str, Any], base: Path) -> str:
     if data.get("format") != FORMAT:
         _fail(f"unknown certificate format {data.get('format')!r} (expected {FORMAT!r})")
+    fields(data, "the certificate", ("format", "tool", "tool_version", "engine", "files", "response_bounds", "evidence"),
+           ("synthesized",))
+    same("the certificate", "tool", data["tool"], "circa-verify", "the tool that writes certificates is")
+    if not isinstance(data["tool_version"], str):  # informational: which release wrote it
+        _fail("the certificate: `tool_version` is not a string")
     files = data.get("files")
     if not isinstance(files, dict) or "domain" not in files or "plan" not in files:
         _fail("the certificate names no domain and plan files")
+    fields(files, "`files`", ("domain", "plan"))
     paths = {}
     for role in ("domain", "plan"):
-        entry = files[role]
+        entry = fields(files[role], f"`files.{role}`", ("path", "sha256"))
         target = (base / entry["path"]).resolve()
         if not target.exists():
             _fail(f"stale: the {role} file {entry['path']} does not exist")
@@ -162,23 +190,36 @@ def _check(data: dict[str, Any], base: Path) -> str:
         synthesized = data.get("synthesized")
         if not isinstance(synthesized, dict):
             _fail("the plan has no controller, and the certificate carries no synthesized one")
+        fields(synthesized, "`synthesized`", ("controller", "schedule"))
         try:
             rebuilt = plan_from_data(dict(synthesized), plan.path, domain=plan.domain)
         except InputError as error:
             _fail(f"the synthesized controller in the certificate does not load: {error.message}")
         plan = Plan(path=plan.path, domain=plan.domain, rules=rebuilt.rules, schedule=rebuilt.schedule,
                     response=(), engine=plan.engine, certificate=plan.certificate, spans=plan.spans)
+    elif "synthesized" in data:
+        _fail("the certificate carries a synthesized controller (`synthesized`), but the plan has its own")
     engine = data.get("engine")
     if engine not in ("zone", "latency"):
         _fail(f"unknown engine {engine!r}")
     # the response bounds the certificate states are the plan's, for either engine
     responses = _responses(plan)
     stated = data.get("response_bounds", [])
+    if not isinstance(stated, list):
+        _fail("`response_bounds` is not a list")
     if len(stated) != len(responses):
         _fail(f"the certificate states {len(stated)} response bounds, the plan has {len(responses)} rules")
+    given = dict(plan.response)
     for i, (entry, value) in enumerate(zip(stated, responses)):
+        where = f"response bound {i}"
+        fields(entry, where, ("rule", "action", "R", "stated"))
         if _time(entry.get("R"), f"R of rule {i}") != value:
             _fail(f"response bound of rule {i}: the certificate says {entry.get('R')}, the plan gives {value}")
+        same(where, "rule", entry["rule"], i, "it is the bound of rule")
+        action = (plan.rules or ())[i].action
+        same(where, "action", entry["action"], action, "rule {i}'s action is".format(i=i))
+        same(where, "stated", entry["stated"], action in given,
+             "whether the plan states R for it (its `response` section) is")
     if engine == "zone":
         problem, summary = zone_certificate_summary(data, plan)
         if problem is not None:
@@ -187,26 +228,93 @@ def _check(data: dict[str, Any], base: Path) -> str:
     return _check_plan_graph(plan, data.get("evidence") or {}, responses)
 
 
+def _dwell(plan: Plan, world: World, states: list[tuple[int, ...]], rule: int | None, ghost: int | None,
+           responses: list[Fraction]) -> tuple[Fraction | None, str]:
+    """``D_max`` of a node and its source (SEMANTICS.md section 4), re-derived:
+    the least of the rule's ``R``, each reliable's ``dmax`` where it is
+    necessarily enabled (domain order) and the pending ghost's ``R``; a tie
+    names the first, as the writer does."""
+    rules = plan.rules or ()
+    candidates: list[tuple[Fraction, str]] = []
+    if rule is not None:
+        candidates.append((responses[rule], f"R({rules[rule].action})"))
+    for r in plan.domain.transitions:
+        if r.kind is Kind.RELIABLE and r.max_delay is not None and all(world.enabled(r, s) for s in states):
+            candidates.append((r.max_delay, f"dmax({r.name})"))
+    if ghost is not None:
+        candidates.append((responses[ghost], f"R({rules[ghost].action}) of the pending ghost"))
+    best: tuple[Fraction, str] | None = None
+    for candidate in candidates:
+        if best is None or candidate[0] < best[0]:
+            best = candidate
+    return (None, "D_max (no rule applies)") if best is None else best
+
+
+def _lmin_by_definition(dmin: Fraction, enabled: list[int], preds: dict[int, set[int]],
+                        dwell: list[Fraction | None]) -> dict[int, Fraction]:
+    """``L_min(t, n)`` over the stated arcs (SEMANTICS.md section 4), re-derived:
+    ``W(n) = D_max(n) + max W(p)`` over the enabling predecessors ``p``
+    (infinite on a cycle, downstream of one, or from an infinite dwell), and
+    ``L_min(n)`` is ``dmin`` without predecessors, else
+    ``max(0, dmin - max W(p))`` (0 if some ``W(p)`` is infinite)."""
+    succs: dict[int, list[int]] = {n: [] for n in enabled}
+    waiting = {n: len(preds[n]) for n in enabled}
+    for n in enabled:
+        for p in preds[n]:
+            succs[p].append(n)
+    order = [n for n in enabled if waiting[n] == 0]
+    for n in order:  # Kahn: what is never reached lies on or after a cycle
+        for m in succs[n]:
+            waiting[m] -= 1
+            if waiting[m] == 0:
+                order.append(m)
+    weight: dict[int, Fraction | None] = {n: None for n in enabled}
+    for n in order:
+        below = [weight[p] for p in preds[n]]
+        d = dwell[n]
+        weight[n] = None if d is None or any(w is None for w in below) else d + max(below, default=Fraction(0))  # type: ignore[type-var]
+    result = {}
+    for n in enabled:
+        below = [weight[p] for p in preds[n]]
+        if not below:
+            result[n] = dmin
+        elif any(w is None for w in below):
+            result[n] = Fraction(0)
+        else:
+            result[n] = max(Fraction(0), dmin - max(below))  # type: ignore[type-var]
+    return result
+
+
 def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Fraction]) -> str:
     domain = plan.domain
     world = World(domain, plan.rules)
+    fields(evidence, "the evidence", ("kind", "features", "nodes", "arcs", "bounds"))
+    same("the evidence", "kind", evidence["kind"], "latency plan graph", "a latency certificate's evidence is")
     features = [[f.name, list(f.values)] for f in domain.features]
     if evidence.get("features") != features:
         _fail("the certificate's features are not the domain's")
     nodes = evidence.get("nodes", [])
     arcs = evidence.get("arcs", [])
     bounds = evidence.get("bounds", [])
+    for name, value in (("nodes", nodes), ("arcs", arcs), ("bounds", bounds)):
+        if not isinstance(value, list):
+            _fail(f"the evidence's `{name}` is not a list")
     rules = plan.rules or ()
     owner: dict[tuple[tuple[int, ...], int | None], int] = {}
     members: list[list[tuple[int, ...]]] = []
     for k, node in enumerate(nodes):
+        fields(node, f"node {k}", ("id", "cubes", "rule", "ghost", "dmax", "dmax_source", "initial"))
         if node.get("id") != k:
             _fail(f"node {k} has id {node.get('id')}")
         ghost = node.get("ghost")
         if ghost is not None and not (isinstance(ghost, int) and 0 <= ghost < len(rules)):
             _fail(f"node {k}: no rule {ghost} for its ghost")
         states: list[tuple[int, ...]] = []
-        for cube in node.get("cubes", []):
+        if not isinstance(node["cubes"], list):
+            _fail(f"node {k}: `cubes` is not a list")
+        for cube in node["cubes"]:
+            if not isinstance(cube, dict):
+                _fail(f"node {k}: a cube is not an object")
             choices = []
             for f in domain.features:
                 values = cube.get(f.name, list(f.values))
@@ -228,7 +336,7 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
         members.append(states)
     # rule, ambiguity, dwell
     dwell: list[Fraction | None] = []
-    reliables = [t for t in domain.transitions if t.kind is Kind.RELIABLE]
+    initial_states = set(world.initial_states())
     for k, node in enumerate(nodes):
         for s in members[k]:
             if world.rule_of(s) != node.get("rule"):
@@ -237,44 +345,53 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
             if world.ambiguity(s) is not None:
                 a, b = world.ambiguity(s)  # type: ignore[misc]
                 _fail(f"node {k} holds an ambiguous state ({world.describe(s)}: rules {a} and {b})")
-        values: list[Fraction] = []
-        if node.get("rule") is not None:
-            values.append(responses[node["rule"]])
-        for r in reliables:
-            if r.max_delay is not None and all(world.enabled(r, s) for s in members[k]):
-                values.append(r.max_delay)
-        if node.get("ghost") is not None:
-            values.append(responses[node["ghost"]])
-        d = min(values) if values else None
+        d, source = _dwell(plan, world, members[k], node.get("rule"), node.get("ghost"), responses)
         if _time(node.get("dmax"), f"D_max of node {k}") != d:
             _fail(f"node {k}: the certificate says D_max = {node.get('dmax')}, the definition gives "
                   f"{'inf' if d is None else d}")
+        same(f"node {k}", "dmax_source", node["dmax_source"], source, "D_max comes from")
+        initial = node.get("ghost") is None and any(s in initial_states for s in members[k])
+        if node["initial"] is not initial:
+            _fail(f"node {k}: `initial` is {json.dumps(node['initial'])} but the node holds "
+                  f"{'an' if initial else 'no'} initial state")
         dwell.append(d)
     # initial states
-    for s in world.initial_states():
+    for s in sorted(initial_states):
         if (s, None) not in owner:
             _fail(f"initial state {world.describe(s)} is in no node")
     # arcs
-    stated_arcs: set[tuple[int, str, str, int]] = set()
-    for a in arcs:
+    stated_arcs: dict[tuple[int, str, str, int], str] = {}
+    for number, a in enumerate(arcs):
+        fields(a, f"arc {number}", ("source", "target", "transition", "kind", "why"))
         if a.get("target") is None:
             _fail(f"arc {a.get('transition')} from node {a.get('source')} goes to FAILURE")
         for end in ("source", "target"):
             if not (isinstance(a.get(end), int) and 0 <= a[end] < len(nodes)):
                 _fail(f"arc {a.get('transition')}: no node {a.get(end)}")
-        stated_arcs.add((a["source"], a["transition"], a["kind"], a["target"]))
-    # bounds: stated L_min and preemption per (t, node)
+        key = (a["source"], a["transition"], a["kind"], a["target"])
+        if key in stated_arcs:
+            _fail(f"arc {number}: the arc {a['transition']} ({a['kind']}) from node {a['source']} to node "
+                  f"{a['target']} is stated twice")
+        stated_arcs[key] = a["why"]
+    # bounds: stated L_min and preemption per (t, node), one per possibly enabled timed transition
     timed = [t for t in domain.transitions if not t.volitional and t.dmin > 0]
+    possibly = {(t.name, k): any(world.enabled(t, s) for s in members[k]) for t in timed for k in range(len(nodes))}
     lmin: dict[tuple[str, int], Fraction] = {}
-    preempted: dict[tuple[str, int], bool] = {}
-    for b in bounds:
+    for number, b in enumerate(bounds):
+        fields(b, f"bound {number}", ("transition", "node", "lmin", "dmax", "preempted", "inequality"))
         key = (b.get("transition"), b.get("node"))
+        if key not in possibly:
+            _fail(f"bound {number}: L_min({key[0]}) at node {key[1]} is stated, but there is no such timed "
+                  f"transition or node")
+        if not possibly[key]:
+            _fail(f"bound {number}: L_min({key[0]}) at node {key[1]} is stated, but {key[0]} is enabled in no "
+                  f"state of node {key[1]}")
+        if key in lmin:
+            _fail(f"bound {number}: L_min({key[0]}) at node {key[1]} is stated twice")
         value = _time(b.get("lmin"), f"L_min({key[0]}) at node {key[1]}")
         if value is None:
             _fail(f"L_min({key[0]}) at node {key[1]} is infinite")
         lmin[key] = value  # type: ignore[assignment]
-        preempted[key] = bool(b.get("preempted"))
-    possibly = {(t.name, k): any(world.enabled(t, s) for s in members[k]) for t in timed for k in range(len(nodes))}
     for t in timed:
         for k in range(len(nodes)):
             if possibly[(t.name, k)] and (t.name, k) not in lmin:
@@ -294,11 +411,36 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
             if lmin[(t.name, target)] > allowed:
                 _fail(f"L_min({t.name}) at node {target} is {lmin[(t.name, target)]}, but the arc "
                       f"{label} from node {source} allows at most {allowed}")
-    for (name, k), flag in preempted.items():
-        if flag and not (dwell[k] is not None and dwell[k] < lmin[(name, k)]):
+    for t in timed:
+        enabled = [k for k in range(len(nodes)) if possibly[(t.name, k)]]
+        preds: dict[int, set[int]] = {k: set() for k in enabled}
+        for source, label, kind, target in stated_arcs:
+            if possibly[(t.name, source)] and possibly[(t.name, target)] and not (label == t.name and kind == t.kind.value):
+                preds[target].add(source)
+        for k, value in _lmin_by_definition(t.dmin, enabled, preds, dwell).items():
+            if lmin[(t.name, k)] != value:
+                _fail(f"L_min({t.name}) at node {k} is {lmin[(t.name, k)]}, but its definition over the stated "
+                      f"arcs gives {value}")
+    preempted: dict[tuple[str, int], bool] = {}
+    for number, b in enumerate(bounds):
+        name, k = b["transition"], b["node"]
+        d, value = dwell[k], lmin[(name, k)]
+        where = f"bound {number} (L_min({name}) at node {k})"
+        if _time(b["dmax"], f"D_max of {where}") != d:
+            same(where, "dmax", b["dmax"], None if d is None else str(d), f"node {k}'s D_max is")
+        flag = d is not None and d < value
+        if b["preempted"] is True and not flag:
             _fail(f"preemption of {name} at node {k} is false: D_max = "
-                  f"{'inf' if dwell[k] is None else dwell[k]} is not < L_min = {lmin[(name, k)]}")
-    # every arc's image is covered
+                  f"{'inf' if d is None else d} is not < L_min = {value}")
+        same(where, "preempted", b["preempted"], flag, f"D_max = {'inf' if d is None else d} < L_min = {value} is")
+        relation = "<" if flag else ">="
+        same(where, "inequality", b["inequality"], f"D_max = {'inf' if d is None else d} {relation} L_min = {value}",
+             "the inequality of its D_max and L_min is")
+        preempted[(name, k)] = flag
+
+    # every arc's image is covered, and every stated arc is one
+    needed: dict[tuple[int, str, str, int], str] = {}
+
     def need(source: int, label: str, kind: str, succ: tuple[int, ...], ghost: int | None, why: str) -> None:
         target = owner.get((succ, ghost))
         if target is None:
@@ -306,6 +448,7 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
                   f"{'' if ghost is None else f' (ghost {ghost})'}, which is in no node ({why})")
         if (source, label, kind, target) not in stated_arcs:
             _fail(f"the arc {label} from node {source} to node {target} is not stated")
+        needed[(source, label, kind, target)] = "ghost-created" if why == "a pending ghost" else ""
 
     for k, node in enumerate(nodes):
         ghost = node.get("ghost")
@@ -337,5 +480,13 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
                 if succ is None:
                     _fail(f"{action.name} goes to FAILURE from node {k}")
                 need(k, action.name, kind, succ, None, kind)
+    for number, a in enumerate(arcs):
+        key = (a["source"], a["transition"], a["kind"], a["target"])
+        if key not in needed:
+            _fail(f"arc {number}: {a['transition']} ({a['kind']}) from node {a['source']} to node {a['target']} "
+                  f"is stated, but no state of node {a['source']} takes it there")
+        if a["why"] != needed[key]:
+            _fail(f"arc {number}: `why` is {json.dumps(a['why'])} but the checker recomputes {json.dumps(needed[key])} "
+                  f"(\"ghost-created\": the arc leaves rule {nodes[a['target']].get('ghost')}'s action pending)")
     return (f"{len(nodes)} nodes, {len(stated_arcs)} arcs, {sum(preempted.values())} preemption "
             f"inequalities and {len(lmin)} L_min bounds checked")
