@@ -35,6 +35,8 @@ from .reference import invariant_bounds, logical_clocks, successors
 __all__ = ["check_zone_certificate", "zone_certificate_summary", "FORMAT"]
 
 FORMAT = "circa-verify zone invariant 1"
+#: the semantics a zone invariant is stated over
+SEMANTICS = "SEMANTICS.md section 3"
 
 
 class _Invalid(Exception):
@@ -49,7 +51,22 @@ def _evidence(cert: Any) -> dict:
     evidence = cert.get("evidence", cert)
     if not isinstance(evidence, dict) or evidence.get("format") != FORMAT:
         raise _Invalid(f"the evidence is not a zone invariant (format {FORMAT!r})")
+    _fields(evidence, "the evidence", ("format", "semantics", "clocks", "response", "symbolic_states"))
+    if evidence["semantics"] != SEMANTICS:
+        raise _Invalid(f"the evidence: `semantics` is {evidence['semantics']!r}, but a zone invariant is over "
+                       f"{SEMANTICS!r}")
     return evidence
+
+
+def _fields(entry: dict, where: str, names: tuple[str, ...]) -> None:
+    """Exactly these fields: a missing or unknown one is named (a valid
+    certificate says nothing the checker has not recomputed)."""
+    missing = [name for name in names if name not in entry]
+    if missing:
+        raise _Invalid(f"{where} has no field '{missing[0]}'")
+    unknown = sorted(set(entry) - set(names))
+    if unknown:
+        raise _Invalid(f"{where} has the unknown field '{unknown[0]}'")
 
 
 def _time(text: Any, where: str) -> Fraction:
@@ -93,12 +110,13 @@ def _check(cert: dict, plan: Plan) -> dict[str, int]:
     if evidence.get("clocks") != clocks:
         raise _Invalid(f"the certificate's clocks {evidence.get('clocks')} are not the plan's {clocks}")
     stated_response = evidence.get("response")
-    if not (stated_response is None or isinstance(stated_response, list)):
+    if not isinstance(stated_response, list):
         raise _Invalid(f"the stated response bounds {stated_response!r} are not a list")
-    if stated_response is not None and [_time(r, "response") for r in stated_response] != list(response):
+    if [_time(r, "response") for r in stated_response] != list(response):
         raise _Invalid(f"stale: the certificate assumes R = {stated_response}, the plan gives "
                        f"{[str(r) for r in response]}")
     index = {"0": 0} | {name: k + 1 for k, name in enumerate(clocks)}
+    names = ["0"] + list(clocks)
     n = len(clocks)
     rules = len(plan.rules)
     states = evidence.get("symbolic_states")
@@ -109,6 +127,7 @@ def _check(cert: dict, plan: Plan) -> dict[str, int]:
         where = f"symbolic state {number}"
         if not isinstance(entry, dict):
             raise _Invalid(f"{where} is not an object")
+        _fields(entry, where, ("state", "ghost", "zone"))
         assignment = entry.get("state")
         if not isinstance(assignment, dict) or set(assignment) != set(world.names):
             raise _Invalid(f"{where}: the state must assign every feature ({', '.join(world.names)})")
@@ -134,7 +153,21 @@ def _check(cert: dict, plan: Plan) -> dict[str, int]:
         zone = QZone.from_constraints(n, constraints)
         if zone.is_empty():
             raise _Invalid(f"{where}: the zone is empty")
-        stated.setdefault((state, ghost), []).append(zone)
+        # the rows are the zone's canonical bounds, as the writer states them
+        # (every finite bound of the closed zone, clock >= 0 implicit): a
+        # number that is not the tight bound is false
+        canonical = [[names[i], names[j], "<" if strict else "<=", str(value)] for i, j, value, strict in zone.entries()
+                     if not (i == 0 and value == 0 and not strict)]
+        if rows != canonical:
+            wrong = next((row for row in rows if row not in canonical), None)
+            if wrong is not None:
+                raise _Invalid(f"{where}: the zone's bound {wrong} is not a tight bound of the zone its rows state")
+            lacking = next(row for row in canonical if row not in rows)
+            raise _Invalid(f"{where}: the zone's bounds leave out {lacking}, a tight bound of the zone they state")
+        key = (state, ghost)
+        if any(other.includes(zone) and zone.includes(other) for other in stated.get(key, ())):
+            raise _Invalid(f"{where}: the same zone of {world.describe(state)} is stated twice")
+        stated.setdefault(key, []).append(zone)
 
     def covered(key, zone: QZone) -> bool:
         return any(candidate.includes(zone) for candidate in stated.get(key, ()))
