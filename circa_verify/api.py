@@ -561,8 +561,8 @@ def _is_counterexample(data: Any) -> bool:
 
 def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, folder: Path) -> tuple[bool, str]:
     """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
+    from .certify.counterexample import check_counterexample_data  # deferred: startup time
     from .language.trace_json import trace_from_data  # deferred: startup time
-    from .zones.replay import replay_run  # deferred: startup time
 
     if plan is None:
         named = data.get("plan")
@@ -574,8 +574,7 @@ def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, f
             raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
     loaded = load_plan(plan)
     trace = trace_from_data(data)
-    if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
-        raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
+    if trace.engine != "zone":
+        raise InputError(f"{path} is a {trace.engine} counterexample: check replays zone counterexamples only",
                          hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
-    result = replay_run(loaded, trace)
-    return result.ok and result.reaches_failure, result.message
+    return check_counterexample_data(data, loaded, trace)

@@ -22,9 +22,9 @@ from ..language.model import Plan
 from ..results import Trace
 from ..language.times import format_time
 from ..semantics.world import World
-from .reference import invariant_bounds, logical_clocks, successors
+from .reference import Step, invariant_bounds, logical_clocks, successors
 
-__all__ = ["ReplayResult", "replay_run"]
+__all__ = ["ReplayResult", "TakenEdge", "replay_run"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,19 @@ class ReplayResult:
     reaches_failure: bool
     ambiguous: bool = False
     elapsed: Fraction = Fraction(0)
+    #: per step replayed: the edge taken, where from, and the clocks just before it
+    taken: tuple[TakenEdge, ...] = ()
+
+
+@dataclass(frozen=True)
+class TakenEdge:
+    """One replayed step: the section 3 edge, its source ``(state, ghost)``
+    and the clock valuation just before the edge (after the delay)."""
+
+    edge: Step
+    state: tuple[int, ...]
+    ghost: int | None
+    clocks: dict[str, Fraction]
 
 
 def _bad(message: str) -> ReplayResult:
@@ -59,6 +72,7 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
     clocks = {name: Fraction(0) for name in logical_clocks(plan.domain, bool(plan.rules))}
     ghost: int | None = None
     now = Fraction(0)
+    taken: list[TakenEdge] = []
     if world.ambiguity(state) is not None:
         if trace.steps:
             return _bad("the run continues from an ambiguous initial state")
@@ -103,6 +117,7 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
             name, low = chosen.guard
             if clocks[name] < low:
                 return _bad(f"{where}: guard {name} >= {format_time(low)} fails ({name} = {format_time(clocks[name])})")
+        taken.append(TakenEdge(chosen, state, ghost, dict(clocks)))
         if chosen.copy_z:
             clocks["z"] = clocks["y"]
         for name in chosen.resets:
@@ -117,9 +132,9 @@ def replay_run(plan: Plan, trace: Trace) -> ReplayResult:
                 if number != len(trace.steps):
                     return _bad(f"{where}: the run continues from an ambiguous state")
                 return ReplayResult(True, f"reaches the ambiguous state {world.describe(state)} at {format_time(now)}",
-                                    True, True, now)
+                                    True, True, now, tuple(taken))
     if state is None:
-        return ReplayResult(True, f"reaches FAILURE at {format_time(now)}", True, False, now)
+        return ReplayResult(True, f"reaches FAILURE at {format_time(now)}", True, False, now, tuple(taken))
     return ReplayResult(True, f"a run of {len(trace.steps)} steps that stays safe ({format_time(now)})", False, False, now)
 
 
