@@ -191,6 +191,10 @@ def _check(data: dict[str, Any], base: Path) -> str:
         if not isinstance(synthesized, dict):
             _fail("the plan has no controller, and the certificate carries no synthesized one")
         fields(synthesized, "`synthesized`", ("controller", "schedule"))
+        for i, rule in enumerate(synthesized["controller"] if isinstance(synthesized["controller"], list) else ()):
+            cubes = rule.get("when") if isinstance(rule, dict) else None
+            if isinstance(cubes, list) and any(cube in cubes[:k] for k, cube in enumerate(cubes)):
+                _fail(f"`synthesized`: rule {i} states the same `when` cube twice")
         try:
             rebuilt = plan_from_data(dict(synthesized), plan.path, domain=plan.domain)
         except InputError as error:

@@ -25,7 +25,7 @@ the replay recomputes:
 
 The notes and the reason's message are sentences; they are rebuilt here
 from the replayed facts, on purpose a second copy of
-:mod:`circa_verify.zones.trace`'s (``tests/test_counterexample_check.py``
+:mod:`circa_verify.zones.trace`'s (``tests/test_check_mutations.py``
 holds the two together on every zone counterexample of the test cases).
 No field outside the format is allowed.
 """

@@ -12,6 +12,16 @@ inductive invariant, hence a proof of safety, iff
 3. no stated state, and no non-empty successor, is at FAILURE or at an
    ambiguous state.
 
+Every field is checked: the evidence carries exactly ``format``,
+``semantics`` (section 3), ``clocks`` and ``response`` (the plan's), and
+``symbolic_states``, each exactly ``state`` (every feature), ``ghost`` and
+``zone``, whose rows must be the zone's canonical bounds (every finite bound
+of the closed zone, each once, ``clock >= 0`` left implicit), each zone
+stated once. What the zones claim is the three conditions above, nothing
+more: the engine stores extrapolated zones, larger than the exact reachable
+ones, so a zone that is larger still but keeps the set inductive and safe
+is a true statement (``tests/test_check_mutations.py`` tightens bounds).
+
 This module shares no code with the engine's search or with
 :mod:`circa_verify.semantics.closedloop`: edges come from :mod:`.reference` (the
 deliberate second copy of section 3, tested against the one home in
@@ -159,6 +169,9 @@ def _check(cert: dict, plan: Plan) -> dict[str, int]:
         canonical = [[names[i], names[j], "<" if strict else "<=", str(value)] for i, j, value, strict in zone.entries()
                      if not (i == 0 and value == 0 and not strict)]
         if rows != canonical:
+            twice = next((row for k, row in enumerate(rows) if row in rows[:k]), None)
+            if twice is not None:
+                raise _Invalid(f"{where}: the zone's bound {twice} is stated twice")
             wrong = next((row for row in rows if row not in canonical), None)
             if wrong is not None:
                 raise _Invalid(f"{where}: the zone's bound {wrong} is not a tight bound of the zone its rows state")
