@@ -496,7 +496,10 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
                       base: PathLike | None = None) -> CertificateCheck:
     """Re-check a certificate against the files it names, without search
     (SEMANTICS.md section 5); a zone counterexample (``--engine zone --format
-    json``) is replayed against the exact semantics instead.
+    json``) is replayed against the exact semantics instead. Valid means
+    that nothing in the file is false: every field is what the checker
+    recomputes (:mod:`circa_verify.certify.checker`,
+    :mod:`circa_verify.certify.counterexample`).
 
     Parameters
     ----------

@@ -12,6 +12,22 @@ inequality true. It calls none of the verifier's search or bound code, so a
 bug there cannot vouch for itself. Zone-engine certificates go to
 :func:`circa_verify.zones.certcheck.check_zone_certificate`.
 
+**Nothing false is valid** (INTERFACE.md section 4). Every field is either
+recomputed and compared, the message naming the field and both values, or
+informational: ``tool_version`` alone. An unknown or missing field is named.
+The envelope: ``format``, ``tool``, ``engine``, ``files`` (paths and
+sha256), each response bound's ``rule``, ``action``, ``R`` and ``stated``,
+and ``synthesized`` only for a plan without a controller. The plan graph:
+its ``kind`` and ``features``; per node ``id``, ``cubes``, ``rule``,
+``ghost``, ``dmax``, ``dmax_source`` and ``initial`` (it holds an initial
+state); the arcs stated are exactly the arcs the nodes' states take, each
+once, with its ``why`` (``ghost-created`` into a pending ghost); one bound
+per timed transition possibly enabled at a node, whose ``lmin`` is its
+definition over the stated arcs (``W`` along enabling predecessors), whose
+``dmax`` is the node's, and whose ``preempted`` and ``inequality`` text
+are the test ``D_max < L_min``. (Format 2 dropped format 1's ``finest``,
+how the engine built the graph, which no local condition can confirm.)
+
 **A deliberate second copy.** Every definition of SEMANTICS.md sections 2
 and 4 has one home, :mod:`circa_verify.semantics.definitions` (``R`` in
 :mod:`circa_verify.semantics.bounds`), which the latency engine and the
@@ -23,7 +39,8 @@ certificate must not be checked by the code that made it. The two copies
 are held together by ``tests/test_semantics_core.py``, which checks on
 random plans that this module computes the core's ``R`` and ``D_max`` at
 every node of the finest plan graph (a wrong one is rejected, naming the
-core's value) and accepts exactly the core's ``L_min`` (none larger); a
+core's value) and accepts exactly the core's ``L_min`` (none larger, and,
+by ``tests/test_check_mutations.py``, none smaller); a
 change to the semantics is made in the core and here, and that test fails
 until both agree.
 """
@@ -45,7 +62,7 @@ from ..language.times import parse_exact_text
 from ..semantics.world import World
 from ..zones.certcheck import zone_certificate_summary
 
-__all__ = ["CheckResult", "check_certificate", "check_certificate_data"]
+__all__ = ["CheckResult", "check_certificate", "check_certificate_data", "fields", "same"]
 
 FORMAT = "circa-verify certificate 2"
 
