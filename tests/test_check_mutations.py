@@ -87,6 +87,8 @@ def _mutants(value: Any, path: tuple) -> Iterator[tuple[str, Any]]:
         yield "flipped", not value
     elif isinstance(value, int):
         yield "plus one", value + 1
+        if value in (0, 1):
+            yield "a boolean", bool(value)  # JSON true is not the index 1
     elif isinstance(value, str):
         later = _time_plus(value)
         if later is not None:

@@ -18,6 +18,7 @@ from circa_verify.language.plan import load_plan
 from circa_verify.results import Trace, TraceStep, Verdict
 from circa_verify.zones.certcheck import check_zone_certificate
 from circa_verify.zones.engine import verify_zone
+from circa_verify.zones.qdbm import QZone
 from circa_verify.zones.replay import replay_run
 
 from casebook import CASES, LATENCY, WHY, ZONE, verified_by, violated_in
@@ -167,9 +168,15 @@ def test_every_missing_symbolic_state_is_caught(name):
 def test_a_shrunk_zone_is_caught():
     plan, evidence = _evidence("handover-one-rule.yaml")
     tampered = copy.deepcopy(evidence)
+    names = ["0"] + tampered["clocks"]
     for entry in tampered["symbolic_states"]:
         if entry["state"]["alarm"] == "T":
             entry["zone"].append(["y", "0", "<=", "5"])  # y may in truth reach 6 s
+            # restated in canonical form (every bound tight), as a certificate must state a zone
+            zone = QZone.from_constraints(len(names) - 1, [(names.index(a), names.index(b), Fraction(c), op == "<")
+                                                           for a, b, op, c in entry["zone"]])
+            entry["zone"] = [[names[i], names[j], "<" if strict else "<=", str(c)] for i, j, c, strict in zone.entries()
+                             if not (i == 0 and c == 0 and not strict)]
     problem = check_zone_certificate({"evidence": tampered}, plan)
     assert problem is not None and "leaves the stated zones" in problem
 

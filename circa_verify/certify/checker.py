@@ -167,9 +167,14 @@ def fields(entry: Any, where: str, required: tuple[str, ...], optional: tuple[st
     return entry
 
 
+def _json_equal(a: Any, b: Any) -> bool:
+    """Equal as JSON: ``true`` is not ``1``, ``1.0`` is not ``1``."""
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
 def same(where: str, field: str, stated: Any, recomputed: Any, why: str = "") -> None:
     """Fail unless a stated field is what the checker recomputes, naming both."""
-    if stated != recomputed:
+    if not _json_equal(stated, recomputed):
         _fail(f"{where}: `{field}` is {json.dumps(stated)} but {why or 'the checker recomputes'} "
               f"{json.dumps(recomputed)}")
 
@@ -325,11 +330,13 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
     members: list[list[tuple[int, ...]]] = []
     for k, node in enumerate(nodes):
         fields(node, f"node {k}", ("id", "cubes", "rule", "ghost", "dmax", "dmax_source", "initial"))
-        if node.get("id") != k:
+        if not _json_equal(node.get("id"), k):
             _fail(f"node {k} has id {node.get('id')}")
         ghost = node.get("ghost")
-        if ghost is not None and not (isinstance(ghost, int) and 0 <= ghost < len(rules)):
+        if ghost is not None and not (isinstance(ghost, int) and not isinstance(ghost, bool) and 0 <= ghost < len(rules)):
             _fail(f"node {k}: no rule {ghost} for its ghost")
+        if node["rule"] is not None and (isinstance(node["rule"], bool) or not isinstance(node["rule"], int)):
+            _fail(f"node {k}: `rule` {json.dumps(node['rule'])} is not a rule index")
         states: list[tuple[int, ...]] = []
         if not isinstance(node["cubes"], list):
             _fail(f"node {k}: `cubes` is not a list")
@@ -387,7 +394,7 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
         if a.get("target") is None:
             _fail(f"arc {a.get('transition')} from node {a.get('source')} goes to FAILURE")
         for end in ("source", "target"):
-            if not (isinstance(a.get(end), int) and 0 <= a[end] < len(nodes)):
+            if not (isinstance(a.get(end), int) and not isinstance(a.get(end), bool) and 0 <= a[end] < len(nodes)):
                 _fail(f"arc {a.get('transition')}: no node {a.get(end)}")
         key = (a["source"], a["transition"], a["kind"], a["target"])
         if key in stated_arcs:
@@ -401,7 +408,7 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
     for number, b in enumerate(bounds):
         fields(b, f"bound {number}", ("transition", "node", "lmin", "dmax", "preempted", "inequality"))
         key = (b.get("transition"), b.get("node"))
-        if key not in possibly:
+        if isinstance(key[1], bool) or key not in possibly:
             _fail(f"bound {number}: L_min({key[0]}) at node {key[1]} is stated, but there is no such timed "
                   f"transition or node")
         if not possibly[key]:

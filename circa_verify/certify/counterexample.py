@@ -89,6 +89,7 @@ def _check(data: dict[str, Any], plan: Plan, trace) -> str:
         _fail(f"the trace: `initial` {'names the unknown feature ' + repr(extra[0]) if extra else 'leaves out a feature'}"
               f" (a state assigns each of {', '.join(world.names)})")
     state = world.encode(initial)
+    same("the trace", "initial", initial, world.decode(state), "the initial state is")
     same("the trace", "initial_rule", body["initial_rule"], world.rule_of(state), "the rule of the initial state is")
     steps = body["steps"]
     for number, (item, taken) in enumerate(zip(steps, result.taken), start=1):
@@ -125,6 +126,7 @@ def _check_step(world: World, response, number: int, item: Any, taken: TakenEdge
         _fail(f"{where}: `state` does not assign each feature once ({', '.join(world.names)})")
     before = world.decode(taken.state)
     after = None if edge.target is None else world.decode(edge.target)
+    same(where, "state", item["state"], after, "the state it reaches is")
     changed = [] if after is None else [{"feature": f, "from": before[f], "to": after[f]}
                                         for f in world.names if before[f] != after[f]]
     same(where, "changed", item["changed"], changed, "the features that change are")
