@@ -287,7 +287,7 @@ def test_a_cleared_failure_flag_is_rejected(work, capsys):
     trace = _zone_counterexample(work, capsys, "fig2")
     code, message = _check_edited(work, capsys, trace, lambda d: d["trace"]["steps"][-1].update(failure=False),
                                   work / "fig2.yaml")
-    assert code == 1 and "INVALID counterexample" in message and "`failure` is false" in message, message
+    assert code == 1 and "INVALID counterexample" in message and "`failure` is false but the step reaches FAILURE" in message, message
 
 
 def test_a_counterexample_that_says_verified_is_rejected(work, capsys):

@@ -32,6 +32,7 @@ No field outside the format is allowed.
 
 from __future__ import annotations
 
+import json
 from fractions import Fraction
 from typing import Any
 
@@ -120,8 +121,9 @@ def _check_step(world: World, response, number: int, item: Any, taken: TakenEdge
         dmin, dmax = t.dmin, t.dmax
     same(where, "dmin", item["dmin"], exact_text(dmin), f"dmin of {edge.transition} is")
     same(where, "dmax", item["dmax"], exact_text(dmax), f"dmax of {edge.transition} is")
-    same(where, "failure", item["failure"], edge.target is None,
-         "whether the step reaches FAILURE (its `state` is null) is")
+    if item["failure"] is not (edge.target is None):
+        _fail(f"{where}: `failure` is {json.dumps(item['failure'])} but the step reaches "
+              f"{'FAILURE' if edge.target is None else 'a state, not FAILURE'}")
     if item["state"] is not None and set(item["state"]) != set(world.names):
         _fail(f"{where}: `state` does not assign each feature once ({', '.join(world.names)})")
     before = world.decode(taken.state)
