@@ -497,7 +497,10 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
                       base: PathLike | None = None) -> CertificateCheck:
     """Re-check a certificate against the files it names, without search
     (SEMANTICS.md section 5); a zone counterexample (``--engine zone --format
-    json``) is replayed against the exact semantics instead.
+    json``) is replayed against the exact semantics instead. Valid means
+    that nothing in the file is false: every field is what the checker
+    recomputes (:mod:`circa_verify.certify.checker`,
+    :mod:`circa_verify.certify.counterexample`).
 
     Parameters
     ----------
@@ -559,8 +562,8 @@ def _is_counterexample(data: Any) -> bool:
 
 def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, folder: Path) -> tuple[bool, str]:
     """Replay a zone counterexample against SEMANTICS.md section 3: (valid, what was found)."""
+    from .certify.counterexample import check_counterexample_data  # deferred: startup time
     from .language.trace_json import trace_from_data  # deferred: startup time
-    from .zones.replay import replay_run  # deferred: startup time
 
     if plan is None:
         named = data.get("plan")
@@ -572,8 +575,7 @@ def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, f
             raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
     loaded = load_plan(plan)
     trace = trace_from_data(data, path)
-    if trace.engine != "zone" and not all(step.delay is not None for step in trace.steps):
-        raise InputError(f"{path} is a {trace.engine} counterexample: only timed (zone) runs replay",
+    if trace.engine != "zone":
+        raise InputError(f"{path} is a {trace.engine} counterexample: check replays zone counterexamples only",
                          hint="write one with: circa-verify PLAN.yaml --engine zone --format json")
-    result = replay_run(loaded, trace)
-    return result.ok and result.reaches_failure, result.message
+    return check_counterexample_data(data, loaded, trace)
