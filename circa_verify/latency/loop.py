@@ -31,6 +31,11 @@ GHOST = "@ghost"
 Set = Any
 
 
+#: the kind of an action's arcs out of nodes where it acts either as the
+#: rule that applies or as a pending ghost (when the two need not be told apart)
+ACTION_OR_GHOST = "action or ghost"
+
+
 def ghost_value(rule: int | None) -> str:
     return "none" if rule is None else str(rule)
 
@@ -84,13 +89,19 @@ class Loop:
             current = sp.intersect(self.none, self.union_of(self.region[i] for i in indices))
             ghosts = self.union_of(self.ghost_is[i] for i in indices)
             self.acting[name] = sp.union(current, ghosts)
-        #: the same, from the rule that applies / from a pending ghost
-        self.acting_current = {name: sp.intersect(self.acting[name], self.none) for name in self.actions}
-        self.acting_ghost = {name: sp.difference(self.acting[name], self.none) for name in self.actions}
+        #: ``(action, kind, enabled)``: the nodes ``action`` acts on as
+        #: ``kind`` (``action``: the rule that applies; ``ghost``: a pending
+        #: ghost; or either), where it is enabled or not
+        self.acting_by: dict[tuple[str, str, bool], Set] = {}
+        for name in self.actions:
+            for kind, acting in (("action", sp.intersect(self.acting[name], self.none)),
+                                 ("ghost", sp.difference(self.acting[name], self.none)),
+                                 (ACTION_OR_GHOST, self.acting[name])):
+                self.acting_by[(name, kind, True)] = sp.intersect(acting, self.pre[name])
+                self.acting_by[(name, kind, False)] = sp.difference(acting, self.pre[name])
         #: ``(s, none)`` where a rule applies: where a nonvolitional arc creates a ghost
         self.ruled_none = sp.difference(self.none, self.norule)
-        #: ``(s, i)`` where rule ``i`` applies: what tagging a node gives
-        self.tags = self.union_of(sp.intersect(self.region[i], self.ghost_is[i]) for i in range(n))
+        self._firing_tags: dict[str, tuple[Set, Set]] = {}
         self.dwell_terms = plan_dwell_terms(domain, [rule.action for rule in self.rules], self.response)
         self.regions = SymbolicRegions(self)
         self.state_regions = StateRegions(self.world)
@@ -107,10 +118,19 @@ class Loop:
         return result
 
     def tag(self, nodes: Set) -> Set:
-        """``(s, i)`` for every ``(s, none)`` of ``nodes`` where rule ``i``
-        applies (``nodes`` holds only such nodes)."""
+        """``(s, i)`` for every ``(s, none)`` of ``nodes`` where rule ``i`` applies."""
         sp = self.space
-        return sp.intersect(sp.forget(nodes, [GHOST]), self.tags)
+        plain = sp.intersect(nodes, self.none)
+        return self.union_of(
+            sp.image(sp.intersect(plain, self.region[i]), {GHOST: str(i)}) for i in range(len(self.rules)))
+
+    def firing_tag(self, transition: Transition, firing: Set) -> Set:
+        """:meth:`tag` of ``firing``, the nodes where nonvolitional
+        ``transition`` fires, kept while ``firing`` is the same set."""
+        held = self._firing_tags.get(transition.name)
+        if held is None or held[0] is not firing:
+            held = self._firing_tags[transition.name] = (firing, self.tag(firing))
+        return held[1]
 
     def _test(self, test: Sequence[Sequence[Literal]]) -> Set:
         return self.union_of(self.space.conjunction(cube) for cube in test)
@@ -134,18 +154,19 @@ class Loop:
         self.infinite = infinite
 
     def arcs(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None,
-             labelled: bool = False) -> Iterator[Arc[Set]]:
+             labelled: bool = False, failures: bool = True) -> Iterator[Arc[Set]]:
         """The arcs of :func:`circa_verify.semantics.definitions.arcs_of` out of
         every single node of ``sources`` at once (``unpreempted[t]``: the nodes
         where timed ``t`` is not preempted), over labels other than ``exclude``;
         ``labelled``: an action's arcs from current rules and from pending
-        ghosts apart (their kinds differ), else together."""
-        return arcs_of(SingleNodeSets(self, unpreempted, labelled), sources, self.nonvolitional, exclude)
+        ghosts apart (their kinds differ), else together; ``failures``: the
+        arcs to FAILURE too."""
+        return arcs_of(SingleNodeSets(self, unpreempted, labelled), sources, self.nonvolitional, exclude, failures)
 
     def post(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None) -> Set:
         """Every node an arc from ``sources`` reaches (FAILURE aside), over
         arcs labelled other than ``exclude`` (a nonvolitional transition)."""
-        return self.union_of(arc.image for arc in self.arcs(sources, unpreempted, exclude) if not arc.failure)
+        return self.union_of(arc.image for arc in self.arcs(sources, unpreempted, exclude, failures=False))
 
     def bad(self, reached: Set, unpreempted: Mapping[str, Set]) -> Set:
         """Reached nodes with an arc to FAILURE, or an ambiguous state."""
@@ -166,34 +187,54 @@ class SingleNodeSets:
         self.unpreempted_at = unpreempted
         self.labelled = labelled
         self._tagged: tuple[Set | None, Set | None] = (None, None)
+        self._region: Set | None = None
+        self._region_tag: tuple[Set | None, Set | None] = (None, None)
+        self._firing_parts: dict[str, Set] = {}
+        self._creating: dict[str, Set] = {}
 
     def enabled_part(self, nodes: Set, transition: Transition) -> Set:
         return self.space.intersect(nodes, self.loop.pre[transition.name])
 
+    def _firing(self, transition: Transition) -> Set:
+        """The nodes where nonvolitional ``transition`` fires (the
+        unpreempted nodes enable it; an event fires wherever enabled)."""
+        if transition.dmin > 0:
+            return self.unpreempted_at[transition.name]
+        return self.loop.pre[transition.name]
+
     def firing_part(self, nodes: Set, transition: Transition) -> Set:
-        if transition.dmin > 0:   # the unpreempted nodes enable it
-            return self.space.intersect(nodes, self.unpreempted_at[transition.name])
-        return self.space.intersect(nodes, self.loop.pre[transition.name])
+        self._region = nodes
+        part = self.space.intersect(nodes, self._firing(transition))
+        self._firing_parts[transition.name] = part
+        return part
 
-    def creating(self, part: Set) -> Set:
-        return self.space.intersect(part, self.loop.ruled_none)
+    def creating(self, part: Set, transition: Transition) -> Set:
+        creating = self.space.intersect(part, self.loop.ruled_none)
+        if part is self._firing_parts.get(transition.name):
+            self._creating[transition.name] = creating
+        return creating
 
-    def actions(self, nodes: Set) -> Iterator[tuple[Transition, str, Set]]:
-        sp, loop = self.space, self.loop
-        for name in loop.actions:
-            action = loop.domain.transition(name)
-            if self.labelled:
-                for kind, acting in (("action", loop.acting_current[name]), ("ghost", loop.acting_ghost[name])):
-                    part = sp.intersect(nodes, acting)
-                    if not sp.is_empty(part):
-                        yield action, kind, part
-            else:
-                part = sp.intersect(nodes, loop.acting[name])
-                if not sp.is_empty(part):
-                    yield action, "action or ghost", part
+    def _tag_of_creating(self, part: Set, transition: Transition) -> Set:
+        """:meth:`Loop.tag` of ``part``; when ``part`` is the region's part
+        that creates ghosts under ``transition`` (the region's nodes where it
+        fires), as the tag of the region (made once) and of where it fires
+        (kept by the loop): tagging is one-to-one, so it commutes with
+        intersection."""
+        loop = self.loop
+        if self._creating.get(transition.name) is not part:
+            return loop.tag(part)
+        if self._region_tag[0] is not self._region:
+            self._region_tag = (self._region, loop.tag(self._region))
+        return self.space.intersect(self._region_tag[1], loop.firing_tag(transition, self._firing(transition)))
 
-    def not_necessarily(self, nodes: Set, transition: Transition) -> Set:
-        return self.space.difference(nodes, self.loop.pre[transition.name])
+    def actions(self, nodes: Set) -> Iterator[tuple[Transition, str]]:
+        kinds = ("action", "ghost") if self.labelled else (ACTION_OR_GHOST,)
+        for name in self.loop.actions:
+            for kind in kinds:
+                yield self.loop.domain.transition(name), kind
+
+    def acting_part(self, nodes: Set, action: Transition, kind: str, enabled: bool) -> Set:
+        return self.space.intersect(nodes, self.loop.acting_by[(action.name, kind, enabled)])
 
     def image(self, part: Set, transition: Transition, outcome: int, mode: object) -> Set:
         sp, loop = self.space, self.loop
@@ -202,7 +243,7 @@ class SingleNodeSets:
             return sp.image(part, assignments)
         if mode is CREATES_GHOST:
             if self._tagged[0] is not part:   # one tagging for all outcomes of a transition
-                self._tagged = (part, loop.tag(part))
+                self._tagged = (part, self._tag_of_creating(part, transition))
             return sp.intersect(sp.image(self._tagged[1], assignments), loop.leave_tag)
         return sp.image(part, {**assignments, GHOST: "none"})
 

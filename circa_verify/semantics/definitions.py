@@ -324,16 +324,19 @@ class NodeSets(Protocol[Region]):
         """The states of ``nodes`` where nonvolitional ``transition`` is
         enabled, of the nodes where it is not preempted."""
 
-    def creating(self, part: Region) -> Region:
-        """The nodes of ``part`` with no pending ghost where a rule applies."""
+    def creating(self, part: Region, transition: Transition) -> Region:
+        """The nodes of ``part`` (the firing part of nonvolitional
+        ``transition``) with no pending ghost where a rule applies."""
 
-    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str, Region]]:
-        """``(action, kind, the nodes of nodes it acts on)``: ``kind``
-        ``action`` for the rule that applies (no ghost pending), ``ghost``
-        for a pending ghost."""
+    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str]]:
+        """``(action, kind)`` for the actions that act on nodes of ``nodes``:
+        ``kind`` ``action`` for the rule that applies (no ghost pending),
+        ``ghost`` for a pending ghost."""
 
-    def not_necessarily(self, nodes: Region, transition: Transition) -> Region:
-        """The nodes of ``nodes`` where ``transition`` is not necessarily enabled."""
+    def acting_part(self, nodes: Region, action: Transition, kind: str, enabled: bool) -> Region:
+        """Of the nodes of ``nodes`` that ``action`` acts on as ``kind``:
+        ``enabled``, the states where it is enabled; else the nodes where it
+        is not necessarily enabled."""
 
     def image(self, part: Region, transition: Transition, outcome: int, mode: object) -> Region:
         """The nodes reached from ``part`` by the outcome, their ghost per
@@ -348,10 +351,11 @@ class NodeSets(Protocol[Region]):
 
 
 def arcs_of(nodes: NodeSets[Region], region: Region, nonvolitional: Iterable[Transition],
-            exclude: Transition | None = None) -> Iterator[Arc[Region]]:
+            exclude: Transition | None = None, failures: bool = True) -> Iterator[Arc[Region]]:
     """The arcs out of the nodes ``region`` (SEMANTICS.md section 4), over
-    labels other than ``exclude`` (:func:`is_enabling_label`); their images
-    are computed when read, and a ``ghost-created`` arc's may be empty.
+    labels other than ``exclude`` (:func:`is_enabling_label`); those to
+    FAILURE too unless ``failures`` is False. Their images are computed when
+    read, and a ``ghost-created`` arc's may be empty.
 
     Every possibly enabled nonvolitional ``t`` not preempted, one arc per
     outcome: a failure outcome to FAILURE; the pending ghost (or none) is
@@ -372,24 +376,28 @@ def arcs_of(nodes: NodeSets[Region], region: Region, nonvolitional: Iterable[Tra
         creating: Region | None = None
         for k, outcome in enumerate(t.outcomes):
             if outcome.failure:
-                yield Arc(t, kind, "failure-outcome", part, None, k, None, None)
+                if failures:
+                    yield Arc(t, kind, "failure-outcome", part, None, k, None, None)
                 continue
             yield Arc(t, kind, "", part, nodes.target_ghost(SAME_GHOST), k, SAME_GHOST, nodes)
             if creating is None:
-                creating = nodes.creating(part)
+                creating = nodes.creating(part, t)
             if not nodes.is_empty(creating):
                 yield Arc(t, kind, "ghost-created", creating, nodes.target_ghost(CREATES_GHOST), k, CREATES_GHOST,
                           nodes)
-    for action, kind, acting in nodes.actions(region):
-        wrong = nodes.not_necessarily(acting, action)
-        if not nodes.is_empty(wrong):
-            yield Arc(action, kind, "inappropriate", wrong, None, None, None, None)
-        part = nodes.enabled_part(acting, action)
+    for action, kind in nodes.actions(region):
+        if failures:
+            wrong = nodes.acting_part(region, action, kind, enabled=False)
+            if not nodes.is_empty(wrong):
+                yield Arc(action, kind, "inappropriate", wrong, None, None, None, None)
+        part = nodes.acting_part(region, action, kind, enabled=True)
         if nodes.is_empty(part):
             continue
         for k, outcome in enumerate(action.outcomes):
-            yield Arc(action, kind, "failure-outcome" if outcome.failure else "", part, None, k, None,
-                      None if outcome.failure else nodes)
+            if not outcome.failure:
+                yield Arc(action, kind, "", part, None, k, None, nodes)
+            elif failures:
+                yield Arc(action, kind, "failure-outcome", part, None, k, None, None)
 
 
 #: "none of the node's states" in :class:`OneNode` (each algebra spells its
@@ -422,17 +430,19 @@ class OneNode(Generic[Region]):
             return _EMPTY  # type: ignore[return-value]
         return part
 
-    def creating(self, part: Region) -> Region:
+    def creating(self, part: Region, transition: Transition) -> Region:
         return part if self.ghost is None and self.rule is not None else _EMPTY  # type: ignore[return-value]
 
-    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str, Region]]:
+    def actions(self, nodes: Region) -> Iterable[tuple[Transition, str]]:
         acting = self.rule if self.ghost is None else self.ghost
         if acting is None or not self.acting:
             return ()
-        return ((self.action_of(acting), "action" if self.ghost is None else "ghost", nodes),)
+        return ((self.action_of(acting), "action" if self.ghost is None else "ghost"),)
 
-    def not_necessarily(self, nodes: Region, transition: Transition) -> Region:
-        return _EMPTY if necessarily_enabled(self.algebra, nodes, transition) else nodes  # type: ignore[return-value]
+    def acting_part(self, nodes: Region, action: Transition, kind: str, enabled: bool) -> Region:
+        if enabled:
+            return self.enabled_part(nodes, action)
+        return _EMPTY if necessarily_enabled(self.algebra, nodes, action) else nodes  # type: ignore[return-value]
 
     def image(self, part: Region, transition: Transition, outcome: int, mode: object) -> Region:
         if mode is CREATES_GHOST:
