@@ -19,7 +19,7 @@ calls into this module, and rendering.
 
 from __future__ import annotations
 
-import json
+import contextlib
 import os
 import time
 from dataclasses import dataclass, replace
@@ -27,12 +27,15 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
-from .language.errors import InputError, SourceLocation, did_you_mean
+from .language.errors import InputError, did_you_mean
 from .language.grammar import load_domain as _load_domain_file
+from .language.limits import load_json_file
 from .language.model import Domain, Plan
 from .language.plan import ENGINES
 from .language.plan import load_plan as _load_plan_file
 from .results import Trace, Verdict
+from .semantics import budget as _budget
+from .semantics.budget import ResourceLimitReached
 from .symbolic import BACKENDS as _BDD_PACKAGES
 
 if TYPE_CHECKING:
@@ -65,6 +68,7 @@ __all__ = [
     "require_controller",
     "ExportedModel",
     "CertificateCheck",
+    "ResourceLimitReached",
 ]
 
 #: The BDD packages ``backend=`` may name; ``auto`` picks the fastest installed.
@@ -162,6 +166,44 @@ def _check_backend(backend: str) -> None:
                          hint="the backends: " + ", ".join(BACKENDS))
 
 
+#: What might answer when a search stops at a limit, per stage (INTERFACE.md section 3).
+_INSTEAD = {
+    "zone": "the latency engine (--engine latency) decides the seed's model on BDDs without enumerating "
+            "states; or allow more with --max-memory SIZE / --timeout SECONDS",
+    "latency": "allow more with --max-memory SIZE / --timeout SECONDS",
+    "synth": "allow more with --max-memory SIZE / --timeout SECONDS, or plan a smaller domain "
+             "(an INITIAL, fewer features)",
+    "export": "the model checkers need every reachable location; --engine latency verifies without "
+              "enumerating states (an INITIAL narrows what is exported)",
+    "simulate": "fewer --runs or a shorter --horizon, or allow more with --timeout SECONDS",
+    "check": "allow more with --max-memory SIZE / --timeout SECONDS",
+}
+
+
+@contextlib.contextmanager
+def _limits(stage: str, max_memory: int | None, timeout: float | Fraction | None):
+    """Run the block under the resource budget (:mod:`circa_verify.semantics.budget`):
+    the given limits, else the budget already in force (the command line's,
+    whose timeout each search gets in full), else the default one. A search stopped at a limit raises
+    :class:`ResourceLimitReached` saying what might answer instead."""
+    outer = _budget.current()
+    for name, value in (("max_memory", max_memory), ("timeout", timeout)):
+        if value is not None and not value > 0:
+            raise InputError(f"{name} must be positive, not {value}")
+    if max_memory is None and timeout is None:
+        chosen = outer.for_search() if outer is not None else _budget.default_budget()
+    else:
+        chosen = _budget.Budget(max_memory if max_memory is not None else _budget.default_max_memory(),
+                                None if timeout is None else float(timeout))
+    try:
+        with _budget.active(chosen):
+            yield chosen
+    except ResourceLimitReached as stop:
+        if not stop.instead:
+            stop.instead = _INSTEAD[stage]
+        raise
+
+
 def certificate_path(plan: Plan) -> str | None:
     """Where the plan's ``certificate:`` key puts its certificate (relative
     to the plan file), or None when it names none.
@@ -176,7 +218,8 @@ def certificate_path(plan: Plan) -> str | None:
 
 def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, backend: str = "auto", *,
            evidence: bool = True, certificate: PathLike | None = None,
-           progress: Callable[[int, int], None] | None = None) -> Verdict:
+           progress: Callable[[int, int], None] | None = None, max_memory: int | None = None,
+           timeout: float | Fraction | None = None) -> Verdict:
     """Verify a plan: the verdict ``circa-verify PLAN.yaml`` prints.
 
     Parameters
@@ -204,6 +247,11 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     progress : callable, optional
         ``progress(explored, waiting)``, called now and then by the zone
         engine's search.
+    max_memory, timeout : optional
+        Resource limits of the search: bytes of resident memory (default 3/4
+        of the machine's, or of its cgroup's limit) and seconds (default
+        none). A search that passes one raises :class:`ResourceLimitReached`
+        (no verdict).
 
     Returns
     -------
@@ -220,6 +268,9 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     ------
     InputError
         Bad input (a located error), or an unknown engine or backend.
+    ResourceLimitReached
+        The search stopped at ``max_memory`` or ``timeout``: which limit, how
+        far it got, and what might answer instead.
 
     Examples
     --------
@@ -243,12 +294,17 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
         loaded = load_plan(plan)
     chosen = engine_for(loaded, engine)
     _check_backend(backend)
+    with _limits(chosen, max_memory, timeout):
+        return _verify(loaded, chosen, backend, synthesis, evidence or certificate is not None, certificate, progress)
+
+
+def _verify(loaded: Plan, chosen: str, backend: str, synthesis: SynthesisResult | None, evidence: bool,
+            certificate: PathLike | None, progress: Callable[[int, int], None] | None) -> Verdict:
     if loaded.rules is None:
         synthesis = synthesize(loaded, backend=backend)
         if synthesis.plan is None:
             return Verdict(chosen, False, synthesis=synthesis)
         loaded = synthesis.plan
-    evidence = evidence or certificate is not None
     started = time.perf_counter()
     if chosen == "latency":
         from .latency.engine import verify_latency  # deferred: startup time
@@ -309,7 +365,8 @@ def write_certificate(verdict: Verdict, path: PathLike) -> None:
 # -- synthesis, TAPs, simulation, export --------------------------------------
 
 def synthesize(domain: PathLike | Domain | Plan, *, backend: str = "auto", abstraction: bool = True,
-               test_time: Fraction | None = None) -> SynthesisResult:
+               test_time: Fraction | None = None, max_memory: int | None = None,
+               timeout: float | Fraction | None = None) -> SynthesisResult:
     """Synthesize a controller by Dynamic Abstraction Planning (seed,
     "Dynamic Abstraction Planning"), compile its TAPs and schedule them.
 
@@ -323,6 +380,8 @@ def synthesize(domain: PathLike | Domain | Plan, *, backend: str = "auto", abstr
         False runs the classic CIRCA planner over concrete states (baseline).
     test_time : Fraction, optional
         The time one TAP test takes (default: the plan's, else 0).
+    max_memory, timeout : optional
+        Resource limits, as for :func:`verify`.
 
     Returns
     -------
@@ -340,13 +399,16 @@ def synthesize(domain: PathLike | Domain | Plan, *, backend: str = "auto", abstr
 
     _check_backend(backend)
     if isinstance(domain, Plan):
-        result = _synthesize(domain.domain, backend=backend, abstraction=abstraction,
-                             test_time=domain.schedule.test_time if test_time is None else test_time)
+        with _limits("synth", max_memory, timeout):
+            result = _synthesize(domain.domain, backend=backend, abstraction=abstraction,
+                                 test_time=domain.schedule.test_time if test_time is None else test_time)
         if result.plan is None:
             return result
         return replace(result, plan=with_plan_settings(result.plan, domain))
-    return _synthesize(load_domain(domain), backend=backend, abstraction=abstraction,
-                       test_time=Fraction(0) if test_time is None else test_time)
+    loaded = load_domain(domain)
+    with _limits("synth", max_memory, timeout):
+        return _synthesize(loaded, backend=backend, abstraction=abstraction,
+                           test_time=Fraction(0) if test_time is None else test_time)
 
 
 #: What each stage that needs a controller says of a plan without one:
@@ -367,7 +429,8 @@ def require_controller(plan: Plan, stage: str) -> Plan:
     return plan
 
 
-def compile_taps(plan: PathLike | Plan, *, backend: str = "auto") -> TapReport:
+def compile_taps(plan: PathLike | Plan, *, backend: str = "auto", max_memory: int | None = None,
+                 timeout: float | Fraction | None = None) -> TapReport:
     """The plan's controller as TAPs with minimized tests, Max-per and
     Runtime (seed, Fig. 3), scheduled into a loop and re-verified.
 
@@ -393,14 +456,16 @@ def compile_taps(plan: PathLike | Plan, *, backend: str = "auto") -> TapReport:
     loaded = load_plan(plan)
     require_controller(loaded, "taps")
     _check_backend(backend)
-    return _compile_taps(loaded, backend=backend)
+    with _limits("latency", max_memory, timeout):
+        return _compile_taps(loaded, backend=backend)
 
 
 def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon: Fraction | None = None,
              replay: PathLike | Mapping[str, Any] | Trace | None = None,
              event_mean: Fraction | None = None, temporal_mean: Fraction | None = None,
              temporal_shape: str = "exponential", bound_probability: float = 0.05,
-             progress: Callable[[int], None] | None = None) -> SimulationReport:
+             progress: Callable[[int], None] | None = None, max_memory: int | None = None,
+             timeout: float | Fraction | None = None) -> SimulationReport:
     """Run the plan's TAP loop against a randomized world (SEMANTICS.md
     section 3), or drive the world along a zone-engine counterexample.
 
@@ -418,6 +483,13 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
         The distributions of the random delays.
     progress : callable, optional
         ``progress(done)``, called now and then with the runs done.
+    max_memory, timeout : optional
+        Resource limits, as for :func:`verify`; a simulation stopped at one
+        raises :class:`ResourceLimitReached` saying how many runs were
+        completed and whether any failed. More than
+        :data:`~circa_verify.simulator.timing.MAX_RUNS` runs, or more than
+        :data:`~circa_verify.simulator.timing.MAX_LOOP_TURNS` turns of the
+        TAP loop in all, is refused (InputError) before any run.
 
     Returns
     -------
@@ -438,11 +510,12 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
     if replay is not None:
         if isinstance(replay, Trace):
             return replay_trace(loaded, replay)
-        data = replay if isinstance(replay, Mapping) else _read_json(os.fspath(replay))
+        data = replay if isinstance(replay, Mapping) else _read_json(os.fspath(replay), "trace")
         return replay_trace(loaded, trace_from_data(data))
-    return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
-                     temporal_mean=temporal_mean, temporal_shape=temporal_shape,
-                     bound_probability=bound_probability)
+    with _limits("simulate", max_memory, timeout):
+        return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
+                         temporal_mean=temporal_mean, temporal_shape=temporal_shape,
+                         bound_probability=bound_probability)
 
 
 @dataclass(frozen=True)
@@ -455,7 +528,8 @@ class ExportedModel:
     query: str | None = None
 
 
-def export(plan: PathLike | Plan, to: str) -> ExportedModel:
+def export(plan: PathLike | Plan, to: str, *, max_memory: int | None = None,
+           timeout: float | Fraction | None = None) -> ExportedModel:
     """The closed loop of SEMANTICS.md section 3 as a UPPAAL XML model (with
     its query) or a TChecker model; nothing is written.
 
@@ -471,10 +545,11 @@ def export(plan: PathLike | Plan, to: str) -> ExportedModel:
     if to not in EXPORT_FORMATS:
         raise InputError(f"unknown export format {to!r}: {did_you_mean(to, EXPORT_FORMATS, 'formats')}")
     loaded = require_controller(load_plan(plan), "export")
-    if to == "tchecker":
-        return ExportedModel(to, export_tchecker(loaded))
-    model, query = export_uppaal(loaded)
-    return ExportedModel(to, model, query)
+    with _limits("export", max_memory, timeout):   # the exporters enumerate every reachable location
+        if to == "tchecker":
+            return ExportedModel(to, export_tchecker(loaded))
+        model, query = export_uppaal(loaded)
+        return ExportedModel(to, model, query)
 
 
 # -- re-checking -----------------------------------------------------------------
@@ -493,7 +568,8 @@ class CertificateCheck:
 
 
 def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLike | Plan | None = None,
-                      base: PathLike | None = None) -> CertificateCheck:
+                      base: PathLike | None = None, max_memory: int | None = None,
+                      timeout: float | Fraction | None = None) -> CertificateCheck:
     """Re-check a certificate against the files it names, without search
     (SEMANTICS.md section 5); a zone counterexample (``--engine zone --format
     json``) is replayed against the exact semantics instead.
@@ -521,12 +597,18 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
     >>> check.kind, check.valid
     ('certificate', True)
     """
+    with _limits("check", max_memory, timeout):
+        return _check_certificate(certificate, plan, base)
+
+
+def _check_certificate(certificate: PathLike | Mapping[str, Any], plan: PathLike | Plan | None,
+                       base: PathLike | None) -> CertificateCheck:
     if isinstance(certificate, Mapping):
         path, data = "<data>", dict(certificate)
         folder = Path(os.fspath(base)) if base is not None else Path(".")
     else:
         path = os.fspath(certificate)
-        data = _read_json(path) if path.endswith(".json") else None
+        data = _read_json(path, "certificate") if path.endswith(".json") else None
         folder = Path(path).parent
     if data is not None and _is_counterexample(data):
         valid, message = _check_counterexample(path, data, plan, folder)
@@ -541,18 +623,10 @@ def check_certificate(certificate: PathLike | Mapping[str, Any], *, plan: PathLi
     return CertificateCheck(path, "certificate", result.ok, result.message)
 
 
-def _read_json(path: str) -> Any:
-    """A JSON file the user gave (a certificate, a trace to replay); bad
-    input is located."""
-    try:
-        with open(path, encoding="utf-8") as handle:
-            return json.load(handle)
-    except OSError as error:
-        raise InputError(f"cannot read {path}: {error.strerror or error}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path} is not UTF-8 text") from None
-    except json.JSONDecodeError as error:
-        raise InputError(f"not JSON: {error.msg}", SourceLocation(path, error.lineno, error.colno)) from None
+def _read_json(path: str, what: str) -> Any:
+    """A JSON file the user gave (a certificate, a trace to replay), within
+    the limits of :mod:`circa_verify.language.limits`; bad input is located."""
+    return load_json_file(path, what)
 
 
 def _is_counterexample(data: Any) -> bool:

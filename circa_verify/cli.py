@@ -8,7 +8,8 @@ tests (STYLE.md: mypy's main).
 
 Exit codes mean one thing each: 0 verified / clean / valid, 1 violation /
 invalid / none exists, 2 bad input, 3 internal error or a program that is not
-installed. Bad input is turned into exit 2 here, at the edge, and only here;
+installed, 4 a search stopped at a resource limit (``--max-memory``,
+``--timeout``; never a verdict). Bad input is turned into exit 2 here, at the edge, and only here;
 no traceback is shown without ``--debug``.
 """
 
@@ -30,15 +31,16 @@ from ._version import __version__
 from .api import BACKENDS, ENGINES, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError, did_you_mean
 from .language.times import parse_time_text
-from .reports.ci_formats import input_problem, no_plan_problem, render_junit, render_sarif
+from .reports.ci_formats import input_problem, limit_problem, no_plan_problem, render_junit, render_sarif
 from .reports.text import render_verdict
+from .semantics.budget import Budget, ResourceLimitReached, active, default_max_memory, parse_size
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
 FORMATS = ("text", "json", "sarif", "junit")
 COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate")
 
-EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_LIMIT = 0, 1, 2, 3, 4
 
 
 class _Output:
@@ -83,8 +85,25 @@ def _common(parser: argparse.ArgumentParser, *, engine: bool = True, fmt: bool =
         parser.add_argument("--backend", choices=BACKENDS, default="auto", help="BDD package (auto picks the fastest installed)")
     if fmt:
         parser.add_argument("--format", choices=FORMATS, default="text", help="output format")
+    parser.add_argument("--max-memory", metavar="SIZE",
+                        help="stop a search past this much memory, e.g. 4G (default: 3/4 of the machine's); exit 4")
+    parser.add_argument("--timeout", metavar="SECONDS", help="stop a search after this long, e.g. 60 or 90s "
+                                                             "(default: none); exit 4")
     parser.add_argument("--quiet", action="store_true", help="print only the verdict")
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
+
+
+def _budget(args) -> Budget:
+    """The resource budget of ``--max-memory`` and ``--timeout`` (INTERFACE.md
+    section 3): the timeout is each search's (each plan's, with several)."""
+    max_memory = default_max_memory()
+    if args.max_memory is not None:
+        try:
+            max_memory = parse_size(args.max_memory)
+        except ValueError as error:
+            raise InputError(f"--max-memory: {error}") from None
+    timeout = _parse_cli_time(args.timeout, "--timeout")
+    return Budget(max_memory, None if timeout is None else float(timeout), per_search=True)
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -286,7 +305,11 @@ def _cmd_verify(args, out: _Output) -> int:
 
             # a plan without a controller is planned first (INTERFACE.md s. 3)
             out.info(f"{plan.path}: no controller: synthesizing one")
-            synthesis = api.synthesize(plan, backend=args.backend)
+            try:
+                synthesis = api.synthesize(plan, backend=args.backend)
+            except ResourceLimitReached as stop:
+                problems.append(_limit_reached(path, stop, args, reports, streaming))
+                continue
             if synthesis.plan is None:
                 why = synthesis.why
                 text = f"{plan.path}: " + render_no_plan(synthesis)
@@ -310,7 +333,13 @@ def _cmd_verify(args, out: _Output) -> int:
         if cert_path:
             _check_output(cert_path, protect=[path, plan.domain.path])
         progress = _zone_progress(engine)
-        verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path), progress=progress)
+        try:
+            verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path), progress=progress)
+        except ResourceLimitReached as stop:
+            if progress is not None:
+                sys.stderr.write("\n")
+            problems.append(_limit_reached(path, stop, args, reports, streaming))
+            continue
         if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
             sys.stderr.write("\n")
         items.append((plan, verdict))
@@ -338,7 +367,23 @@ def _cmd_verify(args, out: _Output) -> int:
     for plan, verdict in items:
         _pictures(plan, verdict, args, out)
     bad_input = any(problem.kind == "input-error" for problem in problems)
-    return EXIT_BAD_INPUT if bad_input else worst
+    stopped = any(problem.kind == "resource-limit" for problem in problems)
+    return EXIT_BAD_INPUT if bad_input else EXIT_LIMIT if stopped else worst
+
+
+def _limit_reached(path: str, stop: ResourceLimitReached, args, reports: list[str], streaming: bool):
+    """A plan whose search stopped at a resource limit: said on stderr, and
+    kept for the reports (no verdict: INTERFACE.md section 3)."""
+    sys.stdout.flush()
+    sys.stderr.write(f"{path}: {stop.render()}\n")
+    problem = limit_problem(path, stop)
+    if args.format == "json":
+        data = _problem_data(problem)
+        data.update(limit=stop.limit, progress=stop.progress, instead=stop.instead)
+        reports.append(json.dumps(data, indent=2, sort_keys=True))
+    elif args.format == "text" and not streaming:
+        reports.append(f"{path}: STOPPED AT A RESOURCE LIMIT (no verdict)\n{stop.render()}")
+    return problem
 
 
 def _location_data(where) -> dict | None:
@@ -349,7 +394,8 @@ def _location_data(where) -> dict | None:
 
 def _problem_data(problem) -> dict:
     """A plan that gave no verdict, as JSON beside the verdicts of the others."""
-    verdict = "bad input" if problem.kind == "input-error" else "no plan found"
+    verdict = {"input-error": "bad input", "resource-limit": "stopped at a resource limit"}.get(problem.kind,
+                                                                                               "no plan found")
     return {"plan": problem.path, "verdict": verdict, "message": problem.message,
             "location": _location_data(problem.span), "text": problem.text}
 
@@ -548,11 +594,14 @@ def _cmd_simulate(args, out: _Output) -> int:
         event_mean = _parse_cli_time(args.event_mean, "--event-mean")
         temporal_mean = _parse_cli_time(args.temporal_mean, "--temporal-mean")
         progress = None if args.quiet or not sys.stderr.isatty() else _progress_bar(args.runs)
-        report = api.simulate(plan, runs=args.runs, seed=args.seed, horizon=_parse_cli_time(args.horizon, "--horizon"),
-                              event_mean=event_mean, temporal_mean=temporal_mean, temporal_shape=args.temporal_shape,
-                              bound_probability=args.bound_probability, progress=progress)
-        if progress is not None:
-            sys.stderr.write("\n")
+        try:
+            report = api.simulate(plan, runs=args.runs, seed=args.seed,
+                                  horizon=_parse_cli_time(args.horizon, "--horizon"), event_mean=event_mean,
+                                  temporal_mean=temporal_mean, temporal_shape=args.temporal_shape,
+                                  bound_probability=args.bound_probability, progress=progress)
+        finally:
+            if progress is not None:
+                sys.stderr.write("\n")
     if args.format == "json":
         out.result(json.dumps(simulation_data(report), indent=2))
     else:
@@ -630,7 +679,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     out = _Output(quiet=getattr(args, "quiet", False))
     try:
-        return _HANDLERS[args.command](args, out)
+        with active(_budget(args)):
+            return _HANDLERS[args.command](args, out)
+    except ResourceLimitReached as stop:
+        sys.stderr.write(f"circa-verify: {stop.render()}\n")
+        if debug:
+            traceback.print_exc()
+        return EXIT_LIMIT
     except InputError as error:
         sys.stderr.write(error.render() + "\n")
         if debug:

@@ -32,13 +32,13 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-import json
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..language.errors import InputError, SourceLocation, read_user_file
+from ..language.errors import InputError
+from ..language.limits import load_json_file, read_limited
 from ..language.model import Kind, Plan
 from ..language.plan import load_plan, plan_from_data
 from ..language.times import parse_exact_text
@@ -101,12 +101,8 @@ def _responses(plan: Plan) -> list[Fraction]:
 
 
 def _load(path: Path) -> dict[str, Any]:
-    text = read_user_file(str(path), "certificate")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise InputError(f"not a JSON certificate: {error.msg}", SourceLocation(str(path), error.lineno, error.colno),
-                         hint="a certificate is the JSON file 'circa-verify PLAN.yaml --cert FILE' writes") from None
+    data = load_json_file(str(path), "certificate",
+                          hint="a certificate is the JSON file 'circa-verify PLAN.yaml --cert FILE' writes")
     if not isinstance(data, dict):
         raise InputError(f"{path}: not a JSON certificate (top level is not an object)")
     return data
@@ -147,7 +143,7 @@ def _check(data: dict[str, Any], base: Path) -> str:
         target = (base / entry["path"]).resolve()
         if not target.exists():
             _fail(f"stale: the {role} file {entry['path']} does not exist")
-        digest = hashlib.sha256(target.read_bytes()).hexdigest()
+        digest = hashlib.sha256(read_limited(str(target), role)).hexdigest()
         if digest != entry.get("sha256"):
             _fail(f"stale: the {role} file {entry['path']} has changed (sha256 {digest[:12]}..., "
                   f"certificate says {str(entry.get('sha256'))[:12]}...)")

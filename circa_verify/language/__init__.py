@@ -6,5 +6,6 @@ cannot read, ``domain_builder`` checks the tree and builds the model
 files and ``planwriter`` writes them; ``lint`` summarizes both; ``families``
 generates scaled models. The codecs: ``times`` (every time, text <-> exact
 Fraction), ``errors`` (located bad input) and ``trace_json`` (a
-counterexample trace to JSON and back).
+counterexample trace to JSON and back). ``limits``: the size, digit and
+nesting limits of every file read, and the one reader that keeps them.
 """

@@ -13,7 +13,6 @@ from typing import Iterable, Sequence
 from .model import SourceLocation
 
 __all__ = [
-    "read_user_file",
     "CircaError",
     "InputError",
     "SourceLocation",
@@ -112,32 +111,3 @@ def did_you_mean(name: str, choices: Iterable[str], what: str = "") -> str:
         return f"no {what or 'names'} are defined"
     shown = ", ".join(options[:12]) + (", ..." if len(options) > 12 else "")
     return f"the {what or 'names'} that exist: {shown}"
-
-
-def read_user_file(path: str, what: str, shown_line=lambda text: text) -> str:
-    """The text of a file the user wrote (UTF-8), or a located InputError.
-
-    ``what`` names the file in messages (``domain``, ``plan``); a missing
-    file, a directory, an unreadable file and an undecodable byte (located
-    at its line and column, in characters) are all bad input.
-    """
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read()
-    except FileNotFoundError:
-        raise InputError(f"no such {what} file: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"{path} is a directory, not a {what} file") from None
-    except OSError as error:
-        raise InputError(f"cannot read {what} file {path}: {error.strerror or error}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        line_start = data.rfind(b"\n", 0, error.start) + 1
-        column = len(data[line_start:error.start].decode("utf-8", "replace")) + 1
-        raw_lines = data.split(b"\n")
-        shown = shown_line(raw_lines[line - 1].decode("utf-8", "replace")) if line <= len(raw_lines) else ""
-        raise InputError(f"the file is not valid UTF-8 (byte 0x{data[error.start]:02x})",
-                         SourceLocation(path, line, column), source_line=shown,
-                         hint=f"save the {what} file as UTF-8 text") from None

@@ -28,7 +28,8 @@ from lark.exceptions import LarkError, UnexpectedInput
 
 from .model import Domain, SourceLocation
 from .domain_builder import domain_from_tree
-from .errors import InputError, read_user_file, shown_line, source_line
+from .errors import InputError, shown_line, source_line
+from .limits import read_user_file
 from .syntax_errors import syntax_error
 
 __all__ = ["parse_domain", "load_domain", "grammar_text"]

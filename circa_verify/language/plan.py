@@ -22,7 +22,8 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..semantics.bounds import rule_runtimes, rule_timings
-from .errors import InputError, did_you_mean, read_user_file, shown_line
+from .errors import InputError, did_you_mean, shown_line
+from .limits import MAX_INTEGER_DIGITS, MAX_NESTING, read_user_file
 from .grammar import load_domain
 from .model import Domain, Kind, Literal, Plan, Rule, Schedule, SourceLocation, canon_name, canon_value
 from .times import UNITS, format_time, parse_decimal, split_time_text, unit_factor
@@ -134,7 +135,9 @@ def _compose(text: str, path: str, lines: Sequence[str]) -> Node | None:
     loader = None
     try:
         loader = PlanLoader(text)
-        return loader.get_single_node()
+        node = loader.get_single_node()
+        _check_depth(node, path, lines)
+        return node
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
@@ -150,11 +153,31 @@ def _compose(text: str, path: str, lines: Sequence[str]) -> Node | None:
     except yaml.YAMLError as error:  # pragma: no cover - every YAML error above is located
         raise InputError(f"YAML syntax: {error}", SourceLocation(path, 1, 1), source_line=_line(lines, 1)) from None
     except RecursionError:
-        raise InputError("the YAML is nested too deeply", SourceLocation(path, 1, 1),
+        raise InputError(f"the YAML is nested too deeply (more than {MAX_NESTING} levels)", SourceLocation(path, 1, 1),
                          source_line=_line(lines, 1)) from None
     finally:
         if loader is not None:
             loader.dispose()
+
+
+def _check_depth(node: Node | None, path: str, lines: Sequence[str]) -> None:
+    """A located InputError where collections nest deeper than
+    :data:`~circa_verify.language.limits.MAX_NESTING` (a plan nests 4 deep)."""
+    stack = [(node, 1)] if node is not None else []
+    seen: set[int] = set()
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, ScalarNode) or id(item) in seen:
+            continue
+        seen.add(id(item))   # an alias shares its node: walk it once
+        if depth > MAX_NESTING:
+            mark = item.start_mark
+            raise InputError(f"the YAML is nested too deeply (more than {MAX_NESTING} levels)",
+                             SourceLocation(path, mark.line + 1, mark.column + 1),
+                             source_line=_line(lines, mark.line + 1),
+                             hint="a plan nests four levels deep (controller, rule, when, value list)")
+        children = [part for pair in item.value for part in pair] if isinstance(item, MappingNode) else item.value
+        stack.extend((child, depth + 1) for child in children)
 
 
 def _position(text: str, offset: int) -> tuple[int, int]:
@@ -480,6 +503,12 @@ class _PlanReader:
             text = self.scalar(item, "a loop entry")
             if not _INDEX.fullmatch(text):
                 raise self.error(item, f"a loop entry is a rule index (0, 1, ...), not {text!r}")
+            digits = len(text.strip().lstrip("+-"))
+            if digits > MAX_INTEGER_DIGITS:
+                raise self.error(item, f"a loop entry of {digits} digits is out of range "
+                                       f"(at most {MAX_INTEGER_DIGITS} digits)",
+                                 f"the controller has {len(rules)} rule(s): 0..{len(rules) - 1}"
+                                 if rules else "the controller has no rules")
             index = int(text)
             if not 0 <= index < len(rules):
                 raise self.error(item, f"rule index {index} is out of range",

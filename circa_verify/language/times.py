@@ -80,6 +80,9 @@ def parse_decimal(text: str) -> Fraction:
 #: would hang or overflow Python's int-to-text limit (QA finding).
 MAX_DIGITS = 40
 MAX_EXPONENT = 40
+#: The most digits of an exact time (``"29999/1000"``) in trace or certificate
+#: JSON: a ratio of two times of :data:`MAX_DIGITS` digits each, and their ticks.
+MAX_EXACT_DIGITS = 200
 
 
 def check_decimal_size(text: str) -> None:
@@ -193,6 +196,9 @@ def parse_exact_text(text: str) -> Fraction:
     """
     if not isinstance(text, str) or not _EXACT_TEXT.fullmatch(text):
         raise ValueError(f"{text!r} is not an exact time (a string such as \"30\" or \"29999/1000\")")
+    digits = sum(ch.isdigit() for ch in text)
+    if digits > MAX_EXACT_DIGITS:
+        raise ValueError(f"an exact time of {digits} digits is out of range (at most {MAX_EXACT_DIGITS})")
     try:
         return Fraction(text)
     except ZeroDivisionError:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from ..language.model import Kind
+from ..semantics.budget import checkpoint
 from ..semantics.definitions import (enabling_edges, is_preempted, latency_lower_bounds, node_arcs, node_dwell,
                                      possibly_enabled)
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
@@ -181,7 +182,10 @@ def coarse_pass(loop: Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
     everything = {t.name: loop.pre[t.name] for t in loop.timed}
     tagged_all = loop.tagged(everything)
     untimed = frontier = loop.init
+    layers = 0
     while not sp.is_empty(frontier):
+        layers += 1
+        checkpoint(layers, "untimed reachability layers (latency engine, coarse pass)")
         frontier = sp.difference(loop.post(frontier, everything, tagged_all), untimed)
         untimed = sp.union(untimed, frontier)
     blocks: list[Block] = []
@@ -196,6 +200,7 @@ def coarse_pass(loop: Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
     stats = {"coarse_nodes": len(blocks), "coarse_splits": 0}
     splits = 0
     while True:
+        checkpoint(splits, "coarse splits (latency engine)")
         graph = _block_lfp(loop, blocks, succs, [d for d, _ in dwell_info])
         stats.update(coarse_nodes=len(graph.nodes), coarse_arcs=len(graph.arcs), coarse_splits=splits)
         if not graph.failing:

@@ -23,6 +23,7 @@ from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
 from ..language.model import Transition
+from ..semantics.budget import checkpoint
 from ..semantics.definitions import enabling_edges, is_preempted, latency_weights, lmin_from_weights
 from ..semantics.plangraph import node_arcs
 from .loop import GHOST, Loop, Set
@@ -234,6 +235,7 @@ def least_fixpoint(loop: Loop) -> Fixpoint:
         reached = loop.init
         frontier = loop.init
         while not sp.is_empty(frontier):
+            checkpoint(len(layers), f"reachability layers of fixpoint iteration {iterations} (latency engine)")
             frontier = sp.difference(loop.post(frontier, unpreempted, tagged), reached)
             if sp.is_empty(frontier):
                 break

@@ -11,7 +11,8 @@ A merge gate must not lose a plan: a plan that could not be read (bad input,
 exit 2) and a plan without a controller for which the planner found none
 (exit 1) are reported too, as :class:`Problem` entries: a SARIF result
 located at the error (or at the domain line of the transition nothing could
-preempt), a JUnit ``<error>`` or ``<failure>``.
+preempt), a JUnit ``<error>`` or ``<failure>``; so is a plan whose search
+stopped at a resource limit (exit 4, an error: no verdict).
 """
 
 from __future__ import annotations
@@ -29,11 +30,12 @@ from .._version import __version__
 from ..language.errors import InputError
 from ..language.model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
+from ..semantics.budget import ResourceLimitReached
 from ..language.times import format_time
 from .text import render_verdict
 
 __all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
-           "input_problem", "no_plan_problem"]
+           "input_problem", "limit_problem", "no_plan_problem"]
 
 SARIF_SCHEMA_URI = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
 TOOL_NAME = "circa-verify"
@@ -79,6 +81,12 @@ PROBLEM_RULES: dict[str, tuple[str, str, str]] = {
         "A domain or plan file could not be read",
         "The file has a syntax or semantic error (INTERFACE.md sections 1 and 2): nothing was verified.",
     ),
+    "resource-limit": (
+        "ResourceLimit",
+        "The search stopped at a resource limit",
+        "The search passed --max-memory or --timeout (INTERFACE.md section 3): nothing was decided, and the "
+        "message says how far it got and what might answer instead.",
+    ),
     "no-plan": (
         "NoPlanFound",
         "The planner found no controller",
@@ -93,8 +101,8 @@ _RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS}
 
 @dataclass(frozen=True)
 class Problem:
-    """A plan that gave no verdict: ``kind`` is ``input-error`` (exit 2) or
-    ``no-plan`` (exit 1); ``span`` locates it when known; ``text`` is what
+    """A plan that gave no verdict: ``kind`` is ``input-error`` (exit 2),
+    ``resource-limit`` (exit 4) or ``no-plan`` (exit 1); ``span`` locates it when known; ``text`` is what
     the command printed for it."""
 
     path: str
@@ -112,6 +120,11 @@ def input_problem(path: str, error: InputError) -> Problem:
     """A plan (or its domain) that could not be read: located where the
     error says."""
     return Problem(path, "input-error", error.message, error.render(), error.location)
+
+
+def limit_problem(path: str, stop: ResourceLimitReached) -> Problem:
+    """A plan whose search stopped at a resource limit (exit 4): no verdict."""
+    return Problem(path, "resource-limit", stop.render().splitlines()[0], stop.render())
 
 
 def no_plan_problem(plan: Plan, message: str, text: str, transition: str | None) -> Problem:
@@ -307,7 +320,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             },
             "properties": {"plan": _uri(problem.path, root)},
         })
-    unread = [p for p in problems if p.kind == "input-error"]
+    unread = [p for p in problems if p.kind in ("input-error", "resource-limit")]
     invocation: dict[str, Any] = {"executionSuccessful": not unread}
     if unread:
         invocation["toolExecutionNotifications"] = [
@@ -359,7 +372,7 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
     ``<failure>``."""
     failures = sum(1 for _, verdict in items if not verdict.verified)
     failures += sum(1 for p in problems if p.kind == "no-plan")
-    errors = sum(1 for p in problems if p.kind == "input-error")
+    errors = sum(1 for p in problems if p.kind in ("input-error", "resource-limit"))
     tests = len(items) + len(problems)
     total = sum(float(_seconds(verdict)) for _, verdict in items)
     root = ET.Element("testsuites", name=suite, tests=str(tests), failures=str(failures), errors=str(errors),
@@ -386,7 +399,7 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
                              file=problem.path, time="0")
         if problem.span is not None:
             case.set("line", str(problem.span.line))
-        tag = "error" if problem.kind == "input-error" else "failure"
+        tag = "failure" if problem.kind == "no-plan" else "error"
         element = ET.SubElement(case, tag, message=_xml_text(problem.message), type=problem.kind)
         element.text = _xml_text(problem.text) + "\n"
     ET.indent(root, space="  ")

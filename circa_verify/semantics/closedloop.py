@@ -30,6 +30,7 @@ from math import lcm
 from typing import Iterator
 
 from .bounds import response_bounds
+from .budget import checkpoint
 from ..language.model import Plan, Transition
 from .world import State, World
 
@@ -348,6 +349,7 @@ class ClosedLoop:
             seen.setdefault(location, None)
         while queue:
             location = queue.popleft()
+            checkpoint(len(seen), "locations enumerated")
             for edge in self.edges(location):
                 if edge.target not in seen:
                     seen[edge.target] = None

@@ -14,6 +14,7 @@ import itertools
 from typing import Iterator, Mapping, Sequence
 
 from ..language.model import Domain, Kind, Literal, Rule, Transition
+from .budget import checkpoint
 
 __all__ = ["State", "FAILURE", "World"]
 
@@ -73,7 +74,16 @@ class World:
         return all(state[k] in allowed for k, allowed in literals)
 
     def initial_states(self) -> Iterator[State]:
-        return (s for s in self.all_states() if self.satisfies(s, self._initial))
+        """The states INITIAL allows, in the order of :meth:`all_states`:
+        INITIAL is a conjunction of literals, so they are the product of
+        per-feature value sets (the resource budget is polled per state:
+        a domain without INITIAL over 200 features has 2**200 of them)."""
+        allowed = [set(range(len(f.values))) for f in self.features]
+        for k, values in self._initial:
+            allowed[k] &= values
+        for count, state in enumerate(itertools.product(*(sorted(values) for values in allowed)), 1):
+            checkpoint(count, "initial states enumerated")
+            yield state
 
     def enabled(self, transition: Transition | str, state: State) -> bool:
         name = transition if isinstance(transition, str) else transition.name

@@ -61,10 +61,11 @@ from ..language.errors import InputError
 from ..language.times import format_time
 from ..language.model import Kind, Plan, Transition
 from ..results import Reason, Trace, TraceStep
+from ..semantics.budget import ResourceLimitReached, checkpoint
 from ..semantics.bounds import default_loop, response_bounds, rule_runtimes
 from ..semantics.world import State, World
 from .report import TRANSITION_KINDS, Distributions, RuleResponse, SimulationReport
-from .timing import check_simulable, default_horizon, largest_finite_bound, plan_times, time_grid, to_ticks
+from .timing import check_simulable, check_workload, default_horizon, largest_finite_bound, plan_times, time_grid, to_ticks
 
 __all__ = ["simulate"]
 
@@ -199,7 +200,8 @@ class _Run:
     responses: dict[int, tuple[int, int]] = field(default_factory=dict)  # rule -> (worst ticks, count)
 
 
-def _run(ctx: _Context, rng: random.Random) -> _Run:
+def _run(ctx: _Context, rng: random.Random, done: int) -> _Run:
+    """One run; ``done`` runs before it are reported if the budget stops it."""
     state: State = ctx.draw_initial(rng)
     run = _Run(initial=state)
     now = 0
@@ -234,6 +236,7 @@ def _run(ctx: _Context, rng: random.Random) -> _Run:
     counts = run.counts
 
     while True:
+        checkpoint(done, "runs completed")
         nearest = min(due.values()) if due else None
         if rts_time is not None and (nearest is None or rts_time < nearest):
             nearest = rts_time
@@ -492,6 +495,7 @@ def simulate(plan: Plan, *, runs: int, seed: int, horizon: Fraction | None = Non
         horizon = default_horizon(plan) if plan.rules is not None else Fraction(1)
     if horizon <= 0:
         raise InputError(f"the horizon must be positive, not {format_time(horizon)}")
+    check_workload(plan, runs, horizon)
     dist = _distributions(plan, event_mean, temporal_mean, temporal_shape, bound_probability)
     ctx = _Context(plan, horizon, dist)
     counts = {kind: 0 for kind in TRANSITION_KINDS}
@@ -503,26 +507,32 @@ def simulate(plan: Plan, *, runs: int, seed: int, horizon: Fraction | None = Non
     worst: dict[int, tuple[int, int]] = {}
     every = max(1, runs // 100)
     done = 0
-    for k in range(first_run, first_run + runs):
-        rng = random.Random(f"circa-verify/simulate/{seed}/{k}")
-        run = _run(ctx, rng)
-        done += 1
-        total_time += run.end
-        tests += run.tests
-        for kind, count in run.counts.items():
-            counts[kind] = counts.get(kind, 0) + count
-        for rule, (ticks, count) in run.responses.items():
-            best, seen = worst.get(rule, (0, 0))
-            worst[rule] = (max(best, ticks), seen + count)
-        if run.reason is not None:
-            failing.append(k)
-            reasons[run.reason.kind] = reasons.get(run.reason.kind, 0) + 1
-            if len(traces) < keep_traces:
-                traces.append(_build_trace(ctx, run))
-        if progress is not None and (done % every == 0 or done == runs):
-            progress(done)
-        if stop_at_first and failing:
-            break
+    try:
+        for k in range(first_run, first_run + runs):
+            rng = random.Random(f"circa-verify/simulate/{seed}/{k}")
+            run = _run(ctx, rng, done)
+            done += 1
+            total_time += run.end
+            tests += run.tests
+            for kind, count in run.counts.items():
+                counts[kind] = counts.get(kind, 0) + count
+            for rule, (ticks, count) in run.responses.items():
+                best, seen = worst.get(rule, (0, 0))
+                worst[rule] = (max(best, ticks), seen + count)
+            if run.reason is not None:
+                failing.append(k)
+                reasons[run.reason.kind] = reasons.get(run.reason.kind, 0) + 1
+                if len(traces) < keep_traces:
+                    traces.append(_build_trace(ctx, run))
+            if progress is not None and (done % every == 0 or done == runs):
+                progress(done)
+            if stop_at_first and failing:
+                break
+    except ResourceLimitReached as stop:
+        # what the completed runs showed: a failure seen is a real run (SEMANTICS.md section 3)
+        showed = (f"{len(failing):,} failing (first: run {failing[0]})" if failing else "no failure seen")
+        stop.progress = f"{done:,} of {runs:,} runs completed, {showed}"
+        raise
     responses = tuple(
         RuleResponse(i, rule.action, ctx.bounds[i],
                      ctx.seconds(worst[i][0]) if i in worst else None, worst.get(i, (0, 0))[1])

@@ -27,6 +27,7 @@ from fractions import Fraction
 from typing import Callable, Iterable, Sequence
 
 from ..language.times import format_time
+from ..semantics.budget import checkpoint
 from ..semantics.cubes import NOOP, CompiledDomain
 from .graph import ACT_ARC, GHOST_ARC, NV_ARC, AbstractPlanGraph, Conflict
 
@@ -329,6 +330,7 @@ class RefinementSearch:
                     g.undo(mark)
                     g.depth = depth
                     self.decisions += 1
+                    checkpoint(self.decisions, "planner decisions (synth)")
                     try:
                         if kind == "act":
                             g.assign_action(leaf, value)

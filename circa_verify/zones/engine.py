@@ -29,6 +29,7 @@ from collections import deque
 
 import numpy as np
 
+from ..semantics.budget import checkpoint
 from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
 from ..language.model import Plan
 from ..results import Verdict
@@ -216,6 +217,7 @@ class ZoneSearch:
             if not alive[node]:
                 continue
             out.explored += 1
+            checkpoint(out.explored, "symbolic states (zones) explored")
             if progress is not None and out.explored % every == 0:
                 progress(out.explored, len(waiting))
             zone = zones[node]
