@@ -23,6 +23,7 @@ _HOMES = {
                      "certificate_text", "check_certificate", "compile_taps", "export", "load_domain",
                      "load_plan", "simulate", "synthesize", "verify", "write_certificate"], "api"),
     **dict.fromkeys(["CircaError", "InputError", "SourceLocation"], "language.errors"),
+    "ResourceLimitReached": "semantics.budget",
     **dict.fromkeys(["Domain", "Plan", "Rule", "Transition"], "language.model"),
     **dict.fromkeys(["Reason", "Trace", "TraceStep", "Verdict"], "results"),
     "SimulationReport": "simulator.report",
@@ -76,6 +77,7 @@ __all__ = [
     "CircaError",
     "InputError",
     "SourceLocation",
+    "ResourceLimitReached",
     # the choices
     "ENGINES",
     "BACKENDS",

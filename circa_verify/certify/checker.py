@@ -143,7 +143,10 @@ def _check(data: dict[str, Any], base: Path) -> str:
         target = (base / entry["path"]).resolve()
         if not target.exists():
             _fail(f"stale: the {role} file {entry['path']} does not exist")
-        digest = hashlib.sha256(read_limited(str(target), role)).hexdigest()
+        try:
+            digest = hashlib.sha256(read_limited(str(target), role)).hexdigest()
+        except InputError as error:   # a device, a file too large to be a domain or plan
+            _fail(f"the {role} file {entry['path']} cannot be read: {error.message}")
         if digest != entry.get("sha256"):
             _fail(f"stale: the {role} file {entry['path']} has changed (sha256 {digest[:12]}..., "
                   f"certificate says {str(entry.get('sha256'))[:12]}...)")

@@ -46,6 +46,7 @@ from typing import Callable, Iterable, Iterator, Sequence
 
 from . import definitions
 from .bounds import response_bounds
+from .budget import checkpoint
 from .definitions import enabling_edges, is_preempted, latency_lower_bounds, node_dwell, plan_dwell_terms
 from .regions import StateRegions
 from ..language.model import Plan, Transition
@@ -211,6 +212,7 @@ def explicit_plan_graph(plan: Plan) -> PlanGraph:
     rounds = 0
     while True:
         rounds += 1
+        checkpoint(len(nodes), "explicit plan-graph nodes")
         for n in nodes:
             if n not in dwells:
                 dwells[n], sources[n] = node_dwell(regions, n[0], terms, world.rule_of(n[0]), n[1])

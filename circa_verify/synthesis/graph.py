@@ -34,6 +34,7 @@ import heapq
 from fractions import Fraction
 from typing import Callable, Sequence
 
+from ..semantics.budget import checkpoint
 from ..semantics.cubes import NOOP, CompiledDomain, states_of
 from ..semantics.definitions import (DwellTerm, action_dwell_terms, is_preempted, lmin_from_weights, node_dwell,
                                      node_weight)
@@ -148,7 +149,8 @@ class AbstractPlanGraph:
         """Reach the initial nodes."""
         c = self.c
         if self.concrete:
-            for state in states_of(c.initial):
+            for count, state in enumerate(states_of(c.initial), 1):
+                checkpoint(count, "initial states enumerated (classic planner)")
                 leaf = self.leaves_meeting(tuple(1 << j for j in state))[0]
                 self.initial_nodes.add((leaf, NOOP))
         else:
@@ -331,7 +333,11 @@ class AbstractPlanGraph:
 
     def _run(self) -> None:
         work = self.work
+        polled = 0
         while work:
+            polled += 1
+            if not polled & 255:   # the budget is polled every 256 tasks: this loop is the planner's core
+                checkpoint(len(self.reached), "plan-graph nodes reached (synth)")
             task = work.pop()
             op = task[0]
             if op == "relax":
