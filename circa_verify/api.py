@@ -325,7 +325,7 @@ def _verify(loaded: Plan, chosen: str, backend: str, synthesis: SynthesisResult 
 
         try:
             verdict.certificate = certificate_data(loaded, verdict, where, synthesized=synthesis is not None)
-        except OSError:
+        except (OSError, InputError):
             verdict.certificate = None   # a plan built in memory: no file to hash
     if certificate is not None and verdict.verified:
         write_certificate(verdict, certificate)

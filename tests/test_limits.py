@@ -138,14 +138,6 @@ def test_a_replayed_trace_with_a_huge_integer_or_nesting_is_bad_input(tmp_path, 
     assert ("5000 digits" in err or "nested more than 100 levels" in err) and "internal error" not in err
 
 
-def test_a_5000_digit_exact_time_in_a_trace_is_bad_input(tmp_path, capsys):
-    trace = {"engine": "zone", "initial": {}, "steps": [{"transition": "part-arrives", "delay": "1" * 5000}]}
-    (tmp_path / "t.json").write_text(json.dumps(trace))
-    assert main(["simulate", str(MODELS / "puma.yaml"), "--replay", str(tmp_path / "t.json")]) == 2
-    err = capsys.readouterr().err
-    assert "step 1: delay" in err and "internal error" not in err
-
-
 def test_a_plan_nested_past_the_limit_is_a_located_error(puma, capsys):
     plan = puma / "puma.yaml"
     plan.write_text(plan.read_text() + "response: " + "[" * 150 + "]" * 150 + "\n")

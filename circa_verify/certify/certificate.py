@@ -27,6 +27,7 @@ from ..semantics.bounds import rule_timings
 from ..language.model import Plan
 from ..semantics.plangraph import PlanGraph
 from ..results import Verdict, json_ready
+from ..language.limits import read_limited
 from ..language.times import exact_text, time_text
 
 __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text", "sha256_of", "latency_evidence"]
@@ -35,9 +36,10 @@ __all__ = ["FORMAT", "write_certificate", "certificate_data", "certificate_text"
 FORMAT = "circa-verify certificate 1"
 
 
-def sha256_of(path: str | os.PathLike[str]) -> str:
-    """The hex sha256 of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def sha256_of(path: str | os.PathLike[str], what: str = "plan") -> str:
+    """The hex sha256 of a file's bytes (a ``what`` file, within its size
+    limit: :func:`~circa_verify.language.limits.read_limited`)."""
+    return hashlib.sha256(read_limited(os.fspath(path), what)).hexdigest()
 
 
 def _relative(path: str, base: Path) -> str:
@@ -144,7 +146,7 @@ def certificate_files(plan: Plan, path: str | os.PathLike[str]) -> dict[str, Any
     and plan files, relative to the certificate's folder, with their sha256."""
     base = Path(path).parent
     return {
-        "domain": {"path": _relative(plan.domain.path, base), "sha256": sha256_of(plan.domain.path)},
+        "domain": {"path": _relative(plan.domain.path, base), "sha256": sha256_of(plan.domain.path, "domain")},
         "plan": {"path": _relative(plan.path, base), "sha256": sha256_of(plan.path)},
     }
 

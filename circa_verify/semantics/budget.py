@@ -27,10 +27,12 @@ import os
 import resource
 import time
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Iterator
 
 from ..language.errors import CircaError
 from ..language.limits import size_text
+from ..language.times import format_time
 
 __all__ = ["Budget", "ResourceLimitReached", "active", "checkpoint", "current", "default_budget",
            "default_max_memory", "resident_memory", "parse_size"]
@@ -96,7 +98,8 @@ class Budget:
         ``what="zones explored"``)."""
         now = time.monotonic()
         if self.timeout is not None and now - self.started > self.timeout:
-            raise ResourceLimitReached("time", f"the timeout is {self.timeout:g} s", f"{done:,} {what}",
+            raise ResourceLimitReached("time", f"the timeout is {format_time(Fraction(str(self.timeout)))}",
+                                       f"{done:,} {what}",
                                        now - self.started)
         if self.max_memory is not None and now >= self._next_memory_check:
             self._next_memory_check = now + _MEMORY_EVERY
