@@ -109,7 +109,7 @@ def test_a_replay_file_that_is_not_json_is_located_before_the_word_error(work, c
     trace = work / "t.json"
     trace.write_text("not json\n")
     assert main(["simulate", str(work / "emergency.yaml"), "--replay", str(trace)]) == 2
-    assert capsys.readouterr().err.startswith(f"{trace}:1:1: error: not JSON")
+    assert capsys.readouterr().err.startswith(f"{trace}:1:1: error: not a JSON trace")
 
 
 def test_a_counterexample_check_names_its_file(work, capsys):

@@ -7,5 +7,6 @@ files and ``planwriter`` writes them; ``lint`` summarizes both; ``families``
 generates scaled models. The codecs: ``times`` (every time, text <-> exact
 Fraction), ``errors`` (located bad input) and ``trace_json`` (a
 counterexample trace to JSON and back); ``files`` writes a file whole or not
-at all.
+at all; ``limits``: the size, digit and nesting limits of every file read,
+and the one reader that keeps them.
 """
