@@ -8,6 +8,11 @@ A trace is the same object for both engines (INTERFACE.md section 3):
 numbered steps from an initial state, each with the transition, its kind and
 delay bounds, the exact delay before it (zone engine), the features that
 changed, and at the end the :class:`Reason` it is a failure.
+
+A verified plan of a domain with GOALS also carries a :class:`GoalReport`
+(issue 12, item 7): whether a goal state is reachable under the controller,
+the shortest run to one (steps of the same shape as a trace's), and the goal
+literals no reachable state satisfies. It is never part of the verdict.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from typing import Any
 
 from .language.times import exact_text
 
-__all__ = ["TraceStep", "Reason", "Trace", "Verdict", "REASON_KINDS", "json_ready"]
+__all__ = ["TraceStep", "Reason", "Trace", "GoalReport", "Verdict", "REASON_KINDS", "json_ready"]
 
 #: Why a run is a failure.
 REASON_KINDS = (
@@ -90,6 +95,31 @@ class Trace:
     initial_rule: int | None = None
 
 
+@dataclass(frozen=True)
+class GoalReport:
+    """Goal reachability under a verified controller (SEMANTICS.md: the
+    goal region of :func:`circa_verify.semantics.definitions.goal_status`).
+
+    ``goals`` are the literals of the domain's GOALS as written;
+    ``reachable``: some reachable state satisfies all of them; ``unmet``:
+    those no reachable state satisfies. ``initial``/``steps``/
+    ``initial_rule`` are the shortest run (fewest steps) from an initial
+    state into the goal region, as in a :class:`Trace` (zone engine: exact
+    delays that realize it; latency engine: a path of the finest plan graph,
+    which may contain runs the exact semantics rules out); empty when the
+    goal is unreachable or holds initially (``steps`` empty, ``initial``
+    set). ``engine`` says which reached set answered.
+    """
+
+    engine: str
+    goals: tuple[str, ...]
+    reachable: bool
+    unmet: tuple[str, ...] = ()
+    initial: tuple[tuple[str, str], ...] | None = None
+    steps: tuple[TraceStep, ...] = ()
+    initial_rule: int | None = None
+
+
 @dataclass
 class Verdict:
     """An engine's answer for one plan.
@@ -104,6 +134,9 @@ class Verdict:
     ``certificate`` (the certificate of a verified plan as JSON-ready data,
     the dict ``circa-verify --cert`` writes). None of them is part of the
     verdict's JSON output.
+
+    ``goals`` is the :class:`GoalReport` of a verified plan whose domain has
+    GOALS (None otherwise); it never changes ``verified``.
     """
 
     engine: str
@@ -111,6 +144,7 @@ class Verdict:
     trace: Trace | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     evidence: Any = None
+    goals: GoalReport | None = None
     plan: Any = field(default=None, repr=False, compare=False)
     synthesis: Any = field(default=None, repr=False, compare=False)
     certificate: dict[str, Any] | None = field(default=None, repr=False, compare=False)

@@ -24,7 +24,7 @@ from ..results import REASON_KINDS, Reason, Trace, TraceStep
 from .errors import InputError
 from .times import exact_text, parse_exact_text
 
-__all__ = ["trace_to_data", "trace_from_data"]
+__all__ = ["trace_to_data", "trace_from_data", "step_data"]
 
 #: How a replay file that holds no trace is told to make one.
 _HOW_TO_WRITE = "write one with: circa-verify PLAN.yaml --engine zone --format json > TRACE.json"
@@ -46,7 +46,7 @@ def _reason_data(reason: Reason) -> dict[str, Any]:
     }
 
 
-def _step_data(number: int, step: TraceStep) -> dict[str, Any]:
+def step_data(number: int, step: TraceStep) -> dict[str, Any]:
     return {
         "step": number,
         "transition": step.transition,
@@ -69,7 +69,7 @@ def trace_to_data(trace: Trace) -> dict[str, Any]:
         "engine": trace.engine,
         "initial": dict(trace.initial),
         "initial_rule": trace.initial_rule,
-        "steps": [_step_data(k, s) for k, s in enumerate(trace.steps, start=1)],
+        "steps": [step_data(k, s) for k, s in enumerate(trace.steps, start=1)],
         "reason": _reason_data(trace.reason),
     }
 

@@ -30,6 +30,7 @@ from ..language.model import Plan
 from ..results import Verdict
 from .coarse import coarse_pass
 from .evidence import arc_count, finest_evidence
+from .goals import latency_goals
 from .loop import GHOST, Loop
 from .timed import least_fixpoint
 from .witness import witness
@@ -37,7 +38,8 @@ from .witness import witness
 __all__ = ["verify_latency", "GHOST"]
 
 
-def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False, coarse: bool = True) -> Verdict:
+def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False, coarse: bool = True,
+                   goals: bool = True) -> Verdict:
     """Verify ``plan`` under the latency-bound semantics (SEMANTICS.md s. 4).
 
     Returns a :class:`~circa_verify.results.Verdict` with ``engine="latency"``:
@@ -69,7 +71,9 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
                 raise RuntimeError("a verified coarse pass without its graph (internal error)")
             stats.update(nodes=len(graph.nodes), arcs=len(graph.arcs), refinements=stats["coarse_splits"],
                          reachable_states=None, iterations=None, seconds=time.perf_counter() - started)
-            return Verdict("latency", True, None, stats, graph if evidence else None)
+            verdict = Verdict("latency", True, None, stats, graph if evidence else None)
+            verdict.goals = latency_goals(loop) if goals else None
+            return verdict
     fix = least_fixpoint(loop)
     sp = loop.space
     stats.update(
@@ -87,7 +91,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
         stats["arcs"] = arc_count(loop, fix)
         graph = finest_evidence(loop, fix) if evidence else None
         stats["seconds"] = time.perf_counter() - started
-        return Verdict("latency", True, None, stats, graph)
+        return Verdict("latency", True, None, stats, graph, latency_goals(loop, fix) if goals else None)
     trace = witness(loop, fix)
     stats["arcs"] = arc_count(loop, fix)
     stats["seconds"] = time.perf_counter() - started

@@ -21,7 +21,7 @@ from ..semantics.definitions import is_enabling_label
 from .loop import GHOST, Loop, Set
 from .timed import Fixpoint, TimedBounds
 
-__all__ = ["witness"]
+__all__ = ["witness", "shortest_chain", "chain_steps"]
 
 
 def _false_literal(pre: Sequence[Literal], values: Mapping[str, str]) -> Literal | None:
@@ -33,12 +33,31 @@ def _false_literal(pre: Sequence[Literal], values: Mapping[str, str]) -> Literal
 
 def witness(loop: Loop, fix: Fixpoint) -> Trace:
     """A shortest counterexample, from the BFS layers backwards."""
-    sp = loop.space
-    bad = loop.bad(fix.reached, fix.unpreempted)
-    depth = next(k for k, layer in enumerate(fix.layers) if not sp.is_empty(sp.intersect(layer, bad)))
-    target = sp.pick(sp.intersect(fix.layers[depth], bad))
-    if target is None:
+    chain = shortest_chain(loop, fix, loop.bad(fix.reached, fix.unpreempted))
+    if chain is None:
         raise RuntimeError("no witness node (internal error)")
+    first, steps = chain_steps(loop, chain)
+    reason, final = _reason(loop, fix, chain[-1][0])
+    if final is not None:
+        steps.append(final)
+    state0 = loop.world.encode(dict(first))
+    return Trace(engine="latency", initial=first, steps=tuple(steps), reason=reason,
+                 initial_rule=loop.world.rule_of(state0))
+
+
+def shortest_chain(loop: Loop, fix: Fixpoint, region: Set
+                   ) -> list[tuple[dict[str, str], tuple[str, str, str] | None]] | None:
+    """A shortest path of the finest plan graph from an initial node into
+    ``region`` (None when no reached node lies in it): ``chain[k]`` is
+    ``(node, label of the arc from chain[k - 1] into it)``, ``chain[0]``
+    an initial node."""
+    sp = loop.space
+    depth = next((k for k, layer in enumerate(fix.layers) if not sp.is_empty(sp.intersect(layer, region))), None)
+    if depth is None:
+        return None
+    target = sp.pick(sp.intersect(fix.layers[depth], region))
+    if target is None:
+        return None
     chain: list[tuple[dict[str, str], tuple[str, str, str] | None]] = [(target, None)]
     current = target
     for j in range(depth - 1, -1, -1):
@@ -50,15 +69,13 @@ def witness(loop: Loop, fix: Fixpoint) -> Trace:
         chain.append((previous, None))
         current = previous
     chain.reverse()
-    # chain[k] = (node, label of the arc from chain[k - 1] into it)
+    return chain
+
+
+def chain_steps(loop: Loop, chain: Sequence[tuple[Mapping[str, str], tuple[str, str, str] | None]]
+                ) -> tuple[tuple[tuple[str, str], ...], list[TraceStep]]:
+    """The initial world state of a :func:`shortest_chain` and its steps."""
     features = [f.name for f in loop.domain.features]
-
-    def world_of(node: Mapping[str, str]) -> tuple[tuple[str, str], ...]:
-        return tuple((f, node[f]) for f in features)
-
-    def ghost_of(node: Mapping[str, str]) -> int | None:
-        return None if node[GHOST] == "none" else int(node[GHOST])
-
     steps: list[TraceStep] = []
     for k in range(len(chain) - 1):
         before = chain[k][0]
@@ -67,14 +84,8 @@ def witness(loop: Loop, fix: Fixpoint) -> Trace:
             raise RuntimeError("a trace step without a label (internal error)")
         name, kind, why = label
         steps.append(_step(loop, before, after, name, kind, why))
-    last = chain[-1][0]
-    reason, final = _reason(loop, fix, last)
-    if final is not None:
-        steps.append(final)
     first = chain[0][0]
-    state0 = loop.world.encode(dict(world_of(first)))
-    return Trace(engine="latency", initial=world_of(first), steps=tuple(steps), reason=reason,
-                 initial_rule=loop.world.rule_of(state0))
+    return tuple((f, first[f]) for f in features), steps
 
 
 def _timing(loop: Loop, name: str, kind: str, rule: int | None) -> tuple[Fraction | None, Fraction | None]:

@@ -5,7 +5,9 @@ objects and the model's source spans, and compute nothing. One SARIF result
 per violation, located at the domain line of the transition at fault or the
 plan line of the rule at fault, with the counterexample trace (as the text
 renderer prints it) in its message and as a code flow; one JUnit test case
-per plan, a violation being a ``<failure>`` that carries the trace.
+per plan, a violation being a ``<failure>`` that carries the trace. Goal
+reachability of a verified plan (issue 12, item 7) is never a failure: a
+SARIF result of level ``note``, JUnit properties of the passing test case.
 
 A merge gate must not lose a plan: a plan that could not be read (bad input,
 exit 2) and a plan without a controller for which the planner found none
@@ -30,6 +32,7 @@ from ..language.errors import InputError
 from ..language.model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
 from ..language.times import format_time
+from .goals import goal_heading
 from .text import render_verdict
 
 __all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
@@ -88,7 +91,14 @@ PROBLEM_RULES: dict[str, tuple[str, str, str]] = {
 }
 
 PROBLEM_KINDS = tuple(PROBLEM_RULES)
-_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS}
+#: The SARIF rule of the goal note (level ``note``: never a failure).
+GOAL_RULE: tuple[str, str, str] = (
+    "GoalReachability",
+    "Whether a state satisfying the domain's GOALS is reachable under a verified controller",
+    "Informational (seed: the planner drives the system towards the goal propositions): the plan is "
+    "verified; the note says whether the goal is reachable and which goal literals no reachable state satisfies.",
+)
+_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS + ("goal",)}
 
 
 @dataclass(frozen=True)
@@ -238,8 +248,8 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
     one per problem. Paths are relative to ``base`` (default: the current
     directory, the repository root in CI)."""
     root = os.path.abspath(base or os.getcwd())
-    kinds = list(REASON_KINDS + PROBLEM_KINDS)
-    descriptions = {**SARIF_RULES, **PROBLEM_RULES}
+    kinds = list(REASON_KINDS + PROBLEM_KINDS) + ["goal"]
+    descriptions = {**SARIF_RULES, **PROBLEM_RULES, "goal": GOAL_RULE}
     rules = []
     for kind in kinds:
         name, short, full = descriptions[kind]
@@ -248,7 +258,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             "name": name,
             "shortDescription": {"text": short},
             "fullDescription": {"text": full},
-            "defaultConfiguration": {"level": "error"},
+            "defaultConfiguration": {"level": "note" if kind == "goal" else "error"},
             "properties": {"tags": ["real-time", "verification", "circa"]},
         })
     results = []
@@ -265,6 +275,8 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
         artifact_index(plan.path)
         artifact_index(plan.domain.path)
         if verdict.verified:
+            if verdict.goals is not None:
+                results.append(_goal_result(plan, verdict, kinds.index("goal"), root))
             continue
         trace = verdict.trace
         kind = trace.reason.kind if trace is not None else "failure-outcome"
@@ -334,6 +346,21 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
     return json.dumps(log, indent=2, ensure_ascii=False) + "\n"
 
 
+def _goal_result(plan: Plan, verdict: Verdict, index: int, root: str) -> dict[str, Any]:
+    """The ``note`` of a verified plan's goal reachability, at its domain's GOALS line."""
+    report = verdict.goals
+    span = plan.domain.goals[0].span if plan.domain.goals else None
+    return {
+        "ruleId": _RULE_IDS["goal"],
+        "ruleIndex": index,
+        "level": "note",
+        "message": {"text": f"{plan.path}: {goal_heading(report)}"},
+        "locations": [{"physicalLocation": _physical(span, plan.domain.path, root)}],
+        "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), "reachable": report.reachable,
+                       "unmet": list(report.unmet)},
+    }
+
+
 # -- JUnit XML -----------------------------------------------------------------------
 
 def _seconds(verdict: Verdict) -> str:
@@ -379,6 +406,10 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
             failure = ET.SubElement(case, "failure", message=_xml_text(message), type=kind)
             failure.text = _xml_text(text) + "\n"
         else:
+            if verdict.goals is not None:
+                goal = ET.SubElement(case, "properties")
+                ET.SubElement(goal, "property", name="goal-reachable", value=str(verdict.goals.reachable).lower())
+                ET.SubElement(goal, "property", name="goal-unmet", value=_xml_text(" ".join(verdict.goals.unmet)))
             out = ET.SubElement(case, "system-out")
             out.text = _xml_text(text) + "\n"
     for problem in problems:

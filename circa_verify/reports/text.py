@@ -16,14 +16,15 @@ from __future__ import annotations
 
 import json
 from fractions import Fraction
-from typing import Any
+from typing import Any, Sequence
 
 from ..language.model import Plan
 from ..results import Trace, TraceStep, Verdict, json_ready
 from ..language.times import format_time
 from ..language.trace_json import trace_to_data
+from .goals import goal_data, goal_summary
 
-__all__ = ["render_verdict", "render_trace", "verdict_to_data", "FORMATS"]
+__all__ = ["render_verdict", "render_trace", "run_lines", "verdict_to_data", "FORMATS"]
 
 #: the formats this module renders (SARIF and JUnit live in ``ci_formats``)
 FORMATS = ("text", "json")
@@ -103,9 +104,17 @@ def render_trace(plan: Plan, trace: Trace, *, fold: bool = True) -> str:
     if trace.engine == "simulate":
         title = "simulated failing run"
     lines = [f"Counterexample ({title}), from an initial state:"]
-    initial = ", ".join(f"{f}={v}" for f, v in trace.initial)
-    lines.append(f"  0. initial: {initial}  [{_rule_text(plan, trace.initial_rule)}]")
-    steps = trace.steps
+    lines.extend(run_lines(plan, trace.initial, trace.initial_rule, trace.steps, fold=fold))
+    lines.append(f"Why: {_REASON_TITLES.get(trace.reason.kind, trace.reason.kind)}: {trace.reason.message}")
+    return "\n".join(lines)
+
+
+def run_lines(plan: Plan, initial_state: Sequence[tuple[str, str]], initial_rule: int | None,
+              steps: Sequence[TraceStep], *, fold: bool = True) -> list[str]:
+    """A run's numbered lines: ``0. initial: ...``, then the steps, folded
+    as :func:`render_trace` says (a counterexample's, or a run to a goal)."""
+    initial = ", ".join(f"{f}={v}" for f, v in initial_state)
+    lines = [f"  0. initial: {initial}  [{_rule_text(plan, initial_rule)}]"]
     # each step as printed, but for its number: equal texts read the same
     texts = ["\n".join(_step_lines(plan, 0, step)) for step in steps]
     index = 0
@@ -132,8 +141,7 @@ def render_trace(plan: Plan, trace: Trace, *, fold: bool = True) -> str:
             summary += f" ({format_time(sum(delays, Fraction(0)))} in all)"
         lines.append(summary)
         index = last
-    lines.append(f"Why: {_REASON_TITLES.get(trace.reason.kind, trace.reason.kind)}: {trace.reason.message}")
-    return "\n".join(lines)
+    return lines
 
 
 def _stats_text(verdict: Verdict) -> str:
@@ -165,7 +173,10 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
         if quiet:
             return f"{plan.path}: verified ({engine})"
         details = _stats_text(verdict)
-        return line + (f"\n  ({details})" if details else "")
+        text = line + (f"\n  ({details})" if details else "")
+        if verdict.goals is not None:
+            text += "\n" + "\n".join(goal_summary(plan, verdict.goals, run_lines))
+        return text
     trace = verdict.trace
     if trace is None:
         return f"{plan.path}: VIOLATION ({engine})"
@@ -177,14 +188,18 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
 # -- JSON ---------------------------------------------------------------------
 
 def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
-    """A verdict as JSON-ready data."""
-    return {
+    """A verdict as JSON-ready data (``goals`` only for a verified plan of
+    a domain with GOALS)."""
+    data = {
         "plan": str(plan.path),
         "engine": verdict.engine,
         "verdict": "verified" if verdict.verified else "violation",
         "stats": json_ready(dict(verdict.stats)),
         "trace": None if verdict.trace is None else trace_to_data(verdict.trace),
     }
+    if verdict.goals is not None:
+        data["goals"] = goal_data(verdict.goals)
+    return data
 
 
 def render_verdict(plan: Plan, verdict: Verdict, fmt: str = "text", *, quiet: bool = False) -> str:

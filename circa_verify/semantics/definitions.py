@@ -27,6 +27,9 @@ One function per definition:
   outcomes): :func:`node_arcs`;
 - enabling predecessors: :func:`enabling_edges` (the label test
   :func:`is_enabling_label`);
+- the goal region (seed: the planner drives the system "towards states that
+  satisfy as many goal propositions as possible"; issue 12, item 7):
+  :func:`goal_status`, which every engine reads its reached set through;
 - ``W`` and ``L_min``: :func:`latency_weights`, :func:`lmin_from_weights`
   (the one formula, which the symbolic threshold form reads too) and
   :func:`latency_lower_bounds`; preemption: :func:`is_preempted`.
@@ -42,7 +45,7 @@ from typing import TYPE_CHECKING, Callable, Generic, Hashable, Iterable, Iterato
 
 
 from ..language.times import time_lt
-from ..language.model import Domain, Kind, Transition
+from ..language.model import Domain, Kind, Literal, Transition
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -69,6 +72,7 @@ __all__ = [
     "lmin_from_weights",
     "latency_lower_bounds",
     "is_preempted",
+    "goal_status",
 ]
 
 Region = TypeVar("Region")
@@ -402,3 +406,33 @@ def is_preempted(dwell: Fraction | None, lmin: Fraction) -> bool:
     """``t`` is preempted at a node iff ``D_max < L_min`` (strict; an
     infinite dwell preempts nothing)."""
     return time_lt(dwell, lmin)
+
+
+def goal_status(goals: Sequence[Literal], reachable_where: Callable[[tuple[Literal, ...]], bool]
+                ) -> tuple[bool, tuple[Literal, ...]]:
+    """Whether the goal is reachable, and the goal literals no reachable
+    state satisfies.
+
+    The goal region is the set of world states that satisfy every literal
+    of the domain's GOALS, whatever action is pending (FAILURE satisfies
+    none). ``reachable_where(literals)`` says whether some reachable world
+    state satisfies all of ``literals``: the engine's reached set (the
+    latency engine's finest plan graph, the zone engine's reachable
+    locations) is read through it, so both answer to this one definition.
+    A domain without GOALS has no goal: ``(False, ())``.
+
+    >>> from circa_verify.language.model import Literal
+    >>> moving, far = Literal("motion", frozenset({"moving"})), Literal("dock", frozenset({"far"}))
+    >>> seen = [{"motion": "moving", "dock": "near"}, {"motion": "stopped", "dock": "far"}]
+    >>> def where(lits):
+    ...     return any(all(lit.holds(s[lit.feature]) for lit in lits) for s in seen)
+    >>> goal_status((moving,), where)
+    (True, ())
+    >>> reachable, unmet = goal_status((moving, far), where)
+    >>> reachable, unmet
+    (False, ())
+    """
+    if not goals:
+        return False, ()
+    unmet = tuple(lit for lit in goals if not reachable_where((lit,)))
+    return (not unmet and reachable_where(tuple(goals))), unmet

@@ -56,7 +56,9 @@ from ..language.times import format_time
 from ..latency.engine import verify_latency
 from ..language.model import Domain, Plan, Rule, Schedule
 from ..semantics.cubes import NOOP, CompiledDomain
+from ..results import GoalReport
 from .explain import NoPlanReason, no_plan_reason
+from .goals import GOAL_STATE_LIMIT, goal_distances, goal_rank, goal_reason
 from .graph import AbstractPlanGraph
 from .loops import alone_response, loop_meeting, loop_responses, loop_shapes, round_robin_responses
 from .minimize import plan_tests
@@ -71,6 +73,7 @@ __all__ = [
     "plan_search",
     "build_plan",
     "with_plan_settings",
+    "toward_goal",
     "DEFAULT_BUDGET",
 ]
 
@@ -129,6 +132,9 @@ class SynthesisStats:
     phase: str = ""
     #: seconds the latency engine took to re-verify the plan (not in ``seconds``)
     verify_seconds: float = 0.0
+    #: seconds of the goal-directed search (run when the goal is not reachable
+    #: under the first safe plan; not in ``seconds``)
+    goal_seconds: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -144,6 +150,12 @@ class SynthesisResult:
     verdict: Any = None
     nodes: tuple[tuple[tuple[tuple[str, tuple[str, ...]], ...], str | None], ...] = ()
     response: tuple[tuple[str, Fraction], ...] = ()
+    #: goal reachability under ``plan`` (the latency engine's; None without GOALS)
+    goals: GoalReport | None = None
+    #: when the goal is not reachable under ``plan``: why (issue 12, item 7)
+    goal_reason: str = ""
+    #: the goal-directed search's conflicts: (state cube, action, Conflict)
+    goal_conflicts: tuple = ()
 
     @property
     def found(self) -> bool:
@@ -175,8 +187,9 @@ def _verify(plan: Plan, backend: str):
 
 def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget: int = DEFAULT_BUDGET,
                 test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True,
-                planner: str = "dap", eager: bool = False) -> SynthesisResult:
-    """The shared planning loop of :func:`synthesize` and the classic planner."""
+                planner: str = "dap", eager: bool = False, toward=None) -> SynthesisResult:
+    """The shared planning loop of :func:`synthesize` and the classic planner
+    (``toward``: goal distances, :func:`circa_verify.synthesis.goals.goal_distances`)."""
     started = time.perf_counter()
     deadline = None if seconds is None else started + seconds
     c = CompiledDomain(domain)
@@ -192,13 +205,16 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
     shapes_for: frozenset[int] | None = None
     shapes: Iterator[dict[int, Fraction]] = iter(())
     round_budget = budget
+    goal_conflicts: list = []
     while True:
         stats.rounds += 1
         response: list[Fraction | None] = [None] * len(c.trans)
         for a in c.actions:
             response[a] = hypothesis[a]
-        search = RefinementSearch(c, response, concrete=concrete, budget=round_budget, deadline=deadline, eager=eager)
+        search = RefinementSearch(c, response, concrete=concrete, budget=round_budget, deadline=deadline, eager=eager,
+                                  toward=toward)
         ok = search.run()
+        goal_conflicts.extend(search.goal_conflicts)
         stats.nodes_created += search.g.created
         stats.leaves_created += len(search.g.cubes)
         stats.splits += search.g.splits
@@ -261,7 +277,7 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
                     + (f"; the scheduler was asked {tightened} time(s) for tighter bounds"
                        if tightened else ""),
                     why.cube, why.transition, why.needed, why.best, why.best_action, False)
-            return SynthesisResult(None, stats, why)
+            return SynthesisResult(None, stats, why, goal_conflicts=tuple(goal_conflicts))
         g = search.g
         plan, regions, used = build_plan(c, g, test_time, domain, backend)
         loop = loop_meeting(c, used, test_time, hypothesis)
@@ -291,13 +307,15 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
         nodes = tuple((c.describe(g.cubes[leaf]), None if g.assign[leaf] == NOOP else c.trans[g.assign[leaf]].name)
                       for leaf in g.live_leaves())
         result = SynthesisResult(plan, stats, None, None, nodes,
-                                 tuple((c.trans[a].name, hypothesis[a]) for a in used))
+                                 tuple((c.trans[a].name, hypothesis[a]) for a in used),
+                                 goal_conflicts=tuple(goal_conflicts))
         stats.seconds = time.perf_counter() - started
         if verify:
             before = time.perf_counter()
             verdict, engine = _verify(plan, backend)
             stats.verify_seconds = time.perf_counter() - before
             result.verdict = verdict
+            result.goals = verdict.goals
             stats.verified_by = engine if verdict.verified else None
             stats.verified_reachable_states = (verdict.stats or {}).get("reachable_states")
             if not verdict.verified and concrete:
@@ -309,7 +327,57 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
 
 def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = True, budget: int = DEFAULT_BUDGET,
                test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True) -> SynthesisResult:
-    """Synthesize a controller for ``domain`` (issue 7).
+    """Synthesize a controller for ``domain`` (issue 7), preferring one
+    under which the goal is reachable (:func:`toward_goal`).
+
+    ``abstraction`` False runs the classic CIRCA planner over concrete
+    states. ``budget`` bounds the decisions per round, ``seconds`` the time.
+    With ``verify`` the plan is checked by the latency engine before it is
+    returned (a plan it rejects is a planner bug and raises), and for a
+    domain with GOALS the result's ``goals`` says whether the goal is
+    reachable under it (``goal_reason``: why not).
+    """
+    result = _safe_plan(domain, backend=backend, abstraction=abstraction, budget=budget, test_time=test_time,
+                        seconds=seconds, verify=verify)
+    if not (verify and domain.goals and result.found):
+        return result
+    return toward_goal(domain, result, backend=backend, budget=budget, test_time=test_time, seconds=seconds)
+
+
+def toward_goal(domain: Domain, result: SynthesisResult, *, backend: str = "auto", budget: int = DEFAULT_BUDGET,
+                test_time: Fraction = Fraction(0), seconds: float | None = None) -> SynthesisResult:
+    """``result`` if the goal is reachable under its plan; else the plan of
+    a goal-directed search over concrete states (:mod:`.goals`) when it
+    ranks higher (:func:`~.goals.goal_rank`), with ``goal_reason`` saying
+    why the goal stays unreachable when it does."""
+    if result.goals is None or result.goals.reachable:
+        return result
+    c = CompiledDomain(domain)
+    distances = goal_distances(c)
+    if distances is None:
+        result.goal_reason = (f"the goal-directed search was not run: the domain has {domain.state_count()} world "
+                              f"states, over its limit of {GOAL_STATE_LIMIT}")
+        return result
+    if not any(c.within(state, c.initial) for state in distances):
+        result.goal_reason = "no run of the domain reaches the goal from an initial state, whatever the controller does"
+        return result
+    started = time.perf_counter()
+    directed = plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
+                           seconds=seconds, verify=True, planner=result.stats.planner, toward=distances)
+    chosen = result
+    if directed.found and directed.verdict is not None and directed.verdict.verified and \
+            goal_rank(directed.goals, directed.plan.rules) > goal_rank(result.goals, result.plan.rules):
+        chosen = directed
+        chosen.stats.phase = "goal"
+    chosen.stats.goal_seconds = time.perf_counter() - started
+    if chosen.goals is not None and not chosen.goals.reachable:
+        chosen.goal_reason = goal_reason(c, directed.goal_conflicts, distances)
+    return chosen
+
+
+def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, test_time: Fraction,
+               seconds: float | None, verify: bool) -> SynthesisResult:
+    """The portfolio of :func:`synthesize` (a safe plan, goals aside).
 
     ``abstraction`` False runs the classic CIRCA planner over concrete
     states. ``budget`` bounds the decisions per round, ``seconds`` the time.

@@ -16,7 +16,11 @@ pointers and relaxation sources), and a dead end jumps to the latest of
 them; a dead end resting on no decision proves there is no plan.
 
 ``concrete`` True is the classic CIRCA planner (Musliner, Durfee & Shin
-1995): one node per reachable state, no splits.
+1995): one node per reachable state, no splits. With ``toward`` (world
+state -> fewest transitions to the goal region, :mod:`.goals`), the goal
+ranks actions instead of the goal literals one step away: those that bring
+the goal closer come first (after those that disable more threats), and
+each one's conflict is kept in ``goal_conflicts`` (why it failed).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 from ..language.times import format_time
 from ..semantics.cubes import NOOP, CompiledDomain
@@ -50,7 +54,8 @@ class RefinementSearch:
     """Depth-first refinement search over a :class:`AbstractPlanGraph`."""
 
     def __init__(self, c: CompiledDomain, response: Sequence[Fraction | None], *, concrete: bool,
-                 budget: int, deadline: float | None, eager: bool = False) -> None:
+                 budget: int, deadline: float | None, eager: bool = False,
+                 toward: Mapping[tuple[int, ...], int] | None = None) -> None:
         self.c = c
         self.g = AbstractPlanGraph(c, response, concrete)
         self.concrete = concrete
@@ -63,6 +68,12 @@ class RefinementSearch:
         self.start_conflict: Conflict | None = None
         #: refine no-threat nodes that walk into threats before trying no-op
         self.eager = eager
+        #: goal-directed (concrete states only): distance to the goal per state
+        self.toward = toward
+        #: per leaf, the actions that bring the goal closer there
+        self.goal_moves: dict[int, set[int]] = {}
+        #: (state cube, action toward the goal, its conflict, the conflict's node cube), in the order met
+        self.goal_conflicts: list[tuple[tuple[int, ...], int, Conflict, tuple[int, ...]]] = []
 
     # -- heuristics ---------------------------------------------------------------
     def threats(self, cube) -> list[int]:
@@ -108,16 +119,26 @@ class RefinementSearch:
         relevant = self.relevant_features(ahead)
         actions: list[tuple[tuple, int]] = []
         here = c.goal_count(cube)
+        far = len(c.domain.transitions) + (len(self.toward) if self.toward is not None else 0) + 1
+        closer: set[int] = set()
         for a in c.actions:
             if not c.within(cube, c.pre[a]) or None in c.effects[a]:
                 continue
             images = [c.image(cube, a, e) for e in c.effects[a]]
             disables = sum(1 for t in timed_threats if not any(c.meets(img, c.pre[t]) for img in images))
-            gain = min(c.goal_count(img) for img in images) - here
+            if self.toward is not None:
+                # goal-directed: the distance gained (negative: closer)
+                gain = self.toward.get(cube, far) - min(self.toward.get(img, far) for img in images)
+                if gain > 0:
+                    closer.add(a)
+            else:
+                gain = min(c.goal_count(img) for img in images) - here
             useful = 1 if c.post_features[a] & relevant else 0
             stays = sum(1 for img in images if c.meets(img, cube))
             actions.append(((-disables, -gain, -useful, stays, c.trans[a].wcet, c.trans[a].name), a))
         actions.sort()
+        if self.toward is not None:
+            self.goal_moves[leaf] = closer
         if timed_threats:
             ordered = [("act", a) for _, a in actions] + [("act", NOOP)]
             first = [("act", a) for key, a in actions if key[0] < 0][:1]
@@ -287,6 +308,16 @@ class RefinementSearch:
             return f"reached from {where} by {what}"
         return ""
 
+    def _note_goal_conflict(self, stack: list[list], conflict: Conflict, cube: tuple[int, ...], depth: int) -> None:
+        """Keep ``conflict`` if it rests on a decision for an action toward
+        the goal (that decision, or one it made reachable, failed)."""
+        for d in sorted(self.g.culprits(conflict) | {depth}):
+            if 0 <= d < len(stack):
+                leaf, alts, index = stack[d][0], stack[d][1], stack[d][2]
+                kind, value = alts[index - 1]
+                if kind == "act" and value in self.goal_moves.get(leaf, ()):
+                    self.goal_conflicts.append((self.g.cubes[leaf], value, conflict, cube))
+
     # -- the loop -------------------------------------------------------------------
     def run(self) -> bool:
         g = self.g
@@ -347,6 +378,8 @@ class RefinementSearch:
                         cset |= g.culprits(conflict) - {depth}
                         cube = g.cubes[conflict.node[0]]
                         conflict.detail = self.detail(conflict)
+                        if self.toward is not None:
+                            self._note_goal_conflict(stack, conflict, cube, depth)
                         conflicts.append((value if kind == "act" else None, conflict, cube))
                         # arcs of the L_min chain that hold in part of their source only
                         chain_new: set[int] = set()

@@ -34,6 +34,7 @@ from ..language.model import Plan
 from ..results import Verdict
 from . import dbm
 from .evidence import zone_evidence
+from .goals import zone_goals
 from .replay import replay_run
 from .trace import build_trace
 
@@ -247,7 +248,7 @@ class ZoneSearch:
         return out
 
 
-def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict:
+def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: bool = True) -> Verdict:
     """Decide SEMANTICS.md section 3 exactly for ``plan`` (engine ``zone``).
 
     A violation comes with an exact timed counterexample (a
@@ -255,6 +256,8 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict
     each step); a verified plan, when ``evidence`` is asked for, with the
     reachable symbolic states as an inductive invariant (JSON-ready).
     ``progress(explored, waiting)`` is called now and then on long searches.
+    ``goals``: a verified plan of a domain with GOALS gets its
+    :class:`~circa_verify.results.GoalReport` (:mod:`.goals`).
     """
     started = time.perf_counter()
     loop = build_closed_loop(plan)
@@ -282,4 +285,6 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None) -> Verdict
     if evidence:
         verdict.evidence = zone_evidence(loop, result.stored)
     stats["seconds"] = round(time.perf_counter() - started, 6)
+    if goals:
+        verdict.goals = zone_goals(search, result.stored)
     return verdict
