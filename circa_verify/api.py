@@ -229,6 +229,9 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     >>> step = verify("models/puma-slow.yaml").trace.steps[0]
     >>> step.transition
     'part-arrives'
+    >>> goals = verify("models/rover.yaml", engine="zone").goals
+    >>> goals.reachable, [s.transition for s in goals.steps]
+    (True, ['release-brake', 'start-drive'])
     """
     synthesis = None
     if not isinstance(plan, (str, os.PathLike, Plan)):

@@ -34,6 +34,9 @@ DOMAINS = {
     "puma.circa": (384, (2, 2, 0, 5)),
     "cassini.circa": (144, (1, 4, 3, 4)),
     "aircraft.circa": (288, (3, 5, 2, 4)),
+    "reactor.circa": (16, (1, 3, 1, 5)),
+    "rover.circa": (8, (2, 1, 0, 3)),
+    "attitude.circa": (8, (1, 2, 2, 2)),
 }
 
 #: plan -> (R per rule as the plan's comments derive them, reachable states
@@ -48,6 +51,12 @@ BOUNDS = {
     "aircraft.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], (138, 184)),
     "aircraft-no-divert-on-fire.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
     "aircraft-overlap.yaml": ([F("7.05"), F("9.55"), F("8.55"), F("7.55")], None),
+    "reactor.yaml": ([F("3.4"), F("3.6"), F("3.4"), F("4.1"), F("4.1")], (10, 11)),
+    "reactor-no-relief.yaml": ([F("3.3"), F("3.1"), F("3.8"), F("3.8")], None),
+    "rover.yaml": ([F("0.75"), F("0.95"), F("0.9")], (6, 6)),
+    "rover-slow.yaml": ([F("2.35"), F("2.55"), F("2.5")], None),
+    "attitude.yaml": ([F("5"), F("4")], (8, 10)),
+    "attitude-no-reacquire.yaml": ([F("4")], None),
 }
 #: plan -> (latency verdict, zone verdict, R per rule, sizes): the verdicts are
 #: the "models" rows of tests/cases/expected.yaml (verified -> True)
@@ -63,6 +72,9 @@ WHY = {
                               {"lost-attitude-on-primary", "insertion-window-missed"}),
     "aircraft-no-divert-on-fire.yaml": ({"missed-preemption", "deadline"}, {"single-engine-range-exceeded"}),
     "aircraft-overlap.yaml": ({"ambiguous"}, None),
+    "reactor-no-relief.yaml": ({"missed-preemption", "deadline"}, {"core-damage", "vessel-rupture"}),
+    "rover-slow.yaml": ({"missed-preemption", "deadline"}, {"collision"}),
+    "attitude-no-reacquire.yaml": ({"missed-preemption", "deadline"}, {"attitude-lost"}),
 }
 
 #: plans whose rules are pairwise disjoint on every state, not only the reachable ones

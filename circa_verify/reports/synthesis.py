@@ -99,6 +99,27 @@ def no_plan_data(result: SynthesisResult) -> dict[str, Any]:
     return data
 
 
+def _goal_lines(result: SynthesisResult) -> list[str]:
+    """Whether the goal is reachable under the plan written, and why not
+    (issue 12, item 7)."""
+    report = result.goals
+    if report is None:
+        return []
+    goal = " ".join(report.goals)
+    searched = (f" (goal-directed search {result.stats.goal_seconds:.3f} s)"
+                if result.stats.goal_seconds else "")
+    if report.reachable:
+        count = len(report.steps)
+        steps = "in an initial state" if count == 0 else f"in {count} step" + ("" if count == 1 else "s")
+        return [f"  goal {goal}: reachable under this plan ({steps}, latency plan graph){searched}"]
+    lines = [f"  goal {goal}: NOT reachable under this plan{searched}"]
+    if report.unmet:
+        lines.append("    no reachable state satisfies " + " ".join(report.unmet))
+    if result.goal_reason:
+        lines.append(f"    why: {result.goal_reason}")
+    return lines
+
+
 #: Plan nodes :func:`render_synthesis` lists before it abbreviates.
 _SHOWN_NODES = 40
 
@@ -112,6 +133,7 @@ def render_synthesis(result: SynthesisResult) -> str:
              "  " + _stats_line(result.stats)]
     if result.stats.verified_by:
         lines.append(f"  re-verified by the {result.stats.verified_by} engine ({result.stats.verify_seconds:.3f} s)")
+    lines.extend(_goal_lines(result))
     lines.append("  nodes (reachable abstract states -> action):")
     shown = result.nodes[:_SHOWN_NODES]
     for cube, action in shown:

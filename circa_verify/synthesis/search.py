@@ -145,6 +145,9 @@ class RefinementSearch:
         else:
             gaining = [("act", a) for key, a in actions if key[1] < 0]
             useful = [("act", a) for key, a in actions if key[1] >= 0 and key[2] < 0] if ahead and (self.eager or self.concrete) else []
+            if self.toward is not None:
+                # goal-directed: an action that takes the goal further away comes after no-op
+                useful = [("act", a) for key, a in actions if key[1] == 0 and ("act", a) in useful]
             rest = [("act", a) for key, a in actions if ("act", a) not in gaining and ("act", a) not in useful]
             ordered = gaining + useful + [("act", NOOP)] + rest
             first = gaining + useful

@@ -144,3 +144,27 @@ models:
     latency: violation
     zone: violation
     why: "the fire rule overlaps the threat rules: ambiguous"
+  reactor.yaml:
+    latency: verified
+    zone: verified
+    why: "the reactor: the relief valve opens before the vessel ruptures, the scram lands before core damage"
+  reactor-no-relief.yaml:
+    latency: violation
+    zone: violation
+    why: "no relief-valve rule: with the pressure high and the rods out no rule applies"
+  rover.yaml:
+    latency: verified
+    zone: verified
+    why: "the rover moves (its goal) and stops within 0.9 s of an obstacle, before the 1.5 s collision"
+  rover-slow.yaml:
+    latency: violation
+    zone: violation
+    why: "400 ms per test: R(stop) = 2.5 s, the obstacle is hit after 1.5 s"
+  attitude.yaml:
+    latency: verified
+    zone: verified
+    why: "a glint blinds the sun sensor at most 10 s (a reliable temporal): the attitude is reacquired in time"
+  attitude-no-reacquire.yaml:
+    latency: violation
+    zone: violation
+    why: "dumping momentum alone: a drifting attitude is never reacquired"
