@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 from fractions import Fraction
 from pathlib import Path
 
+import jsonschema
 import pytest
 
 import circa_verify as cv
@@ -123,7 +124,10 @@ def test_synth_says_which_threat_forbids_the_goal(blocked, tmp_path, capsys):
 def test_sarif_carries_the_goal_as_a_note_and_junit_as_properties(blocked, capsys):
     code, text = run(capsys, str(blocked), "--no-cert", "--format", "sarif")
     assert code == 0
-    results = json.loads(text)["runs"][0]["results"]
+    log = json.loads(text)
+    schema = json.loads((Path(__file__).parent / "schemas" / "sarif-schema-2.1.0.json").read_text(encoding="utf-8"))
+    assert not list(jsonschema.Draft4Validator(schema).iter_errors(log))
+    results = log["runs"][0]["results"]
     assert [r["level"] for r in results] == ["note"]
     assert results[0]["ruleId"] == "circa/goal" and results[0]["properties"]["reachable"] is False
     code, text = run(capsys, str(MODELS / "rover.yaml"), "--no-cert", "--format", "junit")

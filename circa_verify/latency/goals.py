@@ -28,15 +28,20 @@ def latency_goals(loop: Loop, fix: Fixpoint | None = None) -> GoalReport | None:
     goals = loop.domain.goals
     if not goals:
         return None
+    sp = loop.space
+    texts = tuple(str(lit) for lit in goals)
+
+    def meets(nodes):
+        return lambda literals: not sp.is_empty(sp.intersect(nodes, sp.conjunction(literals)))
+
+    if fix is None and goal_status(goals, meets(loop.init))[0]:
+        # a goal state is initial: the run has no steps, and no graph is needed
+        initial = sp.pick(sp.intersect(loop.init, sp.conjunction(goals)))
+        state = tuple((f.name, initial[f.name]) for f in loop.domain.features)
+        return GoalReport("latency", texts, True, (), state, (), loop.world.rule_of(loop.world.encode(dict(state))))
     if fix is None:
         fix = least_fixpoint(loop)
-    sp = loop.space
-
-    def reachable_where(literals) -> bool:
-        return not sp.is_empty(sp.intersect(fix.reached, sp.conjunction(literals)))
-
-    reachable, unmet = goal_status(goals, reachable_where)
-    texts = tuple(str(lit) for lit in goals)
+    reachable, unmet = goal_status(goals, meets(fix.reached))
     if not reachable:
         return GoalReport("latency", texts, False, tuple(str(lit) for lit in unmet))
     chain = shortest_chain(loop, fix, sp.conjunction(goals))
