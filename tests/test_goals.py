@@ -155,3 +155,21 @@ def test_a_violation_has_no_goal_report(capsys):
     assert not verdict.verified and verdict.goals is None
     code, text = run(capsys, str(MODELS / "rover-slow.yaml"), "--format", "json")
     assert code == 1 and "goals" not in json.loads(text)
+
+
+@pytest.mark.parametrize("name", ["cassini.yaml", "rover.yaml", "aircraft.yaml"])
+def test_the_zone_run_to_the_goal_replays_in_the_exact_semantics(name):
+    """The independent replay of SEMANTICS.md section 3 accepts the run:
+    every delay keeps the invariants, every step is an edge whose guard
+    holds, and it ends in a goal state, not at FAILURE."""
+    from circa_verify.results import Reason, Trace
+    from circa_verify.zones.replay import replay_run
+
+    plan = cv.load_plan(MODELS / name)
+    goals = cv.verify(plan, engine="zone").goals
+    assert goals.reachable and goals.steps
+    run = Trace("zone", goals.initial, goals.steps, Reason("failure-outcome", "(a run to the goal)"), goals.initial_rule)
+    check = replay_run(plan, run)
+    assert check.ok and not check.reaches_failure, check.message
+    last = dict(goals.steps[-1].state)
+    assert all(lit.holds(last[lit.feature]) for lit in plan.domain.goals)

@@ -27,11 +27,15 @@ from ..language.times import format_time
 from ..results import GoalReport
 from ..semantics.cubes import CompiledDomain
 
-__all__ = ["goal_distances", "goal_rank", "goal_reason", "GOAL_STATE_LIMIT"]
+__all__ = ["goal_distances", "goal_rank", "goal_reason", "GOAL_STATE_LIMIT", "GOAL_SECONDS"]
 
 #: The goal-directed search enumerates world states: domains with more are
 #: planned as before, and the report says the goal search was not run.
 GOAL_STATE_LIMIT = 200_000
+#: Seconds the goal-directed search may take (the ``seconds`` of
+#: :func:`~.planner.synthesize` when smaller): the safe plan found first is
+#: kept when it runs out.
+GOAL_SECONDS = 60.0
 
 
 def goal_distances(c: CompiledDomain) -> dict[tuple[int, ...], int] | None:

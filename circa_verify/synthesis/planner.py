@@ -58,7 +58,7 @@ from ..language.model import Domain, Plan, Rule, Schedule
 from ..semantics.cubes import NOOP, CompiledDomain
 from ..results import GoalReport
 from .explain import NoPlanReason, no_plan_reason
-from .goals import GOAL_STATE_LIMIT, goal_distances, goal_rank, goal_reason
+from .goals import GOAL_SECONDS, GOAL_STATE_LIMIT, goal_distances, goal_rank, goal_reason
 from .graph import AbstractPlanGraph
 from .loops import alone_response, loop_meeting, loop_responses, loop_shapes, round_robin_responses
 from .minimize import plan_tests
@@ -362,8 +362,9 @@ def toward_goal(domain: Domain, result: SynthesisResult, *, backend: str = "auto
         result.goal_reason = "no run of the domain reaches the goal from an initial state, whatever the controller does"
         return result
     started = time.perf_counter()
+    limit = GOAL_SECONDS if seconds is None else min(seconds, GOAL_SECONDS)
     directed = plan_search(domain, concrete=True, backend=backend, budget=budget, test_time=test_time,
-                           seconds=seconds, verify=True, planner=result.stats.planner, toward=distances)
+                           seconds=limit, verify=True, planner=result.stats.planner, toward=distances)
     chosen = result
     if directed.found and directed.verdict is not None and directed.verdict.verified and \
             goal_rank(directed.goals, directed.plan.rules) > goal_rank(result.goals, result.plan.rules):
@@ -372,6 +373,9 @@ def toward_goal(domain: Domain, result: SynthesisResult, *, backend: str = "auto
     chosen.stats.goal_seconds = time.perf_counter() - started
     if chosen.goals is not None and not chosen.goals.reachable:
         chosen.goal_reason = goal_reason(c, directed.goal_conflicts, distances)
+        if not directed.found and directed.stats.dap_exhausted:
+            chosen.goal_reason = (f"the goal-directed search ran out of its budget ({limit:g} s or "
+                                  f"{budget} decisions) before a safe plan; " + chosen.goal_reason)
     return chosen
 
 

@@ -25,7 +25,7 @@ from ..results import GoalReport
 from ..semantics.closedloop import Edge, Location
 from ..semantics.definitions import goal_status
 from . import dbm
-from .trace import _step, timed_run
+from .trace import run_steps, timed_run
 
 __all__ = ["zone_goals"]
 
@@ -55,10 +55,7 @@ def zone_goals(search, locations: Iterable[Location]) -> GoalReport | None:
         raise RuntimeError("a reachable goal location that the goal search does not reach (internal error)")
     start, path = found
     initial = tuple(world.decode(start[0]).items())
-    steps = ()
-    if path:
-        run = timed_run(loop, start, path)
-        steps = tuple(_step(loop, edge, loop.seconds(run.delays[k]), run.before[k]) for k, edge in enumerate(path))
+    steps = tuple(run_steps(loop, path, timed_run(loop, start, path))) if path else ()
     return GoalReport("zone", texts, True, (), initial, steps, loop.rule_of(start[0]))
 
 

@@ -24,7 +24,7 @@ from ..results import Reason, Trace, TraceStep
 from ..language.times import format_time
 from .qdbm import QZone
 
-__all__ = ["build_trace", "TimedRun", "timed_run"]
+__all__ = ["build_trace", "TimedRun", "timed_run", "run_steps"]
 
 
 class TimedRun:
@@ -156,11 +156,15 @@ def build_trace(loop: ClosedLoop, start: Location, path: Sequence[Edge]) -> Trac
         rules = loop.ambiguity(start) or ()
         return Trace("zone", initial, (), _ambiguous_reason(loop, start, rules), loop.rule_of(start[0]))
     run = timed_run(loop, start, path)
-    steps = []
-    for k, edge in enumerate(path):
-        steps.append(_step(loop, edge, loop.seconds(run.delays[k]), run.before[k]))
+    steps = run_steps(loop, path, run)
     reason = _reason(loop, path[-1], run.before[-1])
     return Trace("zone", initial, tuple(steps), reason, loop.rule_of(start[0]))
+
+
+def run_steps(loop: ClosedLoop, path: Sequence[Edge], run: TimedRun) -> list[TraceStep]:
+    """The trace steps of ``path`` taken as ``run`` times it (exact delays
+    in seconds): a counterexample's, or a run to a goal's."""
+    return [_step(loop, edge, loop.seconds(run.delays[k]), run.before[k]) for k, edge in enumerate(path)]
 
 
 def _bounds_of(loop: ClosedLoop, edge: Edge) -> tuple[Fraction | None, Fraction | None]:
