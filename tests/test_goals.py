@@ -116,6 +116,8 @@ def test_synth_says_which_threat_forbids_the_goal(blocked, tmp_path, capsys):
     assert "goal (motion moving): NOT reachable under this plan" in text
     why = next(line for line in text.splitlines() if line.strip().startswith("why:"))
     assert "start-moving" in why and "obstacle-appears" in why and "inappropriate" in why, why
+    header = (tmp_path / "out.yaml").read_text().split("domain:")[0]
+    assert "# goal (motion moving): NOT reachable under this plan" in header
     result = cv.synthesize(blocked.with_suffix(".circa"))
     assert result.found and result.goals is not None and not result.goals.reachable
     assert "start-moving" in result.goal_reason

@@ -29,11 +29,14 @@ __all__ = [
 ]
 
 
-def plan_yaml(plan: Plan, path: str, domain_path: str, stats: SynthesisStats | None = None) -> str:
-    """The plan file text (INTERFACE.md section 2), by :mod:`circa_verify.language.planwriter`."""
+def plan_yaml(plan: Plan, path: str, domain_path: str, stats: SynthesisStats | None = None,
+              notes: tuple[str, ...] = ()) -> str:
+    """The plan file text (INTERFACE.md section 2), by :mod:`circa_verify.language.planwriter`;
+    ``notes`` are more header comment lines."""
     header = ["synthesized by circa-verify synth"]
     if stats is not None:
         header.append(_stats_line(stats))
+    header.extend(notes)
     placed = replace(plan, domain=replace(plan.domain, path=domain_path))
     return plan_text(placed, path, header=header)
 
@@ -51,7 +54,8 @@ def synthesized_plan_text(result: SynthesisResult, path: str, domain_path: str) 
     """The plan file :func:`write_synthesized_plan` would write (nothing written)."""
     if result.plan is None:
         raise ValueError(f"no plan to write: {result.why}")
-    return plan_yaml(result.plan, path, domain_path, result.stats)
+    notes = tuple(line.strip() for line in _goal_lines(result))
+    return plan_yaml(result.plan, path, domain_path, result.stats, notes)
 
 
 def _stats_line(stats: SynthesisStats) -> str:
