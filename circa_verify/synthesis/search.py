@@ -119,7 +119,7 @@ class RefinementSearch:
         relevant = self.relevant_features(ahead)
         actions: list[tuple[tuple, int]] = []
         here = c.goal_count(cube)
-        far = len(c.domain.transitions) + (len(self.toward) if self.toward is not None else 0) + 1
+        far = len(self.toward) + 1 if self.toward is not None else 0  # beyond every distance
         closer: set[int] = set()
         for a in c.actions:
             if not c.within(cube, c.pre[a]) or None in c.effects[a]:
@@ -127,7 +127,8 @@ class RefinementSearch:
             images = [c.image(cube, a, e) for e in c.effects[a]]
             disables = sum(1 for t in timed_threats if not any(c.meets(img, c.pre[t]) for img in images))
             if self.toward is not None:
-                # goal-directed: the distance gained (negative: closer)
+                # goal-directed: the distance to the goal gained (positive: closer) by
+                # some outcome
                 gain = self.toward.get(cube, far) - min(self.toward.get(img, far) for img in images)
                 if gain > 0:
                     closer.add(a)
