@@ -516,5 +516,12 @@ def _check_plan_graph(plan: Plan, evidence: dict[str, Any], responses: list[Frac
         if a["why"] != needed[key]:
             _fail(f"arc {number}: `why` is {json.dumps(a['why'])} but the checker recomputes {json.dumps(needed[key])} "
                   f"(\"ghost-created\": the arc leaves rule {nodes[a['target']].get('ghost')}'s action pending)")
-    return (f"{len(nodes)} nodes, {len(stated_arcs)} arcs, {sum(preempted.values())} preemption "
-            f"inequalities and {len(lmin)} L_min bounds checked")
+    inequalities = sum(preempted.values())
+    return (f"{_counted(len(nodes), 'node')}, {_counted(len(stated_arcs), 'arc')}, "
+            f"{_counted(inequalities, 'preemption inequality', 'preemption inequalities')} and "
+            f"{_counted(len(lmin), 'L_min bound')} checked")
+
+
+def _counted(n: int, one: str, many: str | None = None) -> str:
+    """``1 arc``, ``2 arcs``."""
+    return f"{n} {one if n == 1 else (many or one + 's')}"
