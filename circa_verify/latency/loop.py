@@ -99,8 +99,6 @@ class Loop:
                                  (ACTION_OR_GHOST, self.acting[name])):
                 self.acting_by[(name, kind, True)] = sp.intersect(acting, self.pre[name])
                 self.acting_by[(name, kind, False)] = sp.difference(acting, self.pre[name])
-        #: ``(s, none)`` where a rule applies: where a nonvolitional arc creates a ghost
-        self.ruled_none = sp.difference(self.none, self.norule)
         self._firing_tags: dict[str, tuple[Set, Set]] = {}
         self.dwell_terms = plan_dwell_terms(domain, [rule.action for rule in self.rules], self.response)
         self.regions = SymbolicRegions(self)
@@ -186,11 +184,9 @@ class SingleNodeSets:
         self.loop, self.space = loop, loop.space
         self.unpreempted_at = unpreempted
         self.labelled = labelled
-        self._tagged: tuple[Set | None, Set | None] = (None, None)
         self._region: Set | None = None
         self._region_tag: tuple[Set | None, Set | None] = (None, None)
         self._firing_parts: dict[str, Set] = {}
-        self._creating: dict[str, Set] = {}
 
     def enabled_part(self, nodes: Set, transition: Transition) -> Set:
         return self.space.intersect(nodes, self.loop.pre[transition.name])
@@ -209,19 +205,14 @@ class SingleNodeSets:
         return part
 
     def creating(self, part: Set, transition: Transition) -> Set:
-        creating = self.space.intersect(part, self.loop.ruled_none)
-        if part is self._firing_parts.get(transition.name):
-            self._creating[transition.name] = creating
-        return creating
-
-    def _tag_of_creating(self, part: Set, transition: Transition) -> Set:
-        """:meth:`Loop.tag` of ``part``; when ``part`` is the region's part
-        that creates ghosts under ``transition`` (the region's nodes where it
-        fires), as the tag of the region (made once) and of where it fires
-        (kept by the loop): tagging is one-to-one, so it commutes with
-        intersection."""
+        """The creating nodes ``(s, none)`` of ``part``, held *tagged*: as
+        ``(s, i)``, ``i`` the rule that applies at ``s`` (what the image
+        under :data:`CREATES_GHOST` starts from; :meth:`preimage` answers
+        untagged). The tag of the region's firing part is the tag of the
+        region (made once) and of where ``transition`` fires (kept by the
+        loop): tagging is one-to-one, so it commutes with intersection."""
         loop = self.loop
-        if self._creating.get(transition.name) is not part:
+        if part is not self._firing_parts.get(transition.name):
             return loop.tag(part)
         if self._region_tag[0] is not self._region:
             self._region_tag = (self._region, loop.tag(self._region))
@@ -241,26 +232,19 @@ class SingleNodeSets:
         assignments = transition.outcomes[outcome].as_dict()
         if mode is SAME_GHOST:
             return sp.image(part, assignments)
-        if mode is CREATES_GHOST:
-            if self._tagged[0] is not part:   # one tagging for all outcomes of a transition
-                self._tagged = (part, self._tag_of_creating(part, transition))
-            return sp.intersect(sp.image(self._tagged[1], assignments), loop.leave_tag)
+        if mode is CREATES_GHOST:   # ``part`` is tagged (:meth:`creating`)
+            return sp.intersect(sp.image(part, assignments), loop.leave_tag)
         return sp.image(part, {**assignments, GHOST: "none"})
 
     def preimage(self, arc: Arc[Set], targets: Set) -> Set:
-        """The nodes of ``arc.source`` whose arc of this label reaches ``targets``."""
+        """The nodes whose arc of this label (out of ``arc.source``) reaches ``targets``."""
         sp, loop = self.space, self.loop
         assignments = arc.via.outcomes[arc.outcome].as_dict()  # type: ignore[index]
         if arc.mode is SAME_GHOST:
             return sp.intersect(arc.source, sp.preimage(targets, assignments))
-        if arc.mode is CREATES_GHOST:
-            found = sp.empty
-            for i, tagged in enumerate(loop.ghost_is):
-                landing = sp.intersect(sp.intersect(targets, tagged), loop.leave_tag)
-                if not sp.is_empty(landing):
-                    found = sp.union(found, sp.intersect(sp.preimage(landing, {**assignments, GHOST: str(i)}),
-                                                         loop.region[i]))
-            return sp.intersect(arc.source, found)
+        if arc.mode is CREATES_GHOST:   # the source is tagged (:meth:`creating`): untag the answer
+            tagged = sp.intersect(arc.source, sp.preimage(sp.intersect(targets, loop.leave_tag), assignments))
+            return sp.image(tagged, {GHOST: "none"})
         return sp.intersect(arc.source, sp.preimage(targets, {**assignments, GHOST: "none"}))
 
     def target_ghost(self, mode: object) -> int | None:

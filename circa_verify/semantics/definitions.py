@@ -282,6 +282,8 @@ class Arc(Generic[Region]):
     an inappropriate action), ``mode`` how the targets' ghost is set
     (:data:`SAME_GHOST`, :data:`CREATES_GHOST`, or None: cleared). The image
     is computed when first read (a predecessor search reads ``source`` only).
+    A ``ghost-created`` arc's ``source`` is as :meth:`NodeSets.creating`
+    holds it.
     """
 
     __slots__ = ("transition", "kind", "why", "source", "ghost", "via", "outcome", "mode", "_nodes", "_image")
@@ -330,7 +332,10 @@ class NodeSets(Protocol[Region]):
 
     def creating(self, part: Region, transition: Transition) -> Region:
         """The nodes of ``part`` (the firing part of nonvolitional
-        ``transition``) with no pending ghost where a rule applies."""
+        ``transition``) with no pending ghost where a rule applies: the
+        source of the ``ghost-created`` arcs, as :meth:`image` under
+        :data:`CREATES_GHOST` reads it (a representation may hold it tagged
+        with the ghost to create)."""
 
     def actions(self, nodes: Region) -> Iterable[tuple[Transition, str]]:
         """``(action, kind)`` for the actions that act on nodes of ``nodes``:
