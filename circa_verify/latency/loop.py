@@ -93,6 +93,11 @@ class Loop:
         #: ``kind`` (``action``: the rule that applies; ``ghost``: a pending
         #: ghost; or either), where it is enabled or not
         self.acting_by: dict[tuple[str, str, bool], Set] = {}
+        #: ``(action, kind)`` pairs, told apart (True) or not (False)
+        self.acting_kinds = {
+            labelled: tuple((domain.transition(name), kind) for name in self.actions
+                            for kind in (("action", "ghost") if labelled else (ACTION_OR_GHOST,)))
+            for labelled in (True, False)}
         for name in self.actions:
             for kind, acting in (("action", sp.intersect(self.acting[name], self.none)),
                                  ("ghost", sp.difference(self.acting[name], self.none)),
@@ -194,9 +199,8 @@ class SingleNodeSets:
     def _firing(self, transition: Transition) -> Set:
         """The nodes where nonvolitional ``transition`` fires (the
         unpreempted nodes enable it; an event fires wherever enabled)."""
-        if transition.dmin > 0:
-            return self.unpreempted_at[transition.name]
-        return self.loop.pre[transition.name]
+        firing = self.unpreempted_at.get(transition.name)   # the timed ones
+        return self.loop.pre[transition.name] if firing is None else firing
 
     def firing_part(self, nodes: Set, transition: Transition) -> Set:
         self._region = nodes
@@ -218,11 +222,8 @@ class SingleNodeSets:
             self._region_tag = (self._region, loop.tag(self._region))
         return self.space.intersect(self._region_tag[1], loop.firing_tag(transition, self._firing(transition)))
 
-    def actions(self, nodes: Set) -> Iterator[tuple[Transition, str]]:
-        kinds = ("action", "ghost") if self.labelled else (ACTION_OR_GHOST,)
-        for name in self.loop.actions:
-            for kind in kinds:
-                yield self.loop.domain.transition(name), kind
+    def actions(self, nodes: Set) -> Iterable[tuple[Transition, str]]:
+        return self.loop.acting_kinds[self.labelled]
 
     def acting_part(self, nodes: Set, action: Transition, kind: str, enabled: bool) -> Set:
         return self.space.intersect(nodes, self.loop.acting_by[(action.name, kind, enabled)])

@@ -286,19 +286,18 @@ class Arc(Generic[Region]):
     holds it.
     """
 
-    __slots__ = ("transition", "kind", "why", "source", "ghost", "via", "outcome", "mode", "_nodes", "_image")
+    __slots__ = ("transition", "kind", "why", "source", "ghost", "via", "outcome", "mode", "failure", "_nodes",
+                 "_image")
 
     def __init__(self, via: Transition, kind: str, why: str, source: Region, ghost: int | None,
                  outcome: int | None, mode: object, nodes: "NodeSets[Region] | None") -> None:
         self.transition = via.name
         self.via, self.kind, self.why, self.source, self.ghost = via, kind, why, source, ghost
         self.outcome, self.mode = outcome, mode
+        #: the arc goes to FAILURE
+        self.failure = outcome is None or via.outcomes[outcome].failure
         self._nodes: NodeSets[Region] | None = nodes
         self._image: Region | None = None
-
-    @property
-    def failure(self) -> bool:
-        return self.outcome is None or self.via.outcomes[self.outcome].failure
 
     @property
     def image(self) -> Region | None:
