@@ -35,8 +35,8 @@ from circa_verify.latency.loop import GHOST, Loop, ghost_value
 from circa_verify.latency.timed import least_fixpoint
 from circa_verify.latency.witness import _predecessor_sets
 from circa_verify.semantics.bounds import response_bounds
-from circa_verify.semantics.definitions import (necessarily_enabled, node_arcs, node_dwell, plan_dwell_terms,
-                                                possibly_enabled)
+from circa_verify.semantics.definitions import (necessarily_enabled, node_arcs, node_dwell, node_weight,
+                                                plan_dwell_terms, possibly_enabled, weight_needed)
 from circa_verify.semantics.plangraph import explicit_plan_graph
 from circa_verify.semantics.regions import CubeRegions, StateRegions
 from circa_verify.semantics.world import World
@@ -217,6 +217,22 @@ def test_the_latency_engine_counts_and_reads_back_the_core_arcs_of_its_fixpoint(
             found = {(key(p), label) for part, label in _predecessor_sets(loop, fix, node, fix.reached)
                      for p in sp.iter_states(part)}
             assert found == into[key(node)], node
+
+
+_TIME = st.fractions(min_value=0, max_value=20, max_denominator=6)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(st.none(), _TIME), st.lists(st.one_of(st.none(), _TIME), max_size=3), _TIME)
+def test_the_threshold_form_of_the_weight_is_the_weight(dwell, predecessors, level):
+    """``W >= level`` read through :func:`weight_needed` (as the symbolic
+    weight sets read it) is :func:`node_weight` compared with ``level``."""
+    weight = node_weight(dwell, predecessors)
+    direct = weight is None or weight >= level
+    needed = weight_needed(dwell, level)
+    best = None if any(w is None for w in predecessors) else max(predecessors, default=Fraction(0))
+    threshold = needed is None or best is None or best >= needed
+    assert direct == threshold
 
 
 # -- the certificate checker's re-derivation against the core ---------------------------

@@ -24,7 +24,7 @@ from typing import Any, Mapping, Sequence
 
 from ..language.model import Transition
 from ..semantics.budget import checkpoint
-from ..semantics.definitions import enabling_edges, is_preempted, latency_weights, lmin_from_weights
+from ..semantics.definitions import enabling_edges, is_preempted, latency_weights, lmin_from_weights, weight_needed
 from ..semantics.plangraph import node_arcs
 from .loop import GHOST, Loop, Set
 
@@ -73,7 +73,8 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
     with ``W(t, n) >= s``, and the cached ``Post_{!=t}(Ge_s)``.
 
     ``n in Ge_s`` iff ``D_max(n) >= s`` or some enabling predecessor ``p`` has
-    ``W(t, p) >= s - D_max(n)``; ``W(t, p)`` is a sum of dwell values, so
+    ``W(t, p) >= s - D_max(n)``
+    (:func:`~circa_verify.semantics.definitions.weight_needed`); ``W(t, p)`` is a sum of dwell values, so
     ``s - D_max(n)`` rounds up to the next such sum, which is below ``s``.
     """
     sp = loop.space
@@ -99,12 +100,13 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
     for s in thresholds:
         result = infinite
         for d, part in classes:
-            if d >= s:
+            needed = weight_needed(d, s)
+            if needed is None:
                 result = sp.union(result, part)
                 continue
-            level = ceil(s - d)
+            level = ceil(needed)
             if level is None or level >= s:
-                raise RuntimeError(f"threshold {s - d} has no smaller sum (internal error)")
+                raise RuntimeError(f"threshold {needed} has no smaller sum (internal error)")
             result = sp.union(result, sp.intersect(part, post_of(level)))
         ge[s] = result
     return thresholds, ge, posts, enabled

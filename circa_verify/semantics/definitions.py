@@ -33,8 +33,10 @@ One function per definition:
 - the goal region (seed: the planner drives the system "towards states that
   satisfy as many goal propositions as possible"; issue 12, item 7):
   :func:`goal_status`, which every engine reads its reached set through;
-- ``W`` and ``L_min``: :func:`latency_weights`, :func:`lmin_from_weights`
-  (the one formula, which the symbolic threshold form reads too) and
+- ``W`` and ``L_min``: :func:`latency_weights` over :func:`node_weight`
+  (read as a threshold, :func:`weight_needed`, by the symbolic weight
+  sets), :func:`lmin_from_weights` (the one formula, which the symbolic
+  threshold form reads too) and
   :func:`latency_lower_bounds`; preemption: :func:`is_preempted`.
 
 Section 3's edges have their own home, :mod:`circa_verify.semantics.closedloop`.
@@ -76,6 +78,7 @@ __all__ = [
     "is_enabling_label",
     "enabling_edges",
     "latency_weights",
+    "weight_needed",
     "lmin_from_weights",
     "latency_lower_bounds",
     "is_preempted",
@@ -540,6 +543,21 @@ def node_weight(dwell: Fraction | None, predecessor_weights: Sequence[Fraction |
     if dwell is None or any(w is None for w in predecessor_weights):
         return None
     return dwell + max(predecessor_weights, default=Fraction(0))  # type: ignore[type-var]
+
+
+def weight_needed(dwell: Fraction | None, level: Fraction) -> Fraction | None:
+    """:func:`node_weight` read as a threshold: ``W(t, n) >= level`` iff
+    ``D_max(n) >= level`` (None: nothing more is needed; an infinite dwell
+    too), else iff some enabling predecessor ``p`` has ``W(t, p) >=`` the
+    value returned, ``level - D_max(n)``. The latency engine's symbolic
+    weight sets (:mod:`circa_verify.latency.timed`) are built from it.
+
+    >>> weight_needed(Fraction(5), Fraction(3)) is None, weight_needed(Fraction(2), Fraction(7))
+    (True, Fraction(5, 1))
+    """
+    if dwell is None or dwell >= level:
+        return None
+    return level - dwell
 
 
 def lmin_from_weights(dmin: Fraction, predecessor_weights: Sequence[Fraction | None]) -> Fraction:
