@@ -1,6 +1,7 @@
 """Run every case of ../shared/spec/conformance through the circa-verify command.
 
-Each plan runs with both engines (the latency engine on every BDD backend)
+Each plan runs with every engine (the latency engine on every BDD backend;
+``exact``, whose verdict must be the zone verdict of expected.json)
 and its exit status must match the verdict of expected.json (0 verified, 1 violation); each bad input must exit 2 and
 name the expected ``file:line`` on standard error. A case whose engine is not
 available (exit 3 saying so) is listed by name as pending, never skipped in
@@ -33,7 +34,7 @@ def main() -> int:
         if "error" in want:
             runs = [("lint", [tool, "lint", name] if name.endswith(".circa") else [tool, name])]
         else:
-            runs = [(engine, [tool, name, "--engine", engine]) for engine in ("latency", "zone")]
+            runs = [(engine, [tool, name, "--engine", engine]) for engine in ("latency", "zone", "exact")]
             # the latency engine's verdict must not depend on the BDD package
             runs += [(f"latency/{backend}", [tool, name, "--engine", "latency", "--backend", backend])
                      for backend in ("cudd", "autoref", "pyeda")]
@@ -49,9 +50,11 @@ def main() -> int:
                 ok = result.returncode == 2 and location + ":" in result.stderr and "Traceback" not in result.stderr
                 detail = f"exit {result.returncode}, wanted 2 naming {location}"
             else:
-                wanted = EXIT_OF[want[label.split("/")[0]]]
+                # engine exact answers the zone verdict (INTERFACE.md section 3)
+                answers = {"exact": "zone"}.get(label, label.split("/")[0])
+                wanted = EXIT_OF[want[answers]]
                 ok = result.returncode == wanted
-                detail = f"exit {result.returncode}, wanted {wanted} ({want[label.split('/')[0]]}: {want['why']})"
+                detail = f"exit {result.returncode}, wanted {wanted} ({want[answers]}: {want['why']})"
             if ok:
                 passed += 1
                 print(f"ok      {case}")

@@ -169,7 +169,11 @@ def _check_backend(backend: str) -> None:
 #: What might answer when a search stops at a limit, per stage (INTERFACE.md section 3).
 _INSTEAD = {
     "zone": "the latency engine (--engine latency) decides the seed's model on BDDs without enumerating "
-            "states; or allow more with --max-memory SIZE / --timeout SECONDS",
+            "states, and --engine exact answers from its proof when it verifies; or allow more with "
+            "--max-memory SIZE / --timeout SECONDS",
+    "exact": "the latency bounds did not verify this plan, so the exact verdict needed the zone search; "
+             "--engine latency decides the seed's model (pessimistic: a violation there need not be one "
+             "in dense time); or allow more with --max-memory SIZE / --timeout SECONDS",
     "latency": "allow more with --max-memory SIZE / --timeout SECONDS",
     "synth": "allow more with --max-memory SIZE / --timeout SECONDS, or plan a smaller domain "
              "(an INITIAL, fewer features)",
@@ -231,10 +235,12 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
         and when no controller is found the verdict is not verified, has no
         trace, and ``synthesis.why`` says why. A :class:`SynthesisResult`
         with a plan is verified as synthesized.
-    engine : {"latency", "zone"}, optional
+    engine : {"latency", "zone", "exact"}, optional
         ``latency``: the seed's latency bounds (SEMANTICS.md section 4);
-        ``zone``: the exact dense-time semantics (section 3). Default: the
-        plan's ``engine:`` key, else ``latency``.
+        ``zone``: the exact dense-time semantics (section 3); ``exact``: the
+        zone engine's verdict by the fastest sound route (the latency proof
+        when the bounds verify, else a zone search; ``Verdict.route`` says
+        which answered). Default: the plan's ``engine:`` key, else ``latency``.
     backend : {"auto", "cudd", "autoref", "pyeda"}
         The BDD package of the latency engine (its verdict does not depend on
         it); ``auto`` picks the fastest installed.
@@ -313,6 +319,10 @@ def _verify(loaded: Plan, chosen: str, backend: str, synthesis: SynthesisResult 
         from .latency.engine import verify_latency  # deferred: startup time
 
         verdict = verify_latency(loaded, backend=backend, evidence=evidence)
+    elif chosen == "exact":
+        from .zones.exact import verify_exact  # deferred: startup time
+
+        verdict = verify_exact(loaded, backend=backend, evidence=evidence, progress=progress)
     else:
         from .zones.engine import verify_zone  # deferred: startup time
 

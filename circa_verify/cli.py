@@ -81,7 +81,8 @@ class _UsageError(Exception):
 
 def _common(parser: argparse.ArgumentParser, *, engine: bool = True, fmt: bool = True, backend: bool | None = None) -> None:
     if engine:
-        parser.add_argument("--engine", choices=ENGINES, help="latency (the seed's CIRCA model, default) or zone (exact dense time)")
+        parser.add_argument("--engine", choices=ENGINES, help="latency (the seed's CIRCA model, default), zone (exact dense time) or exact "
+                            "(the zone verdict by the fastest sound route: the latency proof when it verifies)")
     if engine if backend is None else backend:
         parser.add_argument("--backend", choices=BACKENDS, default="auto", help="BDD package (auto picks the fastest installed)")
     if fmt:
@@ -225,7 +226,7 @@ def _subcommand(parser: argparse.ArgumentParser, name: str | None) -> argparse.A
 
 def _zone_progress(engine: str) -> Callable[[int, int], None] | None:
     """The zone search's progress line, on a terminal only."""
-    if engine != "zone" or not sys.stderr.isatty():
+    if engine not in ("zone", "exact") or not sys.stderr.isatty():
         return None
 
     def progress(explored: int, waiting: int) -> None:

@@ -23,7 +23,7 @@ from typing import Any
 
 from .language.times import exact_text
 
-__all__ = ["TraceStep", "Reason", "Trace", "GoalReport", "Verdict", "REASON_KINDS", "json_ready"]
+__all__ = ["TraceStep", "Reason", "Trace", "GoalReport", "Verdict", "REASON_KINDS", "ROUTES", "json_ready"]
 
 #: Why a run is a failure.
 REASON_KINDS = (
@@ -33,6 +33,15 @@ REASON_KINDS = (
     "ambiguous",           # two rules with different actions both hold
     "failure-outcome",     # an unpreempted transition goes to failure (general)
 )
+
+
+#: The routes of engine ``exact`` (:mod:`circa_verify.zones.exact`), each with
+#: the engine whose search made its answer (and whose certificate it writes).
+ROUTES: dict[str, str] = {
+    "latency-proof": "latency",   # the latency bounds verify: verified exactly (SEMANTICS.md s. 5)
+    "zone-restricted": "zone",    # a zone search cut down to the latency counterexample's states
+    "zone": "zone",               # the whole zone search
+}
 
 
 @dataclass(frozen=True)
@@ -137,6 +146,10 @@ class Verdict:
 
     ``goals`` is the :class:`GoalReport` of a verified plan whose domain has
     GOALS (None otherwise); it never changes ``verified``.
+
+    ``route`` (engine ``exact`` only, else None) is the route that answered,
+    a key of :data:`ROUTES`; :attr:`proof_engine` the engine whose search
+    made the answer.
     """
 
     engine: str
@@ -148,6 +161,15 @@ class Verdict:
     plan: Any = field(default=None, repr=False, compare=False)
     synthesis: Any = field(default=None, repr=False, compare=False)
     certificate: dict[str, Any] | None = field(default=None, repr=False, compare=False)
+    route: str | None = None
+
+    @property
+    def proof_engine(self) -> str:
+        """The engine whose search made this answer: ``engine``, or for
+        engine ``exact`` the engine of its route."""
+        if self.route is None:
+            return self.engine
+        return ROUTES[self.route]
 
 
 def json_ready(value: Any) -> Any:

@@ -7,7 +7,9 @@ evidence. For the latency engine the evidence is the plan graph the verdict
 rests on: nodes as feature cubes with their rule and pending ghost, ``D_max``
 with its source, the arcs, every ``L_min`` and every preemption inequality,
 as exact strings (``"29999/1000"``). For the zone engine it is the zone
-engine's own JSON-ready invariant, copied as is.
+engine's own JSON-ready invariant, copied as is. A run of engine ``exact``
+(INTERFACE.md section 3) writes the certificate of the engine whose proof
+answered (``Verdict.proof_engine``: latency or zone), which names it.
 
 The same inputs give the same bytes: keys sorted, no timestamps, no timing
 figures, lists in a fixed order. :mod:`circa_verify.certify.checker` re-checks a
@@ -113,7 +115,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
     if verdict.evidence is None:
         raise ValueError("the verdict carries no evidence: run the engine with evidence=True")
     timings = rule_timings(plan.domain, plan.rules, plan.schedule, dict(plan.response))
-    if verdict.engine == "latency":
+    if verdict.proof_engine == "latency":
         if not isinstance(verdict.evidence, PlanGraph):
             raise ValueError("latency evidence must be a PlanGraph")
         evidence = latency_evidence(verdict.evidence)
@@ -123,7 +125,7 @@ def certificate_data(plan: Plan, verdict: Verdict, path: str | os.PathLike[str],
         "format": FORMAT,
         "tool": "circa-verify",
         "tool_version": __version__,
-        "engine": verdict.engine,
+        "engine": verdict.proof_engine,   # engine exact: the engine whose proof this is
         "files": certificate_files(plan, path),
         "response_bounds": [
             {"rule": t.rule, "action": plan.rules[t.rule].action, "R": exact_text(t.response), "stated": t.stated}

@@ -31,7 +31,7 @@ from .times import UNITS, format_time, parse_decimal, split_time_text, unit_fact
 __all__ = ["load_plan", "plan_from_data", "plan_from_text", "PlanLoader", "ENGINES", "PLAN_KEYS"]
 
 #: The engines a plan may name (INTERFACE.md section 3).
-ENGINES: tuple[str, ...] = ("latency", "zone")
+ENGINES: tuple[str, ...] = ("latency", "zone", "exact")
 #: The top-level keys of a plan file.
 PLAN_KEYS: tuple[str, ...] = ("domain", "controller", "schedule", "response", "engine", "certificate")
 _RULE_KEYS = ("when", "do")

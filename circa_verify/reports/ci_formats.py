@@ -307,7 +307,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
                     "\0".join([_uri(plan.path, root), kind, (trace.reason.transition or "") if trace else "",
                                ",".join(map(str, trace.reason.rules)) if trace else ""]).encode()).hexdigest(),
             },
-            "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root)},
+            "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), **_route(verdict)},
         }
         if related:
             result["relatedLocations"] = [
@@ -370,8 +370,13 @@ def _goal_result(plan: Plan, verdict: Verdict, index: int, root: str) -> dict[st
         "message": {"text": f"{plan.path}: {goal_heading(report)}"},
         "locations": [{"physicalLocation": _physical(span, plan.domain.path, root)}],
         "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), "reachable": report.reachable,
-                       "unmet": list(report.unmet)},
+                       "unmet": list(report.unmet), **_route(verdict)},
     }
+
+
+def _route(verdict: Verdict) -> dict[str, str]:
+    """The route of engine ``exact`` that answered, as a property (none for the other engines)."""
+    return {} if verdict.route is None else {"route": verdict.route}
 
 
 # -- JUnit XML -----------------------------------------------------------------------
@@ -412,6 +417,10 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
         case = ET.SubElement(testsuite, "testcase", name=plan.path, classname=f"{suite}.{verdict.engine}",
                              file=plan.path, time=_seconds(verdict))
         text = trace_text(plan, verdict)
+        properties_of_case = None
+        if verdict.route is not None:
+            properties_of_case = ET.SubElement(case, "properties")
+            ET.SubElement(properties_of_case, "property", name="route", value=verdict.route)
         if not verdict.verified:
             trace = verdict.trace
             message = trace.reason.message if trace is not None else "violation"
@@ -420,7 +429,7 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
             failure.text = _xml_text(text) + "\n"
         else:
             if verdict.goals is not None:
-                goal = ET.SubElement(case, "properties")
+                goal = properties_of_case if properties_of_case is not None else ET.SubElement(case, "properties")
                 ET.SubElement(goal, "property", name="goal-reachable", value=str(verdict.goals.reachable).lower())
                 ET.SubElement(goal, "property", name="goal-unmet", value=_xml_text(" ".join(verdict.goals.unmet)))
             out = ET.SubElement(case, "system-out")

@@ -166,8 +166,24 @@ def _stats_text(verdict: Verdict) -> str:
     return ", ".join(parts)
 
 
+#: How the report names the route of engine ``exact`` that answered, and why it is a proof of section 3.
+ROUTE_TEXT = {
+    "latency-proof": "by the latency engine's proof (SEMANTICS.md s.5: a plan the latency bounds verify is "
+                     "verified in the exact semantics, each L_min a lower bound on the real waiting time)",
+    "zone-restricted": "by a zone search restricted to the latency counterexample's states (a run found there "
+                       "is a run of the whole automaton; its timed run replays)",
+    "zone": "by the whole zone search (the latency bounds did not verify it)",
+}
+
+
+def _engine_text(verdict: Verdict) -> str:
+    if verdict.route is None:
+        return f"{verdict.engine} engine"
+    return f"{verdict.engine} engine, {ROUTE_TEXT[verdict.route]}"
+
+
 def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
-    engine = f"{verdict.engine} engine"
+    engine = _engine_text(verdict)
     if verdict.verified:
         line = f"{plan.path}: verified ({engine}): FAILURE is unreachable and no reachable state is ambiguous"
         if quiet:
@@ -197,6 +213,8 @@ def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
         "stats": json_ready(dict(verdict.stats)),
         "trace": None if verdict.trace is None else trace_to_data(verdict.trace),
     }
+    if verdict.route is not None:
+        data["route"] = verdict.route
     if verdict.goals is not None:
         data["goals"] = goal_data(verdict.goals)
     return data
