@@ -169,9 +169,9 @@ def _stats_text(verdict: Verdict) -> str:
 #: How the report names the route of engine ``exact`` that answered, and why it is a proof of section 3.
 ROUTE_TEXT = {
     "latency-proof": "by the latency engine's proof (SEMANTICS.md s.5: a plan the latency bounds verify is "
-                     "verified in the exact semantics, each L_min a lower bound on the real waiting time)",
-    "zone-restricted": "by a zone search restricted to the latency counterexample's states (a run found there "
-                       "is a run of the whole automaton; its timed run replays)",
+                     "verified in the exact semantics)",
+    "zone-restricted": "by a zone search cut to the latency counterexample's states (a run there is a run of "
+                       "the whole automaton)",
     "zone": "by the whole zone search (the latency bounds did not verify it)",
 }
 
