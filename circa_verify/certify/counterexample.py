@@ -12,7 +12,8 @@ zone engine) to FAILURE or an ambiguous state, and every field says what
 the replay recomputes:
 
 - the verdict object: ``verdict`` is ``violation``, ``engine`` is the
-  trace's; ``plan`` names the plan (it is how the plan is found) and
+  trace's (or ``exact``, with the ``route`` that found the violation, a zone
+  route, and the zone engine's trace); ``plan`` names the plan (it is how the plan is found) and
   ``stats`` holds the search's figures (counts, seconds), informational:
   they cannot be recomputed without the search and are not checked;
 - the trace: ``engine`` (``zone``), ``initial`` (every feature once),
@@ -38,6 +39,7 @@ from typing import Any
 
 from ..language.model import Plan
 from ..language.times import exact_text, format_time
+from ..results import ROUTES
 from ..semantics.bounds import response_bounds
 from ..semantics.world import World
 from ..zones.replay import TakenEdge, replay_run
@@ -45,6 +47,8 @@ from .checker import _Invalid, fields, same
 
 __all__ = ["check_counterexample_data", "VERDICT_FIELDS", "TRACE_FIELDS", "STEP_FIELDS", "REASON_FIELDS"]
 
+#: the routes of engine exact that find a violation (a zone search; :data:`circa_verify.results.ROUTES`)
+ZONE_ROUTES = tuple(route for route, engine in ROUTES.items() if engine == "zone")
 #: the verdict object around a trace (``--format json``)
 VERDICT_FIELDS = ("engine", "plan", "stats", "trace", "verdict")
 TRACE_FIELDS = ("engine", "initial", "initial_rule", "steps", "reason")
@@ -63,14 +67,30 @@ def check_counterexample_data(data: dict[str, Any], plan: Plan, trace) -> tuple[
         return False, str(invalid)
 
 
+def _check_engine(data: dict[str, Any], body: dict[str, Any]) -> None:
+    """The verdict object's ``engine`` is its trace's; engine ``exact``
+    (INTERFACE.md section 3) answers a violation with the zone engine's
+    timed run and says by which zone route (``route``)."""
+    route = data.get("route")
+    if data["engine"] != "exact":
+        if route is not None:
+            _fail(f"the verdict object: `route` is {json.dumps(route)}, but only engine exact has a route")
+        same("the verdict object", "engine", data["engine"], body.get("engine"), "its trace's engine is")
+        return
+    if route not in ZONE_ROUTES:
+        _fail(f"the verdict object: `route` is {json.dumps(route)}, but an exact violation is found by one of "
+              f"{', '.join(ZONE_ROUTES)}")
+    same("the trace", "engine", body.get("engine"), "zone", "engine exact reports the zone engine's timed run:")
+
+
 def _check(data: dict[str, Any], plan: Plan, trace) -> str:
     if "trace" in data:
-        fields(data, "the verdict object", VERDICT_FIELDS)
+        fields(data, "the verdict object", VERDICT_FIELDS, optional=("route",))
         same("the verdict object", "verdict", data["verdict"], "violation", "a counterexample's verdict is")
         body = data["trace"]
         if not isinstance(body, dict):
             _fail("the verdict object: `trace` is not an object")
-        same("the verdict object", "engine", data["engine"], body.get("engine"), "its trace's engine is")
+        _check_engine(data, body)
     else:
         body = data
     fields(body, "the trace", TRACE_FIELDS)

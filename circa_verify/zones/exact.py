@@ -42,7 +42,7 @@ __all__ = ["verify_exact", "RestrictedLoop", "restricted_violation", "RESTRICTED
 
 #: How many times the cut automaton is widened by the successors of its states.
 RESTRICTED_LEVELS = 2
-#: The cut searches stop (and the whole search decides) past this many zones explored.
+#: The cut searches stop (and the whole search decides) past this many zones explored; 0 turns them off.
 RESTRICTED_ZONES = 50_000
 
 
@@ -95,15 +95,21 @@ def _trace_states(loop: ClosedLoop, trace: Trace) -> set[State]:
 
 
 def restricted_violation(plan: Plan, loop: ClosedLoop, latency_trace: Trace,
-                         levels: int = RESTRICTED_LEVELS, limit: int = RESTRICTED_ZONES
+                         levels: int | None = None, limit: int | None = None
                          ) -> tuple[Trace | None, dict[str, Any]]:
     """A replayed exact counterexample found in the automaton cut down to
     the states of ``latency_trace`` (widened ``levels`` times by their
-    successors), or None; and the figures of the cut searches."""
+    successors, default :data:`RESTRICTED_LEVELS`), exploring at most
+    ``limit`` zones in all (default :data:`RESTRICTED_ZONES`), or None; and
+    the figures of the cut searches."""
+    levels = RESTRICTED_LEVELS if levels is None else levels
+    limit = RESTRICTED_ZONES if limit is None else limit
+    stats: dict[str, Any] = {"restricted levels": 0, "restricted zones explored": 0}
+    if limit <= 0:
+        return None, stats
     world = loop.world
     initial_literals = world.compile(plan.domain.initial)
     states = _trace_states(loop, latency_trace)
-    stats: dict[str, Any] = {"restricted levels": 0, "restricted zones explored": 0}
     for level in range(levels + 1):
         initial = [(s, None, 0) for s in sorted(states) if world.satisfies(s, initial_literals)]
         cut = RestrictedLoop(loop, states, initial)
@@ -115,7 +121,7 @@ def restricted_violation(plan: Plan, loop: ClosedLoop, latency_trace: Trace,
                 raise _RestrictedEnough
 
         try:
-            result = search.run(progress=stop_past_limit, every=1000)
+            result = search.run(progress=stop_past_limit, every=min(1000, limit))
         except _RestrictedEnough:
             stats["restricted zones explored"] = explored_before + limit
             return None, stats
