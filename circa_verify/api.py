@@ -171,9 +171,9 @@ _INSTEAD = {
     "zone": "the latency engine (--engine latency) decides the seed's model on BDDs without enumerating "
             "states, and --engine exact answers from its proof when it verifies; or allow more with "
             "--max-memory SIZE / --timeout SECONDS",
-    "exact": "the latency bounds did not verify this plan, so the exact verdict needed the zone search; "
-             "--engine latency decides the seed's model (pessimistic: a violation there need not be one "
-             "in dense time); or allow more with --max-memory SIZE / --timeout SECONDS",
+    "exact": "the exact verdict runs the latency engine, then (unless it verifies) the zone search; "
+             "--engine latency alone decides the seed's model (sound, but a violation there may be "
+             "pessimism); or allow more with --max-memory SIZE / --timeout SECONDS",
     "latency": "allow more with --max-memory SIZE / --timeout SECONDS",
     "synth": "allow more with --max-memory SIZE / --timeout SECONDS, or plan a smaller domain "
              "(an INITIAL, fewer features)",

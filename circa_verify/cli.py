@@ -135,7 +135,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="re-check certificates (or replay zone counterexamples), without search",
                            description="Re-check each certificate against the files it names, without search. "
-                                       "A counterexample written by '--engine zone --format json' is replayed "
+                                       "A counterexample written by '--engine zone|exact --format json' is replayed "
                                        "against the exact semantics instead (valid: it reaches failure).")
     check.add_argument("certs", nargs="+", metavar="CERT.json")
     check.add_argument("--plan", metavar="PLAN.yaml", help="the plan a counterexample belongs to (default: the one it names)")

@@ -344,7 +344,7 @@ plan:
     at: [2, 9]
     message:
       - "unknown engine smt"
-      - "latency, zone"
+      - "latency, zone, exact"
   wrong-yaml-types-1:
     text: "- domain: lamp.circa\n"
     at: [1, 1]

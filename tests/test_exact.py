@@ -33,6 +33,7 @@ from circa_verify.zones.replay import replay_run
 
 import random_plans
 from casebook import CASES, MODELS, SHIPPED, ZONE, column
+from test_ci_formats import validate
 
 SHIPPED_ZONE = column("zone", SHIPPED)
 SHIPPED_LATENCY = column("latency", SHIPPED)
@@ -162,7 +163,7 @@ def test_cli_exact_counterexample_is_timed_and_check_replays_it(work, capsys):
 def test_cli_route_in_sarif_and_junit(work, capsys):
     assert main([str(work / "fig2.yaml"), str(work / "emergency.yaml"), "--engine", "exact",
                  "--format", "sarif"]) == 1
-    sarif = json.loads(capsys.readouterr().out)
+    sarif = validate(capsys.readouterr().out)   # the OASIS SARIF 2.1.0 schema
     results = sarif["runs"][0]["results"]
     assert any(r["properties"].get("route") == "zone-restricted" and r["properties"]["engine"] == "exact"
                for r in results)
@@ -201,3 +202,10 @@ def test_check_refuses_an_exact_counterexample_with_a_wrong_route(work, capsys):
     trace.write_text(json.dumps(data))
     assert main(["check", str(trace)]) == 1
     assert "only engine exact has a route" in capsys.readouterr().out
+
+
+def test_exact_stopped_at_a_limit_exits_4_and_says_what_might_answer(work, capsys):
+    assert main([str(work / "iru-margin.yaml"), "--engine", "exact", "--timeout", "1us", "--no-cert"]) == 4
+    err = capsys.readouterr().err
+    assert "stopped at the time limit (--timeout)" in err
+    assert "--engine latency alone decides the seed's model" in err
