@@ -220,4 +220,4 @@ def test_the_public_names_are_all_importable():
     for name in ("verify", "load_domain", "load_plan", "synthesize", "compile_taps", "simulate", "export",
                  "check_certificate", "Verdict", "Trace", "Plan", "Domain", "InputError", "CircaError"):
         assert name in cv.__all__
-    assert cv.ENGINES == ("latency", "zone")
+    assert cv.ENGINES == ("latency", "zone", "exact")
