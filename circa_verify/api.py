@@ -650,7 +650,7 @@ def _check_counterexample(path: str, data: dict, plan: PathLike | Plan | None, f
         if not isinstance(named, str):
             raise InputError(f"{path} names no plan", hint="give it with --plan PLAN.yaml")
         candidates = [Path(named), folder / named]
-        plan = next((str(c) for c in candidates if c.exists()), None)
+        plan = next((str(c) for c in candidates if os.path.exists(c)), None)   # a name too long is not found
         if plan is None:
             raise InputError(f"{path} names the plan {named}, which is not found", hint="give it with --plan PLAN.yaml")
     loaded = load_plan(plan)

@@ -483,7 +483,7 @@ def _cmd_lint(args, out: _Output) -> int:
 def _cmd_check(args, out: _Output) -> int:
     """Each file on its own: one unreadable file does not stop the others
     (it is reported, and the exit status is then 2)."""
-    if args.plan is not None and not Path(args.plan).is_file():
+    if args.plan is not None and not os.path.isfile(args.plan):   # os.path: a name too long is no file
         raise InputError(f"no such plan file: {args.plan}", hint="--plan names the plan a counterexample belongs to")
     worst = EXIT_OK
     bad_input = False

@@ -50,6 +50,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import os
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -192,7 +193,7 @@ def _check(data: dict[str, Any], base: Path) -> str:
     for role in ("domain", "plan"):
         entry = fields(files[role], f"`files.{role}`", ("path", "sha256"))
         target = (base / entry["path"]).resolve()
-        if not target.exists():
+        if not os.path.exists(target):   # os.path: a name too long (ENAMETOOLONG) does not exist
             _fail(f"stale: the {role} file {entry['path']} does not exist")
         try:
             digest = hashlib.sha256(read_limited(str(target), role)).hexdigest()

@@ -64,6 +64,13 @@ def check_output(path: str, *, force: bool = True, protect: Sequence[str] = (), 
     exists."""
     if not path.strip():
         raise InputError("the output path is empty", hint="name the file to write")
+    try:
+        _check_output_path(path, force, protect, keep_user_files)
+    except OSError as error:   # a name too long for the file system (ENAMETOOLONG), say
+        raise InputError(f"cannot write {path}: {error.strerror or error}") from None
+
+
+def _check_output_path(path: str, force: bool, protect: Sequence[str], keep_user_files: bool) -> None:
     target = Path(path)
     refuse_inputs(path, protect)
     if target.is_dir():
