@@ -305,7 +305,8 @@ def json_mutation(rng: random.Random, data: bytes) -> tuple[bytes, str]:
     """Structural mutations of a certificate or a counterexample's JSON."""
     value = json.loads(data)
     kind = rng.choice(["wrong-type", "wrong-type", "delete-key", "unknown-key", "huge-int", "deep-nesting",
-                       "shuffle-list", "duplicate-item", "swap-values", "huge-text", "float-literal", "not-object"])
+                       "shuffle-list", "duplicate-item", "swap-values", "huge-text", "float-literal", "not-object",
+                       "odd-name"])
     paths = [p for p in json_paths(value) if p]
     if kind == "deep-nesting":
         depth = rng.choice([150, 5000, 200000])
@@ -321,6 +322,11 @@ def json_mutation(rng: random.Random, data: bytes) -> tuple[bytes, str]:
         return re.sub(rb'": (\d+)([,\n])', lambda m: b'": ' + m.group(1) + b".0" + m.group(2), data, count=3), kind
     if kind == "not-object":
         return json.dumps(rng.choice([[], "text", 1, None, [value]])).encode(), kind
+    if kind == "odd-name":
+        strings = [p for p in paths if isinstance(get_at(value, p), str)]
+        set_at(value, rng.choice(strings or paths), rng.choice(["x" * 300, "a/" * 40 + "b", "a\u0000b", ".", "/",
+                                                                "/dev/zero", "../" * 30, "~", "\u00e9\u540d"]))
+        return json.dumps(value).encode(), kind
     if kind == "huge-text":
         path = rng.choice(paths)
         set_at(value, path, "a" * rng.choice([10 ** 4, 10 ** 6]))
@@ -500,7 +506,7 @@ def make_cases(seed: int, count: int, cex: bytes) -> list[Case]:
     rover = model_files("rover")
     lines = command_line_cases()
     rng.shuffle(lines)
-    n_lines = min(len(lines), count * 2 // 5)
+    n_lines = min(len(lines), count // 2)   # every odd command line when --count allows
     cases = [Case(category, argv, dict(rover, **files)) for category, argv, files in lines[:n_lines]]
     while len(cases) < count:
         category, kind, files, argv, user_file = file_cases(rng, cex)

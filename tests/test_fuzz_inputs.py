@@ -180,3 +180,28 @@ def test_a_too_long_plan_name_inside_a_counterexample_is_bad_input(tmp_path, mon
     assert main(["check", "cex.json"]) == 2
     err = capsys.readouterr().err
     assert "which is not found" in err and "internal error" not in err
+
+
+def test_an_export_constant_too_large_is_located_where_it_was_written(tmp_path, monkeypatch, capsys):
+    _rover(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    plan = Path("models/rover.yaml")
+    plan.write_text(plan.read_text() + "schedule:\n  test-time: 1e40s\n")
+    line = plan.read_text().splitlines().index("schedule:") + 1
+    assert main(["export", "models/rover.yaml", "--to", "tchecker", "-o", "out.tck"]) == 2
+    err = capsys.readouterr().err
+    assert f"models/rover.yaml:{line}:1: error: cannot export" in err
+    assert "a response bound of the controller" in err and "beyond the" in err
+
+
+def test_an_export_delay_too_large_is_located_at_its_transition(tmp_path, monkeypatch, capsys):
+    _rover(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    domain = Path("models/rover.circa")
+    text = domain.read_text()
+    assert "MIN-DELAY: 1.5 [seconds]" in text
+    domain.write_text(text.replace("MIN-DELAY: 1.5 [seconds]", "MIN-DELAY: 1e15 [seconds]"))
+    line = next(n for n, t in enumerate(text.splitlines(), 1) if t.startswith("TEMPORAL collision"))
+    assert main(["export", "models/rover.yaml", "--to", "uppaal", "-o", "out.xml"]) == 2
+    err = capsys.readouterr().err
+    assert f"models/rover.circa:{line}:1: error: cannot export" in err and "a delay of collision" in err

@@ -14,7 +14,7 @@ import re
 from pathlib import Path
 from dataclasses import dataclass
 
-from ..language.errors import InputError
+from ..language.errors import InputError, SourceLocation
 from ..semantics.closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
 from ..language.model import Plan
 
@@ -95,6 +95,17 @@ def _event(edge: Edge) -> str:
     return prefix + identifier(edge.transition)
 
 
+def _constant_origin(plan: Plan, loop: ClosedLoop, clock: int) -> tuple[str, SourceLocation | None]:
+    """What sets the bound on clock number ``clock`` of ``loop``, and where
+    the user wrote it: a transition's delay in the domain, or the
+    controller's response bound (the plan's ``response:`` or ``schedule:``)."""
+    if 1 <= clock <= len(loop.clocked):
+        transition = loop.clocked[clock - 1]
+        return f"a delay of {transition.name}", transition.span
+    where = plan.span_of("response") or plan.span_of("schedule") or plan.span_of("controller")
+    return "a response bound of the controller", where
+
+
 def layout(plan: Plan) -> Layout:
     loop = build_closed_loop(plan)
     clock_ids = ["0"] + [identifier("x_" + t.name) for t in loop.clocked]
@@ -135,14 +146,15 @@ def layout(plan: Plan) -> Layout:
     invariants = {
         names[loc]: tuple((clock_ids[c], ticks) for c, ticks in loop.invariant(loc)) for loc in locations
     }
-    constants = [ticks for edge in edges for _, ticks in edge.guard]
-    constants += [ticks for bounds in invariants.values() for _, ticks in bounds]
-    largest = max(constants, default=0)
+    constants = [(ticks, clock) for edge in edges for clock, ticks in edge.guard]
+    constants += [(ticks, clock) for bounds in invariants.values() for clock, ticks in bounds]
+    largest, clock = max(constants, default=(0, "0"))
     if largest > MAX_CONSTANT:
+        origin, where = _constant_origin(plan, loop, clock_ids.index(clock))
         raise InputError(
             f"cannot export {plan.path}: with times in ticks of 1/{loop.scale} s (the finest time in the domain "
-            f"and plan sets the tick) the largest constant is {largest}, beyond the {MAX_CONSTANT} that "
-            f"TChecker's and UPPAAL's DBMs hold",
+            f"and plan sets the tick) the largest constant, {origin}, is {largest}, beyond the {MAX_CONSTANT} that "
+            f"TChecker's and UPPAAL's DBMs hold", where,
             hint="write times on a coarser grid (e.g. whole milliseconds), or verify with --engine zone, "
                  "which has no such limit")
     ambiguous = tuple(names[loc] for loc in locations if loc[0] is not None and loop.ambiguity(loc) is not None)
