@@ -599,6 +599,14 @@ def report(outcomes: list[Outcome], args, elapsed: float) -> None:
 
         print(f"| {category:<18} | {len(group):>5} | {seen:<34} | {count('exit 3'):>6} | {count('traceback'):>9} | "
               f"{count('hang'):>4} | {count('unlocated'):>9} | {max(o.seconds for o in group):>6.1f}s |")
+    accepted: dict[str, int] = defaultdict(int)
+    for outcome in outcomes:
+        if outcome.case.category in ("certificate", "counterexample") and outcome.code == 0:
+            accepted[f"{outcome.case.category} {outcome.case.note}"] += 1
+    if accepted:
+        # not a failure by itself (a shuffled list, CRLF or a BOM says the same): look at the kinds
+        print("\nmutated files `check` still calls valid: "
+              + ", ".join(f"{kind} ({n})" for kind, n in sorted(accepted.items())))
     bad = [o for o in outcomes if o.problems()]
     print(f"\n{len(bad)} cases break the contract (exit 3, a traceback, a hang, an unlocated error in a user's file)")
     for outcome in bad:
