@@ -53,6 +53,7 @@ __all__ = [
     "ENGINES",
     "BACKENDS",
     "EXPORT_FORMATS",
+    "EXPORT_ENCODINGS",
     "load_domain",
     "load_plan",
     "engine_for",
@@ -75,6 +76,10 @@ __all__ = [
 BACKENDS: tuple[str, ...] = ("auto",) + tuple(_BDD_PACKAGES)
 #: The model checkers :func:`export` writes for.
 EXPORT_FORMATS: tuple[str, ...] = ("uppaal", "tchecker")
+#: How :func:`export` writes the closed loop: ``symbolic`` (the default:
+#: integer variables, one edge per transition and outcome) or ``states``
+#: (one location per reachable location of the closed loop).
+EXPORT_ENCODINGS: tuple[str, ...] = ("symbolic", "states")
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -173,8 +178,8 @@ _INSTEAD = {
     "latency": "allow more with --max-memory SIZE / --timeout SECONDS",
     "synth": "allow more with --max-memory SIZE / --timeout SECONDS, or plan a smaller domain "
              "(an INITIAL, fewer features)",
-    "export": "the model checkers need every reachable location; --engine latency verifies without "
-              "enumerating states (an INITIAL narrows what is exported)",
+    "export": "--encoding states enumerates every reachable location: the default --encoding symbolic "
+              "does not; --engine latency verifies without enumerating states",
     "simulate": "fewer --runs or a shorter --horizon, or allow more with --timeout SECONDS",
     "check": "allow more with --max-memory SIZE / --timeout SECONDS",
 }
@@ -532,10 +537,14 @@ class ExportedModel:
     query: str | None = None
 
 
-def export(plan: PathLike | Plan, to: str, *, max_memory: int | None = None,
+def export(plan: PathLike | Plan, to: str, *, encoding: str = "symbolic", max_memory: int | None = None,
            timeout: float | Fraction | None = None) -> ExportedModel:
     """The closed loop of SEMANTICS.md section 3 as a UPPAAL XML model (with
-    its query) or a TChecker model; nothing is written.
+    its query) or a TChecker model; nothing is written. ``encoding``
+    (:data:`EXPORT_ENCODINGS`): ``symbolic`` writes features as bounded
+    integers and one edge per transition and outcome, so the model grows
+    with the domain and the controller; ``states`` enumerates every
+    reachable location of the closed loop.
 
     Examples
     --------
@@ -548,11 +557,13 @@ def export(plan: PathLike | Plan, to: str, *, max_memory: int | None = None,
 
     if to not in EXPORT_FORMATS:
         raise InputError(f"unknown export format {to!r}: {did_you_mean(to, EXPORT_FORMATS, 'formats')}")
+    if encoding not in EXPORT_ENCODINGS:
+        raise InputError(f"unknown export encoding {encoding!r}: {did_you_mean(encoding, EXPORT_ENCODINGS, 'encodings')}")
     loaded = require_controller(load_plan(plan), "export")
-    with _limits("export", max_memory, timeout):   # the exporters enumerate every reachable location
+    with _limits("export", max_memory, timeout):   # the states encoding enumerates every reachable location
         if to == "tchecker":
-            return ExportedModel(to, export_tchecker(loaded))
-        model, query = export_uppaal(loaded)
+            return ExportedModel(to, export_tchecker(loaded, encoding))
+        model, query = export_uppaal(loaded, encoding)
         return ExportedModel(to, model, query)
 
 

@@ -28,7 +28,7 @@ from typing import Callable, Sequence
 
 from . import api
 from ._version import __version__
-from .api import BACKENDS, ENGINES, EXPORT_FORMATS
+from .api import BACKENDS, ENGINES, EXPORT_ENCODINGS, EXPORT_FORMATS
 from .language.errors import CircaError, EngineUnavailable, InputError
 from .language.times import parse_time_text
 from .reports.ci_formats import input_problem, limit_problem, no_plan_problem, render_junit, render_sarif
@@ -161,6 +161,9 @@ def _build_parser() -> argparse.ArgumentParser:
     export.add_argument("plan", metavar="PLAN.yaml")
     export.add_argument("--to", required=True, choices=EXPORT_FORMATS)
     export.add_argument("-o", "--output", required=True, metavar="FILE")
+    export.add_argument("--encoding", choices=EXPORT_ENCODINGS, default="symbolic",
+                        help="symbolic (default): integer variables, one edge per transition and outcome; "
+                             "states: one location per reachable state, ghost and clock role")
     export.add_argument("--force", action="store_true", help="overwrite an existing output file")
     _common(export, engine=False, fmt=False)
 
@@ -582,7 +585,7 @@ def _cmd_export(args, out: _Output) -> int:
             check_output(query_path, force=args.force, protect=inputs)
         except InputError as error:
             raise query_place.error(error) from None
-    exported = api.export(plan, args.to)
+    exported = api.export(plan, args.to, encoding=args.encoding)
     write_output(args.output, exported.model, model_place, force=args.force, protect=inputs)
     if exported.query is not None:
         write_output(query_path, exported.query, query_place, force=args.force, protect=inputs)

@@ -350,7 +350,7 @@ def test_the_reader_accepts_the_documented_forms_and_rejects_others():
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_tchecker_export_parses_and_means_the_zone_verdict(name, case):
     plan = case(name)
-    auto = read_tchecker(export_tchecker(plan))
+    auto = read_tchecker(export_tchecker(plan, "states"))
     violated = not verify_zone(plan).verified
     assert failure_reachable(auto) is violated
     assert "failure" in auto.locations and "failure" in auto.locations["failure"]["labels"]
@@ -359,18 +359,18 @@ def test_tchecker_export_parses_and_means_the_zone_verdict(name, case):
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_uppaal_export_has_the_documented_structure_and_means_the_zone_verdict(name, case):
     plan = case(name)
-    xml_text, query = export_uppaal(plan)
+    xml_text, query = export_uppaal(plan, "states")
     auto = read_uppaal(xml_text, query)
     assert failure_reachable(auto) is (not verify_zone(plan).verified)
 
 
 def test_several_initial_states_get_a_committed_start_location():
     plan = load_plan(CASES / "fig2.yaml")  # no INITIAL: every state is initial
-    auto = read_tchecker(export_tchecker(plan))
+    auto = read_tchecker(export_tchecker(plan, "states"))
     initial = [name for name, loc in auto.locations.items() if loc["initial"]]
     assert initial == ["start"] and auto.locations["start"]["committed"]
     assert len([e for e in auto.edges if e[0] == "start"]) == plan.domain.state_count()
-    uppaal = read_uppaal(*export_uppaal(plan))
+    uppaal = read_uppaal(*export_uppaal(plan, "states"))
     assert [n for n, loc in uppaal.locations.items() if loc["initial"]] == ["start"]
 
 
@@ -388,12 +388,12 @@ def test_ambiguous_locations_are_failure_labelled(tmp_path):
     plan = load_plan(tmp_path / "p.yaml")
     verdict = verify_zone(plan)
     assert not verdict.verified and verdict.trace.reason.kind == "ambiguous"
-    text = export_tchecker(plan)
+    text = export_tchecker(plan, "states")
     auto = read_tchecker(text)
     ambiguous = [n for n, loc in auto.locations.items() if "ambiguous" in loc["labels"]]
     assert ambiguous and all("failure" in auto.locations[n]["labels"] for n in ambiguous)
     assert failure_reachable(auto)
-    xml_text, query = export_uppaal(plan)
+    xml_text, query = export_uppaal(plan, "states")
     assert all(f"P.{n}" in query for n in ambiguous)
 
 
@@ -424,7 +424,7 @@ def test_transitions_named_like_keywords_get_legal_names(tmp_path):
     """``sync``, ``int`` and ``event`` are TChecker keywords (and ``int`` is
     UPPAAL's): the exports rename them, and still mean the zone verdict."""
     plan = _keyword_plan(tmp_path, "36", "1 [seconds]")
-    text = export_tchecker(plan)
+    text = export_tchecker(plan, "states")
     declared = re.findall(r"^event:(\S+)$", text, re.MULTILINE)
     assert set(declared) == {"id_sync", "id_int", "id_event"}
     assert not re.search(r"^edge:[^#]*:(sync|int|event)\{", text, re.MULTILINE)
@@ -432,7 +432,7 @@ def test_transitions_named_like_keywords_get_legal_names(tmp_path):
     assert failure_reachable(auto) is (not verify_zone(plan).verified)
     from circa_verify.exporters.common import RESERVED
 
-    xml_text, query = export_uppaal(plan)
+    xml_text, query = export_uppaal(plan, "states")
     uppaal = read_uppaal(xml_text, query)
     names = set(uppaal.locations) | set(re.findall(r"\b(x_\w+|e[01])\b", xml_text))
     assert names and not names & RESERVED
@@ -446,7 +446,7 @@ def test_constants_beyond_the_tools_dbms_are_refused(tmp_path):
 
     plan = _keyword_plan(tmp_path, "3600", "1 [us]")
     with pytest.raises(InputError, match="beyond the 1073741823"):
-        export_tchecker(plan)
+        export_tchecker(plan, "states")
     out = tmp_path / "kw.tck"
     assert main(["export", str(tmp_path / "kw.yaml"), "--to", "tchecker", "-o", str(out)]) == 2
     assert not out.exists()
@@ -460,16 +460,16 @@ GOLDEN_CASES = ["ghost.yaml", "fig2.yaml", "iru-margin.yaml", "handover-split.ya
 def test_exports_match_golden_files(name, case, golden):
     plan = case(name)
     stem = name.rsplit(".", 1)[0]
-    xml_text, query = export_uppaal(plan)
-    produced = {f"{stem}.tck": export_tchecker(plan), f"{stem}.xml": xml_text, f"{stem}.q": query}
+    xml_text, query = export_uppaal(plan, "states")
+    produced = {f"{stem}.tck": export_tchecker(plan, "states"), f"{stem}.xml": xml_text, f"{stem}.q": query}
     for filename, text in produced.items():
         golden(f"export-{filename}", text)  # tests/golden/export-<case>.<tck|xml|q>
 
 
 def test_export_is_deterministic():
     plan = load_plan(CASES / "handover-split.yaml")
-    assert export_tchecker(plan) == export_tchecker(load_plan(CASES / "handover-split.yaml"))
-    assert export_uppaal(plan) == export_uppaal(load_plan(CASES / "handover-split.yaml"))
+    assert export_tchecker(plan, "states") == export_tchecker(load_plan(CASES / "handover-split.yaml"), "states")
+    assert export_uppaal(plan, "states") == export_uppaal(load_plan(CASES / "handover-split.yaml"), "states")
 
 
 # -- random plans: the exported models mean what the engine decides ---------------------
@@ -479,5 +479,5 @@ def test_export_is_deterministic():
 @given(plans())
 def test_exports_of_random_plans_parse_and_agree_with_the_engine(plan):
     violated = not verify_zone(plan).verified
-    assert failure_reachable(read_tchecker(export_tchecker(plan))) is violated
-    assert failure_reachable(read_uppaal(*export_uppaal(plan))) is violated
+    assert failure_reachable(read_tchecker(export_tchecker(plan, "states"))) is violated
+    assert failure_reachable(read_uppaal(*export_uppaal(plan, "states"))) is violated

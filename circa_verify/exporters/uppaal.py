@@ -9,6 +9,17 @@ and the ``<system>`` line. UPPAAL only assigns integers to clocks, which is
 why the closed loop swaps its two episode clocks instead of copying one.
 The query file asks ``A[] not (P.failure or ...)``: no FAILURE and no
 ambiguous location is ever reached.
+
+Two encodings, as for TChecker (:mod:`.tchecker`): ``symbolic`` (the
+default, :mod:`.symbolic`) and ``states`` (one location per reachable
+location of the closed loop). In the symbolic one the features, ``rule``
+and ``ghost`` are ``int[lo,hi]`` variables, each edge's update is a
+function of the declaration (so that a clock reset can depend on the
+state), the episode clocks are ``e[2]`` with ``b`` saying which plays ``y``
+(a ghost's creation flips ``b`` and resets the new ``y``: UPPAAL assigns
+only integers to clocks), and the monitors move with ``W`` on broadcast
+channels, their invariants (which UPPAAL evaluates after the update, a
+state violating them does not exist) leaving each one place to go.
 """
 
 from __future__ import annotations
@@ -19,6 +30,7 @@ from pathlib import Path
 
 from ..language.model import Plan
 from .common import layout
+from .symbolic import Clk, Cmp, Const, In, Ite, Not, SymbolicModel, Var, symbolic_model
 
 __all__ = ["export_uppaal"]
 
@@ -30,8 +42,12 @@ def _comment(text: str) -> str:
     return "<!-- " + text.replace("--", "- -") + " -->"
 
 
-def export_uppaal(plan: Plan) -> tuple[str, str]:
+def export_uppaal(plan: Plan, encoding: str = "symbolic") -> tuple[str, str]:
     """``(model XML, query file text)`` for ``plan``'s closed loop."""
+    if encoding == "symbolic":
+        return _symbolic_xml(symbolic_model(plan))
+    if encoding != "states":
+        raise ValueError(f"unknown encoding {encoding!r}: one of symbolic, states")
     lay = layout(plan)
     loop = lay.loop
     template = "P"
@@ -90,3 +106,164 @@ def export_uppaal(plan: Plan) -> tuple[str, str]:
         f"A[] not ({bad})\n"
     )
     return model, query
+
+
+# -- the symbolic encoding ----------------------------------------------------------
+_CLOCK = {"y": "e[b]", "z": "e[1-b]"}
+
+
+def _member(var: str, allowed: frozenset[int], size: int) -> str | None:
+    values = sorted(allowed)
+    if len(values) == size:
+        return None
+    if not values:
+        return "false"
+    excluded = sorted(set(range(size)) - allowed)
+    if len(excluded) == 1 and len(values) > 1:
+        return f"{var} != {excluded[0]}"
+    if len(values) == 1:
+        return f"{var} == {values[0]}"
+    return "(" + " || ".join(f"{var} == {v}" for v in values) + ")"
+
+
+def _cond(cond: tuple) -> str:
+    parts = [part for part in (_atom(atom) for atom in cond) if part is not None]
+    return " && ".join(parts) if parts else "true"
+
+
+def _atom(atom) -> str | None:
+    if isinstance(atom, In):
+        return _member(atom.var, atom.allowed, atom.size)
+    if isinstance(atom, Not):
+        return f"!({_cond(atom.cond)})"
+    if isinstance(atom, Cmp):
+        return f"{_term(atom.left)} {atom.op} {_term(atom.right)}"
+    if isinstance(atom, Clk):
+        return f"{_CLOCK.get(atom.clock, atom.clock)} {atom.op} {atom.ticks}"
+    raise TypeError(f"not an atom: {atom!r}")
+
+
+def _term(term) -> str:
+    if isinstance(term, Var):
+        return term.name
+    if isinstance(term, Const):
+        return str(term.value)
+    if isinstance(term, Ite):
+        return f"({_cond(term.cond)} ? {_term(term.then)} : {_term(term.orelse)})"
+    raise TypeError(f"not a term: {term!r}")
+
+
+def _statement(statement: tuple) -> str:
+    if statement[0] == "reset":
+        _, clock, cond = statement
+        reset = f"{_CLOCK.get(clock, clock)} = 0;"
+        return reset if not cond else f"if ({_cond(cond)}) {{ {reset} }}"
+    if statement[0] == "ghost":
+        return "b = 1 - b; e[b] = 0;"
+    if statement[0] == "set":
+        return f"{statement[1]} = {_term(statement[2])};"
+    raise TypeError(f"not a statement: {statement!r}")
+
+
+def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
+    loop = model.loop
+    channels: dict[tuple[str, ...], str] = {}
+    for edge in model.edges:
+        if edge.steps and edge.steps not in channels:
+            channels[edge.steps] = "go_" + "_".join(edge.steps)
+    declaration = [
+        "// The closed loop of SEMANTICS.md section 3, exported by circa-verify (symbolic encoding).",
+        f"// plan: {model.plan_name}",
+        f"// times are integers in ticks of 1/{loop.scale} s",
+        f"// features hold their value index; rule = rule(s), ghost = the pending ghost's rule, {model.none} = none",
+    ]
+    for var, size, initial, comment in model.features:
+        declaration.append(f"int[0,{size - 1}] {var} = {initial}; // {comment}")
+    declaration.append(f"int[0,{model.none}] rule = {model.none};")
+    declaration.append(f"int[0,{model.none}] ghost = {model.none};")
+    transition_clocks = [c for c in model.clocks if c not in ("y", "z")]
+    if transition_clocks:
+        declaration.append("clock " + ", ".join(transition_clocks) + ";")
+    if model.episode:
+        declaration.append("clock e[2]; // the episode clocks: e[b] plays y, e[1-b] plays z")
+        declaration.append("int[0,1] b = 0;")
+    for channel in channels.values():
+        declaration.append(f"broadcast chan {channel};")
+    for k, edge in enumerate(model.edges):
+        if edge.statements:
+            body = " ".join(_statement(s) for s in edge.statements)
+            declaration.append(f"void update_{k}() {{ {body} }} // {edge.event}")
+    out = ['<?xml version="1.0" encoding="utf-8"?>', _DOCTYPE, "<nta>"]
+    out.append("\t<declaration>" + escape("\n".join(declaration)) + "</declaration>")
+    # W
+    names = ["start"] + [f"start_{j}" for j in range(1, len(model.choices) + 1)] + ["run", "failure"]
+    ids = {name: f"w{k}" for k, name in enumerate(names)}
+    out += ["\t<template>", "\t\t<name>W</name>"]
+    for k, name in enumerate(names):
+        out.append(f'\t\t<location id="{ids[name]}" x="{200 * k}" y="0">')
+        out.append(f"\t\t\t<name>{name}</name>")
+        if name == "run" and model.run_invariant:
+            out.append('\t\t\t<label kind="invariant">' + escape(_cond(model.run_invariant)) + "</label>")
+        if name.startswith("start"):
+            out.append("\t\t\t<committed/>")
+        out.append("\t\t</location>")
+    out.append(f'\t\t<init ref="{ids["start"]}"/>')
+    transitions = []
+    for j, (var, values) in enumerate(model.choices):
+        source = "start" if j == 0 else f"start_{j}"
+        for value in values:
+            transitions.append((source, f"start_{j + 1}", "", None, f"{var} = {value}", "the initial state"))
+    for k, edge in enumerate(model.edges):
+        guard = _cond(edge.guard)
+        sync = f"{channels[edge.steps]}!" if edge.steps else None
+        transitions.append((edge.source, edge.target, "" if guard == "true" else guard, sync,
+                            f"update_{k}()" if edge.statements else "", f"{edge.event}: {edge.comment}"))
+    for source, target, guard, sync, update, comment in transitions:
+        out.append("\t\t" + _comment(comment))
+        out.append("\t\t<transition>")
+        out.append(f'\t\t\t<source ref="{ids[source]}"/>')
+        out.append(f'\t\t\t<target ref="{ids[target]}"/>')
+        if guard:
+            out.append('\t\t\t<label kind="guard">' + escape(guard) + "</label>")
+        if sync:
+            out.append('\t\t\t<label kind="synchronisation">' + escape(sync) + "</label>")
+        if update:
+            out.append('\t\t\t<label kind="assignment">' + escape(update) + "</label>")
+        out.append("\t\t</transition>")
+    out.append("\t</template>")
+    # the monitors
+    for monitor in model.monitors:
+        cases = ["boot"] + [name for name, _ in monitor.cases]
+        mids = {name: f"{monitor.name}_{k}" for k, name in enumerate(cases)}
+        invariants = dict(monitor.cases)
+        out += ["\t<template>", f"\t\t<name>{monitor.name}</name>", "\t\t" + _comment(monitor.comment)]
+        for k, name in enumerate(cases):
+            out.append(f'\t\t<location id="{mids[name]}" x="{200 * k}" y="0">')
+            out.append(f"\t\t\t<name>{name}</name>")
+            if name in invariants:
+                out.append('\t\t\t<label kind="invariant">' + escape(_cond(invariants[name])) + "</label>")
+            out.append("\t\t</location>")
+        out.append(f'\t\t<init ref="{mids["boot"]}"/>')
+        mine = [channel for steps, channel in channels.items() if monitor.name in steps]
+        for source in cases:
+            for target in cases[1:]:
+                for channel in mine:
+                    out.append("\t\t<transition>")
+                    out.append(f'\t\t\t<source ref="{mids[source]}"/>')
+                    out.append(f'\t\t\t<target ref="{mids[target]}"/>')
+                    out.append(f'\t\t\t<label kind="synchronisation">{channel}?</label>')
+                    out.append("\t\t</transition>")
+        out.append("\t</template>")
+    processes = ["W"] + [m.name for m in model.monitors]
+    out.append(f"\t<system>system {', '.join(processes)};</system>")
+    query = ("/* SEMANTICS.md section 3: the controller is safe iff no run reaches FAILURE or an ambiguous state "
+             "(tck-reach -l failure answers REACHABLE false exactly when this holds). */\n"
+             "A[] not W.failure\n")
+    out.append("\t<queries>")
+    out.append("\t\t<query>")
+    out.append("\t\t\t<formula>A[] not W.failure</formula>")
+    out.append("\t\t\t<comment>safe iff FAILURE and every ambiguous state are unreachable</comment>")
+    out.append("\t\t</query>")
+    out.append("\t</queries>")
+    out.append("</nta>")
+    return "\n".join(out) + "\n", query
