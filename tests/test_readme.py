@@ -50,7 +50,7 @@ def test_the_set_up_keeps_its_two_commands():
     ("check", ["--plan"]),
     ("synth", ["-o", "--force", "--no-abstraction"]),
     ("taps", ["-o", "--force"]),
-    ("export", ["-o", "--force", ".q"]),
+    ("export", ["-o", "--force", ".q", "--encoding", "symbolic", "states"]),
     ("simulate", ["--replay", "--horizon"]),
 ])
 def test_the_command_table_names_each_commands_options(command, words):

@@ -103,13 +103,19 @@ class Monitor:
     name: str
     cases: tuple[tuple[str, Cond], ...]  # (location, invariant)
     comment: str
+    #: for a transition's monitor: its clock (reset on entering ``enabled``
+    #: and when the transition fires into it) and the guard of firing
+    clock: str | None = None
+    fire_guard: Cond = ()
 
 
 @dataclass(frozen=True)
 class SymEdge:
     """One edge of ``W``. ``statements`` in order: ``("reset", clock, cond)``
     (``cond`` ``()`` unconditional), ``("ghost",)`` (``z := y``, ``y := 0``),
-    ``("set", var, term)``. ``steps`` names the monitors that move with it."""
+    ``("set", var, term)``. ``steps`` names the monitors that move with it,
+    ``fires`` the monitor of the transition it fires (if any: the clock
+    guard is that monitor's)."""
     event: str
     source: str
     target: str
@@ -117,6 +123,7 @@ class SymEdge:
     statements: tuple
     steps: tuple[str, ...]
     comment: str
+    fires: str | None = None
 
 
 @dataclass
@@ -242,6 +249,8 @@ class _Builder:
         the edge and either fired or was disabled before."""
         out = []
         for u in self.loop.clocked:
+            if u.name in self.monitor_of:
+                continue  # its monitor resets it
             pre = self.pre[u.name]
             after = _simplify(pre, assigned, known)
             if after is False:
@@ -258,9 +267,11 @@ class _Builder:
             out.append(("reset", self.clock[u.name], cond))
         return out
 
-    def steps(self, assigned: dict[int, int], ghost_changes: bool) -> tuple[str, ...]:
+    def steps(self, assigned: dict[int, int], ghost_changes: bool, fired: str | None = None) -> tuple[str, ...]:
         names = []
         for monitor in self.monitors:
+            if fired is not None and self.monitor_of.get(fired) == monitor.name:
+                continue
             if monitor.name == "Y" and self.rule_features & set(assigned):
                 names.append("Y")
             elif monitor.name == "Z" and ghost_changes:
@@ -297,19 +308,25 @@ class _Builder:
         # monitors
         self.monitors: list[Monitor] = []
         self.reliable_features: dict[str, set[int]] = {}
+        self.monitor_of: dict[str, str] = {}
         run_invariant: list = []
         for t in loop.clocked:
-            if t.dmax is None:
-                continue
-            bound = Clk(self.clock[t.name], "<=", self.ticks(t.dmax))
+            clock = self.clock[t.name]
+            bound = (Clk(clock, "<=", self.ticks(t.dmax)),) if t.dmax is not None else ()
+            fire: Cond = (Clk(clock, ">=", self.ticks(t.dmin)),) if t.dmin > 0 else ()
             pre = self.pre[t.name]
             if not pre:
-                run_invariant.append(bound)
+                run_invariant += bound
                 continue
-            name = identifier("M_" + self.clock[t.name])
-            self.monitors.append(Monitor(name, (("disabled", self.negation(pre)), ("enabled", self.cond(pre) + (bound,))),
-                                         f"x_r <= dmax(r) while the reliable temporal {t.name} is enabled"))
+            # the clock lives in the monitor: its guard, its bound and its resets, so that the
+            # tools' clock bounds per location see it inactive while t is disabled
+            name = identifier("M_" + clock)
+            self.monitors.append(Monitor(name, (("disabled", self.negation(pre)), ("enabled", self.cond(pre) + bound)),
+                                         f"the clock of {t.name}: reset when it becomes enabled or fires"
+                                         + (", x <= dmax(r) while enabled" if bound else ""),
+                                         clock=clock, fire_guard=fire))
             self.reliable_features[name] = {k for k, _ in pre}
+            self.monitor_of[t.name] = name
         model.run_invariant = tuple(run_invariant)
         if self.rules:
             for clock, var, name, what in (("y", "rule", "Y", "y <= R_rule(s) while a rule applies"),
@@ -347,13 +364,14 @@ class _Builder:
             pre = self.pre[t.name]
             known = _known(pre)
             guard = self.cond(pre)
-            if t.has_clock and t.dmin > 0:
+            fires = self.monitor_of.get(t.name)
+            if t.has_clock and t.dmin > 0 and fires is None:
                 guard += (Clk(self.clock[t.name], ">=", self.ticks(t.dmin)),)
             for k, effect in enumerate(self.effects[t.name]):
                 what = f"{t.kind} {t.name}, outcome {k}"
                 if effect is None:
                     edges.append(SymEdge(self.event(f"{t.name}_{k}"), "run", "failure", guard, (), (),
-                                         what + ": failure"))
+                                         what + ": failure", fires))
                     continue
                 assigned = dict(effect)
                 resets = self.transition_resets(assigned, known, t.name)
@@ -366,15 +384,16 @@ class _Builder:
                 else:
                     statements = resets + sets
                 edges.append(SymEdge(self.event(f"{t.name}_{k}"), "run", "run", guard, tuple(statements),
-                                     self.steps(assigned, False), what + " (the ghost, if any, is kept)"))
+                                     self.steps(assigned, False, t.name), what + " (the ghost, if any, is kept)",
+                                     fires))
                 if changes:
                     ghost_guard = guard + (ghost_none, Cmp(Var("rule"), "!=", Const(self.none))) + differs
                     statements = ([("ghost",), ("set", "ghost", Var("rule"))] + resets + sets
                                   + [("set", "rule", new)])
                     edges.append(SymEdge(self.event(f"{t.name}_{k}_ghost"), "run", "run", ghost_guard,
-                                         tuple(statements), self.steps(assigned, True),
+                                         tuple(statements), self.steps(assigned, True, t.name),
                                          what + ": leaves the rule's region with its action in flight, "
-                                                "a ghost is created (z := y)"))
+                                                "a ghost is created (z := y)", fires))
         # 2./3. the current action and the pending ghost, per action
         by_action: dict[str, list[int]] = {}
         for i, action in enumerate(loop.actions):

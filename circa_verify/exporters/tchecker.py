@@ -168,10 +168,12 @@ def _symbolic_text(model: SymbolicModel) -> str:
         f"system:{model.name}",
         "",
     ]
-    synced = {edge.event for edge in model.edges if edge.steps}
+    synced = {edge.event for edge in model.edges if edge.steps or edge.fires}
     lines += [f"event:{edge.event}" for edge in model.edges]
     if model.monitors:
         lines.append("event:step")
+    if any(monitor.clock for monitor in model.monitors):
+        lines.append("event:fire")
     if model.choices:
         lines.append("event:choose_initial")
     lines.append("")
@@ -206,10 +208,17 @@ def _symbolic_text(model: SymbolicModel) -> str:
             lines.append(f"location:{monitor.name}:{name}{{invariant: {_cond(cond)}}}")
         for source in ["boot"] + [name for name, _ in monitor.cases]:
             for target, _ in monitor.cases:
-                lines.append(f"edge:{monitor.name}:{source}:{target}:step")
+                reset = monitor.clock is not None and target == "enabled" and source != "enabled"
+                attributes = _attributes([("do", f"{monitor.clock}=0")] if reset else [])
+                lines.append(f"edge:{monitor.name}:{source}:{target}:step{attributes}")
+        if monitor.clock is not None:
+            guard = [("provided", _cond(monitor.fire_guard))] if monitor.fire_guard else []
+            lines.append(f"edge:{monitor.name}:enabled:enabled:fire{_attributes(guard + [('do', f'{monitor.clock}=0')])}")
+            lines.append(f"edge:{monitor.name}:enabled:disabled:fire{_attributes(guard)}")
     if synced:
         lines.append("")
     for edge in model.edges:
-        if edge.steps:
-            lines.append("sync:W@" + edge.event + "".join(f":{name}@step" for name in edge.steps))
+        if edge.event in synced:
+            fires = [f":{edge.fires}@fire"] if edge.fires else []
+            lines.append("sync:W@" + edge.event + "".join(fires) + "".join(f":{name}@step" for name in edge.steps))
     return "\n".join(lines) + "\n"

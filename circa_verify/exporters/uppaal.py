@@ -167,10 +167,13 @@ def _statement(statement: tuple) -> str:
 
 def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
     loop = model.loop
-    channels: dict[tuple[str, ...], str] = {}
+    # one broadcast channel per set of monitors moving together (and the one whose transition fires)
+    channels: dict[tuple[tuple[str, ...], str | None], str] = {}
     for edge in model.edges:
-        if edge.steps and edge.steps not in channels:
-            channels[edge.steps] = "go_" + "_".join(edge.steps)
+        key = (edge.steps, edge.fires)
+        if (edge.steps or edge.fires) and key not in channels:
+            channels[key] = f"go_{len(channels)}"
+    fire_guard = {monitor.name: monitor.fire_guard for monitor in model.monitors}
     declaration = [
         "// The closed loop of SEMANTICS.md section 3, exported by circa-verify (symbolic encoding).",
         f"// plan: {model.plan_name}",
@@ -214,8 +217,9 @@ def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
         for value in values:
             transitions.append((source, f"start_{j + 1}", "", None, f"{var} = {value}", "the initial state"))
     for k, edge in enumerate(model.edges):
-        guard = _cond(edge.guard)
-        sync = f"{channels[edge.steps]}!" if edge.steps else None
+        # the clock guard of a firing transition goes on the sender (its monitor's receiving edge has none)
+        guard = _cond(edge.guard + (fire_guard[edge.fires] if edge.fires else ()))
+        sync = f"{channels[(edge.steps, edge.fires)]}!" if (edge.steps or edge.fires) else None
         transitions.append((edge.source, edge.target, "" if guard == "true" else guard, sync,
                             f"update_{k}()" if edge.statements else "", f"{edge.event}: {edge.comment}"))
     for source, target, guard, sync, update, comment in transitions:
@@ -244,15 +248,23 @@ def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
                 out.append('\t\t\t<label kind="invariant">' + escape(_cond(invariants[name])) + "</label>")
             out.append("\t\t</location>")
         out.append(f'\t\t<init ref="{mids["boot"]}"/>')
-        mine = [channel for steps, channel in channels.items() if monitor.name in steps]
-        for source in cases:
-            for target in cases[1:]:
-                for channel in mine:
-                    out.append("\t\t<transition>")
-                    out.append(f'\t\t\t<source ref="{mids[source]}"/>')
-                    out.append(f'\t\t\t<target ref="{mids[target]}"/>')
-                    out.append(f'\t\t\t<label kind="synchronisation">{channel}?</label>')
-                    out.append("\t\t</transition>")
+        moves = []
+        for (steps, fires), channel in channels.items():
+            if monitor.name in steps:
+                for source in cases:
+                    for target in cases[1:]:
+                        reset = monitor.clock is not None and target == "enabled" and source != "enabled"
+                        moves.append((source, target, channel, reset))
+            if monitor.name == fires:
+                moves += [("enabled", "enabled", channel, True), ("enabled", "disabled", channel, False)]
+        for source, target, channel, reset in moves:
+            out.append("\t\t<transition>")
+            out.append(f'\t\t\t<source ref="{mids[source]}"/>')
+            out.append(f'\t\t\t<target ref="{mids[target]}"/>')
+            out.append(f'\t\t\t<label kind="synchronisation">{channel}?</label>')
+            if reset:
+                out.append(f'\t\t\t<label kind="assignment">{monitor.clock} = 0</label>')
+            out.append("\t\t</transition>")
         out.append("\t</template>")
     processes = ["W"] + [m.name for m in model.monitors]
     out.append(f"\t<system>system {', '.join(processes)};</system>")
