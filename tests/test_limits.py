@@ -163,13 +163,21 @@ def test_the_latency_engine_answers_that_plan(tmp_path, capsys):
     assert "verified" in capsys.readouterr().out
 
 
-def test_export_of_that_plan_stops_at_the_timeout_and_writes_nothing(tmp_path, capsys):
+def test_the_per_state_export_of_that_plan_stops_at_the_timeout_and_writes_nothing(tmp_path, capsys):
     plan = wide_plan(tmp_path)
-    assert main(["export", str(plan), "--to", "uppaal", "-o", str(tmp_path / "w.xml"), "--timeout", "1"]) == 4
+    assert main(["export", str(plan), "--to", "uppaal", "--encoding", "states", "-o", str(tmp_path / "w.xml"),
+                 "--timeout", "1"]) == 4
     err = capsys.readouterr().err
     assert "stopped at the time limit (--timeout): the timeout is 1 s" in err
     assert "initial states enumerated" in err and "--engine latency" in err
     assert not (tmp_path / "w.xml").exists() and not (tmp_path / "w.q").exists()
+
+
+def test_the_symbolic_export_of_that_plan_enumerates_nothing_and_is_written(tmp_path, capsys):
+    plan = wide_plan(tmp_path)
+    assert main(["export", str(plan), "--to", "uppaal", "-o", str(tmp_path / "w.xml"), "--timeout", "5"]) == 0
+    assert "model written to" in capsys.readouterr().err
+    assert (tmp_path / "w.xml").stat().st_size < 200_000 and (tmp_path / "w.q").exists()
 
 
 @pytest.mark.parametrize("command, polled", [
