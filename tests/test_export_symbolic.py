@@ -74,7 +74,7 @@ def _check_uppaal_structure(xml_text: str, query: str) -> None:
     assert root.find("system").text == f"system {', '.join(names)};"
     assert names[0] == "W" and "failure" in [loc.find("name").text for loc in root.find("template").findall("location")]
     formula = root.find("queries/query/formula").text
-    assert formula == "A[] not W.failure" and query.strip().endswith(formula)
+    assert formula == "A[] not (W.failure)" and query.strip().endswith(formula)
 
 
 @pytest.mark.parametrize("name", sorted(ZONE))

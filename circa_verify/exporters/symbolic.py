@@ -23,6 +23,12 @@ exporters; :mod:`.common` lays out the per-state one).
   moves with every edge that may change its case (a synchronisation) and
   the target invariant, evaluated after the update, leaves it exactly one
   location to go to; edges that cannot change its case leave it alone.
+  Each transition clock ``x_t`` lives in the monitor of ``t`` (locations
+  ``disabled``/``enabled``): the guard ``x_t >= dmin(t)`` is on its
+  ``fire`` edges and the resets on its edges into ``enabled``, so the
+  tools' clock bounds per location see ``x_t`` inactive while ``t`` is
+  disabled (its value is never read before the reset that enables ``t``
+  again, so this changes no run of section 3).
 - Several initial states: committed locations before ``run`` choose the
   features INITIAL leaves open, one edge per allowed value.
 
@@ -276,7 +282,7 @@ class _Builder:
                 names.append("Y")
             elif monitor.name == "Z" and ghost_changes:
                 names.append("Z")
-            elif monitor.name in self.reliable_features and self.reliable_features[monitor.name] & set(assigned):
+            elif monitor.name in self.monitor_features and self.monitor_features[monitor.name] & set(assigned):
                 names.append(monitor.name)
         return tuple(names)
 
@@ -307,7 +313,7 @@ class _Builder:
             model.clocks += ["y", "z"]
         # monitors
         self.monitors: list[Monitor] = []
-        self.reliable_features: dict[str, set[int]] = {}
+        self.monitor_features: dict[str, set[int]] = {}
         self.monitor_of: dict[str, str] = {}
         run_invariant: list = []
         for t in loop.clocked:
@@ -325,7 +331,7 @@ class _Builder:
                                          f"the clock of {t.name}: reset when it becomes enabled or fires"
                                          + (", x <= dmax(r) while enabled" if bound else ""),
                                          clock=clock, fire_guard=fire))
-            self.reliable_features[name] = {k for k, _ in pre}
+            self.monitor_features[name] = {k for k, _ in pre}
             self.monitor_of[t.name] = name
         model.run_invariant = tuple(run_invariant)
         if self.rules:

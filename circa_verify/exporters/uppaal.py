@@ -270,10 +270,10 @@ def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
     out.append(f"\t<system>system {', '.join(processes)};</system>")
     query = ("/* SEMANTICS.md section 3: the controller is safe iff no run reaches FAILURE or an ambiguous state "
              "(tck-reach -l failure answers REACHABLE false exactly when this holds). */\n"
-             "A[] not W.failure\n")
+             "A[] not (W.failure)\n")
     out.append("\t<queries>")
     out.append("\t\t<query>")
-    out.append("\t\t\t<formula>A[] not W.failure</formula>")
+    out.append("\t\t\t<formula>A[] not (W.failure)</formula>")
     out.append("\t\t\t<comment>safe iff FAILURE and every ambiguous state are unreachable</comment>")
     out.append("\t\t</query>")
     out.append("\t</queries>")
