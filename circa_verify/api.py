@@ -558,7 +558,8 @@ def export(plan: PathLike | Plan, to: str, *, encoding: str = "symbolic", max_me
     if to not in EXPORT_FORMATS:
         raise InputError(f"unknown export format {to!r}: {did_you_mean(to, EXPORT_FORMATS, 'formats')}")
     if encoding not in EXPORT_ENCODINGS:
-        raise InputError(f"unknown export encoding {encoding!r}: {did_you_mean(encoding, EXPORT_ENCODINGS, 'encodings')}")
+        raise InputError(f"unknown export encoding {encoding!r}: "
+                         f"{did_you_mean(encoding, EXPORT_ENCODINGS, 'encodings')}")
     loaded = require_controller(load_plan(plan), "export")
     with _limits("export", max_memory, timeout):   # the states encoding enumerates every reachable location
         if to == "tchecker":

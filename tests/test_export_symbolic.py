@@ -96,3 +96,12 @@ def test_the_command_line_writes_the_symbolic_encoding_unless_told_states(tmp_pa
     capsys.readouterr()
     assert main(["export", str(plan), "--to", "tchecker", "--encoding", "compact", "-o", str(tmp_path / "x.tck")]) == 2
     assert "compact" in capsys.readouterr().err
+
+
+def test_the_api_names_the_encodings_it_knows(case):
+    from circa_verify import api
+    from circa_verify.language.errors import InputError
+
+    assert "int:1:" in api.export(case("ghost.yaml"), "tchecker").model
+    with pytest.raises(InputError, match="unknown export encoding 'state'.*states"):
+        api.export(case("ghost.yaml"), "tchecker", encoding="state")
