@@ -14,9 +14,9 @@ import re
 from pathlib import Path
 from dataclasses import dataclass
 
-from ..language.errors import InputError, SourceLocation
+from ..language.errors import InputError
 from ..semantics.closedloop import FAILURE_LOCATION, ClosedLoop, Edge, Location, build_closed_loop
-from ..language.model import Plan
+from ..language.model import Plan, Transition
 
 __all__ = ["Layout", "layout", "identifier", "RESERVED", "MAX_CONSTANT"]
 
@@ -95,15 +95,21 @@ def _event(edge: Edge) -> str:
     return prefix + identifier(edge.transition)
 
 
-def _constant_origin(plan: Plan, loop: ClosedLoop, clock: int) -> tuple[str, SourceLocation | None]:
-    """What sets the bound on clock number ``clock`` of ``loop``, and where
-    the user wrote it: a transition's delay in the domain, or the
-    controller's response bound (the plan's ``response:`` or ``schedule:``)."""
-    if 1 <= clock <= len(loop.clocked):
-        transition = loop.clocked[clock - 1]
-        return f"a delay of {transition.name}", transition.span
-    where = plan.span_of("response") or plan.span_of("schedule") or plan.span_of("controller")
-    return "a response bound of the controller", where
+def constant_too_large(plan: Plan, loop: ClosedLoop, largest: int, transition: Transition | None) -> InputError:
+    """The located refusal of a time constant beyond :data:`MAX_CONSTANT`,
+    set by a delay of ``transition`` in the domain, or (None) by a response
+    bound of the controller (the plan's ``response:`` or ``schedule:``)."""
+    if transition is not None:
+        origin, where = f"a delay of {transition.name}", transition.span
+    else:
+        origin = "a response bound of the controller"
+        where = plan.span_of("response") or plan.span_of("schedule") or plan.span_of("controller")
+    return InputError(
+        f"cannot export {plan.path}: with times in ticks of 1/{loop.scale} s (the finest time in the domain "
+        f"and plan sets the tick) the largest constant, {origin}, is {largest}, beyond the {MAX_CONSTANT} that "
+        f"TChecker's and UPPAAL's DBMs hold", where,
+        hint="write times on a coarser grid (e.g. whole milliseconds), or verify with --engine zone, "
+             "which has no such limit")
 
 
 def layout(plan: Plan) -> Layout:
@@ -150,13 +156,8 @@ def layout(plan: Plan) -> Layout:
     constants += [(ticks, clock) for bounds in invariants.values() for clock, ticks in bounds]
     largest, clock = max(constants, default=(0, "0"))
     if largest > MAX_CONSTANT:
-        origin, where = _constant_origin(plan, loop, clock_ids.index(clock))
-        raise InputError(
-            f"cannot export {plan.path}: with times in ticks of 1/{loop.scale} s (the finest time in the domain "
-            f"and plan sets the tick) the largest constant, {origin}, is {largest}, beyond the {MAX_CONSTANT} that "
-            f"TChecker's and UPPAAL's DBMs hold", where,
-            hint="write times on a coarser grid (e.g. whole milliseconds), or verify with --engine zone, "
-                 "which has no such limit")
+        k = clock_ids.index(clock)
+        raise constant_too_large(plan, loop, largest, loop.clocked[k - 1] if 1 <= k <= len(loop.clocked) else None)
     ambiguous = tuple(names[loc] for loc in locations if loc[0] is not None and loop.ambiguity(loc) is not None)
     violating = tuple(names[loc] for loc in locations if loop.is_violation(loc))
     base = plan.domain.name or Path(str(plan.path)).stem

@@ -42,10 +42,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Union
 
-from ..language.errors import InputError
-from ..language.model import Plan
+from ..language.model import Plan, Transition
 from ..semantics.closedloop import ClosedLoop, build_closed_loop
-from .common import MAX_CONSTANT, identifier
+from .common import MAX_CONSTANT, constant_too_large, identifier
 
 __all__ = ["SymbolicModel", "Monitor", "SymEdge", "symbolic_model", "In", "Not", "Cmp", "Clk", "Var", "Const", "Ite"]
 
@@ -204,7 +203,8 @@ class _Builder:
                                                        for f, v in o.assignments) for o in t.outcomes)
             for t in plan.domain.transitions}
         self.events: dict[str, None] = {}
-        self.constants: list[int] = []
+        #: every time constant written, with the transition whose delay it is (None: a response bound)
+        self.constants: list[tuple[int, Transition | None]] = []
 
     # expressions
     def cond(self, literals: Literals) -> Cond:
@@ -286,9 +286,10 @@ class _Builder:
                 names.append(monitor.name)
         return tuple(names)
 
-    def ticks(self, seconds) -> int:
+    def ticks(self, seconds, transition: Transition | None = None) -> int:
+        """``seconds`` in ticks, remembered with what it is a delay of."""
         value = self.loop.ticks(seconds)
-        self.constants.append(value)
+        self.constants.append((value, transition))
         return value
 
     # the model
@@ -318,8 +319,8 @@ class _Builder:
         run_invariant: list = []
         for t in loop.clocked:
             clock = self.clock[t.name]
-            bound = (Clk(clock, "<=", self.ticks(t.dmax)),) if t.dmax is not None else ()
-            fire: Cond = (Clk(clock, ">=", self.ticks(t.dmin)),) if t.dmin > 0 else ()
+            bound = (Clk(clock, "<=", self.ticks(t.dmax, t)),) if t.dmax is not None else ()
+            fire: Cond = (Clk(clock, ">=", self.ticks(t.dmin, t)),) if t.dmin > 0 else ()
             pre = self.pre[t.name]
             if not pre:
                 run_invariant += bound
@@ -346,14 +347,9 @@ class _Builder:
                 self.monitors.append(Monitor(name, tuple(cases), what))
         model.monitors = self.monitors
         self._edges(model)
-        largest = max(self.constants, default=0)
+        largest, transition = max(self.constants, key=lambda c: c[0], default=(0, None))
         if largest > MAX_CONSTANT:
-            raise InputError(
-                f"cannot export {plan.path}: with times in ticks of 1/{loop.scale} s (the finest time in the domain "
-                f"and plan sets the tick) the largest constant is {largest}, beyond the {MAX_CONSTANT} that "
-                f"TChecker's and UPPAAL's DBMs hold",
-                hint="write times on a coarser grid (e.g. whole milliseconds), or verify with --engine zone, "
-                     "which has no such limit")
+            raise constant_too_large(plan, loop, largest, transition)
         return model
 
     def _edges(self, model: SymbolicModel) -> None:
@@ -372,7 +368,7 @@ class _Builder:
             guard = self.cond(pre)
             fires = self.monitor_of.get(t.name)
             if t.has_clock and t.dmin > 0 and fires is None:
-                guard += (Clk(self.clock[t.name], ">=", self.ticks(t.dmin)),)
+                guard += (Clk(self.clock[t.name], ">=", self.ticks(t.dmin, t)),)
             for k, effect in enumerate(self.effects[t.name]):
                 what = f"{t.kind} {t.name}, outcome {k}"
                 if effect is None:
