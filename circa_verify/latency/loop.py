@@ -193,9 +193,6 @@ class SingleNodeSets:
         self._region_tag: tuple[Set | None, Set | None] = (None, None)
         self._firing_parts: dict[str, Set] = {}
 
-    def enabled_part(self, nodes: Set, transition: Transition) -> Set:
-        return self.space.intersect(nodes, self.loop.pre[transition.name])
-
     def _firing(self, transition: Transition) -> Set:
         """The nodes where nonvolitional ``transition`` fires (the
         unpreempted nodes enable it; an event fires wherever enabled)."""

@@ -325,9 +325,6 @@ class NodeSets(Protocol[Region]):
     images, failures and predecessor search).
     """
 
-    def enabled_part(self, nodes: Region, transition: Transition) -> Region:
-        """The states of ``nodes`` where ``transition`` is enabled."""
-
     def firing_part(self, nodes: Region, transition: Transition) -> Region:
         """The states of ``nodes`` where nonvolitional ``transition`` is
         enabled, of the nodes where it is not preempted."""
@@ -430,13 +427,13 @@ class OneNode(Generic[Region]):
         self.algebra, self.rule, self.ghost = algebra, rule, ghost
         self.action_of, self.allowed, self.acting = action_of, allowed, acting
 
-    def enabled_part(self, nodes: Region, transition: Transition) -> Region:
+    def _enabled_part(self, nodes: Region, transition: Transition) -> Region:
         if nodes is _EMPTY or not possibly_enabled(self.algebra, nodes, transition):
             return _EMPTY  # type: ignore[return-value]
         return self.algebra.enabled_part(nodes, transition)
 
     def firing_part(self, nodes: Region, transition: Transition) -> Region:
-        part = self.enabled_part(nodes, transition)
+        part = self._enabled_part(nodes, transition)
         if part is _EMPTY or not self.allowed(transition):
             return _EMPTY  # type: ignore[return-value]
         return part
@@ -452,7 +449,7 @@ class OneNode(Generic[Region]):
 
     def acting_part(self, nodes: Region, action: Transition, kind: str, enabled: bool) -> Region:
         if enabled:
-            return self.enabled_part(nodes, action)
+            return self._enabled_part(nodes, action)
         return _EMPTY if necessarily_enabled(self.algebra, nodes, action) else nodes  # type: ignore[return-value]
 
     def image(self, part: Region, transition: Transition, outcome: int, mode: object) -> Region:
