@@ -66,10 +66,13 @@ def test_long_zone_searches_report_progress(tmp_path):
     from circa_verify.language.plan import load_plan
     from circa_verify.zones.engine import verify_zone
 
-    domain_text, plan_text = alarms(6, 78)  # the smallest deadline that verifies: 2,315 zones
-    _, plan_path = write_family(tmp_path, "alarms-6", domain_text, plan_text)
+    domain_text, plan_text = alarms(7, 105)  # the smallest deadline that verifies: 5,000+ zones
+    _, plan_path = write_family(tmp_path, "alarms-7", domain_text, plan_text)
     plan = load_plan(str(plan_path))
     seen = []
     verdict = verify_zone(plan, progress=lambda explored, waiting: seen.append((explored, waiting)))
     assert verdict.stats["zones explored"] >= 2000, verdict.stats
-    assert seen and seen[0][0] == 2000 and all(e % 2000 == 0 for e, _ in seen)
+    # a report once at least 2,000 more zones were explored (the search expands them in chunks)
+    explored = [e for e, _ in seen]
+    assert explored and explored[0] >= 2000 and explored[-1] <= verdict.stats["zones explored"]
+    assert all(later - earlier >= 2000 for earlier, later in zip(explored, explored[1:]))

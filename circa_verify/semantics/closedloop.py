@@ -27,14 +27,15 @@ from collections import deque
 from dataclasses import dataclass
 from fractions import Fraction
 from math import lcm
-from typing import Iterator
+from typing import Iterator, NamedTuple
 
 from .bounds import response_bounds
 from .budget import checkpoint
 from ..language.model import Plan, Transition
 from .world import State, World
 
-__all__ = ["Location", "FAILURE_LOCATION", "Edge", "ClosedLoop", "build_closed_loop"]
+__all__ = ["Location", "FAILURE_LOCATION", "Edge", "Step", "ClosedLoop", "build_closed_loop",
+           "KEEP", "RESTART_Y", "NEW_EPISODE", "CREATE_GHOST"]
 
 #: ``(state, ghost rule, which episode clock plays y)``; state ``None`` is FAILURE.
 Location = tuple[State | None, int | None, int]
@@ -68,6 +69,28 @@ class Edge:
     @property
     def to_failure(self) -> bool:
         return self.target[0] is None
+
+
+#: How a step treats the episode clocks (section 3): keeps them, restarts
+#: ``y`` (the rule changed, a ghost stays pending), starts a new episode
+#: (the rule changed and nothing is pending, or an action ran), or
+#: creates a ghost (``z := y``, ``y := 0``).
+KEEP, RESTART_Y, NEW_EPISODE, CREATE_GHOST = range(4)
+
+
+class Step(NamedTuple):
+    """One edge of section 3 with its episode clocks left open
+    (:meth:`ClosedLoop.steps`); ``successor`` None is FAILURE."""
+
+    kind: str
+    transition: str
+    outcome: int | None
+    successor: State | None
+    ghost: int | None
+    guard: tuple[tuple[int, int], ...]
+    resets: tuple[int, ...]
+    episode: int
+    inappropriate: bool = False
 
 
 class ClosedLoop:
@@ -104,7 +127,7 @@ class ClosedLoop:
         self._edges: dict[Location, tuple[Edge, ...]] = {}
         self._moves_cache: dict[State, list] = {}
         self._action_cache: dict[tuple[State, str], list | None] = {}
-        self._invariants: dict[Location, tuple[tuple[int, int], ...]] = {}
+        self._state_part: dict[State, tuple] = {}
         self._ambiguity: dict[State, tuple[int, int] | None] = {}
         self._response_ticks = tuple(self.ticks(r) for r in self.response)
         self._dmin_ticks = {t.name: self.ticks(t.dmin) for t in self.clocked}
@@ -192,26 +215,34 @@ class ClosedLoop:
     def z_clock(self, location: Location) -> int | None:
         return None if self.episode is None else self.episode[1 - location[2]]
 
-    def invariant(self, location: Location) -> tuple[tuple[int, int], ...]:
-        """``((clock, ticks), ...)`` meaning ``clock <= ticks`` (section 3)."""
-        cached = self._invariants.get(location)
-        if cached is not None:
-            return cached
-        state, ghost, _ = location
-        bounds: list[tuple[int, int]] = []
-        if state is not None:
+    def _state_clocks(self, state: State) -> tuple[tuple[tuple[int, int], ...], frozenset[int]]:
+        """The part of a location's invariant and active clocks that only
+        its world state decides (every ghost and role shares it): ``x_t <=
+        dmax`` and active ``x_t`` for enabled ``t``, and the rule's ``R``."""
+        cached = self._state_part.get(state)
+        if cached is None:
             enabled = self.enabled(state)
-            for t in self.clocked:
-                if t.dmax is not None and t.name in enabled:
-                    bounds.append((self.clock_of[t.name], self._dmax_ticks[t.name]))
+            bounds = [(self.clock_of[t.name], self._dmax_ticks[t.name])
+                      for t in self.clocked if t.dmax is not None and t.name in enabled]
+            active = frozenset(self.clock_of[t.name] for t in self.clocked if t.name in enabled)
             rule = self.rule_of(state)
-            if rule is not None:
-                bounds.append((self.y_clock(location), self._response_ticks[rule]))
-            if ghost is not None:
-                bounds.append((self.z_clock(location), self._response_ticks[ghost]))
-        cached = tuple(bounds)
-        self._invariants[location] = cached
+            cached = (tuple(bounds), active, rule)
+            self._state_part[state] = cached
         return cached
+
+    def invariant(self, location: Location) -> tuple[tuple[int, int], ...]:
+        """``((clock, ticks), ...)`` meaning ``clock <= ticks`` (section 3):
+        ``x_t <= dmax`` for enabled ``t``, ``y <= R`` of the rule that
+        applies, ``z <= R`` of the pending ghost's rule."""
+        state, ghost, _ = location
+        if state is None:
+            return ()
+        bounds, _, rule = self._state_clocks(state)
+        if rule is not None:
+            bounds = bounds + ((self.y_clock(location), self._response_ticks[rule]),)
+        if ghost is not None:
+            bounds = bounds + ((self.z_clock(location), self._response_ticks[ghost]),)
+        return bounds
 
     def active_clocks(self, location: Location) -> frozenset[int]:
         """Clocks whose value can matter before they are next reset: ``x_t``
@@ -220,22 +251,25 @@ class ClosedLoop:
         state, ghost, _ = location
         if state is None:
             return frozenset()
-        enabled = self.enabled(state)
-        active = {self.clock_of[t.name] for t in self.clocked if t.name in enabled}
-        if self.rule_of(state) is not None:
-            active.add(self.y_clock(location))
+        _, active, rule = self._state_clocks(state)
+        extra = []
+        if rule is not None:
+            extra.append(self.y_clock(location))
         if ghost is not None:
-            active.add(self.z_clock(location))
-        return frozenset(active)
+            extra.append(self.z_clock(location))
+        return active.union(extra) if extra else active
 
     def _newly_enabled_resets(self, state: State, successor: State, fired: str | None) -> list[int]:
+        """The transition clocks restarted by a step (in clock order):
+        those of the transitions it enables, and the fired one's if it stays enabled."""
         before = self.enabled(state)
         after = self.enabled(successor)
-        return [
-            self.clock_of[t.name]
-            for t in self.clocked
-            if t.name in after and (t.name == fired or t.name not in before)
-        ]
+        clock_of = self.clock_of
+        restarted = [clock_of[name] for name in after - before if name in clock_of]
+        if fired is not None and fired in after and fired in before and fired in clock_of:
+            restarted.append(clock_of[fired])
+        restarted.sort()
+        return restarted
 
     def edges(self, location: Location) -> tuple[Edge, ...]:
         """Every edge out of ``location``, in a fixed order: nonvolitional
@@ -291,52 +325,96 @@ class ClosedLoop:
         self._action_cache[key] = moves
         return moves
 
-    def _compute_edges(self, location: Location) -> Iterator[Edge]:
-        state, ghost, role = location
-        if state is None:
-            return
+    def steps(self, state: State, ghost: int | None) -> Iterator[Step]:
+        """The edges out of every location ``(state, ghost, role)``, role
+        left open, in the fixed order of :meth:`edges`: nonvolitional
+        transitions in domain order, then the current action, then the
+        ghost. This is the one reading of section 3's edge kinds 1-3; how
+        a step treats the episode clocks is its ``episode``
+        (:data:`KEEP`, :data:`RESTART_Y`, :data:`NEW_EPISODE`,
+        :data:`CREATE_GHOST`), which :meth:`edges` turns into clocks per
+        role and :meth:`canonical_moves` into the role-free form."""
         rule = self.rule_of(state)
-        e0 = self.episode[0] if self.episode else None
-        y = self.y_clock(location)
         # 1. nonvolitional transitions
         for t, kind, guard, k, successor, resets, changed in self._moves(state):
             if successor is None:
-                yield Edge(location, FAILURE_LOCATION, kind, t.name, k, guard, ())
+                yield Step(kind, t.name, k, None, None, guard, (), KEEP)
             elif not changed:
-                yield Edge(location, (successor, ghost, role), kind, t.name, k, guard, resets)
+                yield Step(kind, t.name, k, successor, ghost, guard, resets, KEEP)
             elif ghost is not None:
-                yield Edge(location, (successor, ghost, role), kind, t.name, k, guard, tuple(sorted(resets + (y,))))
+                yield Step(kind, t.name, k, successor, ghost, guard, resets, RESTART_Y)
             else:
-                # a new episode: the new y is e0, the old y's value no longer matters
-                yield Edge(location, (successor, None, 0), kind, t.name, k, guard,
-                           tuple(sorted(resets + (e0,))) if e0 is not None else resets)
+                # a new episode: the new y restarts, the old y's value no longer matters
+                yield Step(kind, t.name, k, successor, None, guard, resets, NEW_EPISODE)
                 if rule is not None:
-                    # the action may be in flight: a ghost, z = old y (swap roles), new y = 0
-                    new_y = self.episode[1 - role]
-                    yield Edge(location, (successor, rule, 1 - role), kind, t.name, k, guard,
-                               tuple(sorted(resets + (new_y,))), ghost_created=True)
+                    # the action may be in flight: a ghost, z := old y, new y = 0
+                    yield Step(kind, t.name, k, successor, rule, guard, resets, CREATE_GHOST)
         # 2. the current action (only when no ghost is pending)
         if rule is not None and ghost is None:
-            yield from self._action_edges(location, self.actions[rule], "action", new_episode=True)
+            yield from self._action_steps(state, self.actions[rule], "action", new_episode=True)
         # 3. the pending ghost
         if ghost is not None:
-            yield from self._action_edges(location, self.actions[ghost], "ghost", new_episode=False)
+            yield from self._action_steps(state, self.actions[ghost], "ghost", new_episode=False)
 
-    def _action_edges(self, location: Location, action: Transition, kind: str, *, new_episode: bool) -> Iterator[Edge]:
-        state, _, role = location
+    def _action_steps(self, state: State, action: Transition, kind: str, *, new_episode: bool) -> Iterator[Step]:
         moves = self._action_moves(state, action)
         if moves is None:
-            yield Edge(location, FAILURE_LOCATION, kind, action.name, None, (), (), inappropriate=True)
+            yield Step(kind, action.name, None, None, None, (), (), KEEP, inappropriate=True)
             return
-        e0 = self.episode[0] if self.episode else None
         for k, successor, resets, changed in moves:
             if successor is None:
-                yield Edge(location, FAILURE_LOCATION, kind, action.name, k, (), ())
+                yield Step(kind, action.name, k, None, None, (), (), KEEP)
             elif new_episode or changed:
-                yield Edge(location, (successor, None, 0), kind, action.name, k, (),
-                           tuple(sorted(resets + (e0,))) if e0 is not None else resets)
+                yield Step(kind, action.name, k, successor, None, (), resets, NEW_EPISODE)
             else:
-                yield Edge(location, (successor, None, role), kind, action.name, k, (), resets)
+                yield Step(kind, action.name, k, successor, None, (), resets, KEEP)
+
+    def _compute_edges(self, location: Location) -> Iterator[Edge]:
+        """The steps of :meth:`steps` with the episode clocks of ``role``:
+        ``y`` is ``e[role]``; a ghost's creation swaps the roles (the new
+        ``y`` is the other clock, reset; the old ``y`` now plays ``z``).
+        Resets stay in increasing order: the episode clocks come last."""
+        state, ghost, role = location
+        if state is None:
+            return
+        episode = self.episode
+        for step in self.steps(state, ghost):
+            if step.successor is None:
+                yield Edge(location, FAILURE_LOCATION, step.kind, step.transition, step.outcome, step.guard, (),
+                           inappropriate=step.inappropriate)
+            elif step.episode == KEEP:
+                yield Edge(location, (step.successor, step.ghost, role), step.kind, step.transition, step.outcome,
+                           step.guard, step.resets)
+            elif step.episode == RESTART_Y:
+                yield Edge(location, (step.successor, step.ghost, role), step.kind, step.transition, step.outcome,
+                           step.guard, step.resets + (episode[role],))
+            elif step.episode == NEW_EPISODE:
+                yield Edge(location, (step.successor, None, 0), step.kind, step.transition, step.outcome,
+                           step.guard, step.resets + (episode[0],))
+            else:
+                yield Edge(location, (step.successor, step.ghost, 1 - role), step.kind, step.transition,
+                           step.outcome, step.guard, step.resets + (episode[1 - role],), ghost_created=True)
+
+    def canonical_moves(self, state: State, ghost: int | None) -> list[tuple[Location, tuple, tuple[int, ...], bool]]:
+        """The edges out of ``(state, ghost, 0)`` read with the roles fixed
+        (``y`` is always ``e0``, ``z`` always ``e1``), in the order of
+        :meth:`edges`: per step ``(target, guard, resets, copy)`` where
+        ``copy`` means ``z := y`` happens first (a ghost's creation; the
+        role swap of :meth:`edges` with the clocks renamed back). Section 3
+        allows either form: a location ``(s, g, 1)`` with zone ``Z`` is
+        ``(s, g, 0)`` with ``e0`` and ``e1`` exchanged in ``Z``, so the zone
+        engine stores only role 0 (issue 13, item 2)."""
+        moves = []
+        e0 = self.episode[0] if self.episode else None
+        for step in self.steps(state, ghost):
+            if step.successor is None:
+                moves.append((FAILURE_LOCATION, step.guard, (), False))
+            elif step.episode == KEEP:
+                moves.append(((step.successor, step.ghost, 0), step.guard, step.resets, False))
+            else:
+                moves.append(((step.successor, step.ghost, 0), step.guard, step.resets + (e0,),
+                              step.episode == CREATE_GHOST))
+        return moves
 
     # -- whole automaton (exporters) ----------------------------------------
     def reachable_locations(self) -> list[Location]:

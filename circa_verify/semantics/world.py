@@ -71,7 +71,10 @@ class World:
 
     @staticmethod
     def satisfies(state: State, literals: tuple[CompiledLiteral, ...]) -> bool:
-        return all(state[k] in allowed for k, allowed in literals)
+        for k, allowed in literals:
+            if state[k] not in allowed:
+                return False
+        return True
 
     def initial_states(self) -> Iterator[State]:
         """The states INITIAL allows, in the order of :meth:`all_states`:
@@ -123,7 +126,11 @@ class World:
 
     # -- the controller ---------------------------------------------------
     def rule_holds(self, rule: int, state: State) -> bool:
-        return any(self.satisfies(state, cube) for cube in self._tests[rule])
+        satisfies = self.satisfies
+        for cube in self._tests[rule]:
+            if satisfies(state, cube):
+                return True
+        return False
 
     def rule_of(self, state: State) -> int | None:
         """The first rule whose test holds in ``state`` (SEMANTICS.md s. 2)."""

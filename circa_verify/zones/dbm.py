@@ -48,6 +48,14 @@ __all__ = [
     "copy_clock",
     "includes",
     "extrapolate_lu",
+    "nonempty_all",
+    "close_all",
+    "constrain_all",
+    "up_all",
+    "reset_all",
+    "free_all",
+    "includes_all",
+    "extrapolate_lu_all",
     "describe",
     "contains_point",
 ]
@@ -98,17 +106,121 @@ def universe(n: int) -> np.ndarray:
 _HUGE = INF >> 1
 
 
-def close(d: np.ndarray) -> bool:
-    """Floyd-Warshall in place (vectorized per pivot); False if empty."""
-    size = d.shape[0]
-    for k in range(size):
-        col = d[:, k : k + 1]
-        row = d[k : k + 1, :]
-        np.minimum(d, col + row - ((col | row) & 1), out=d)
-        if d[k, k] < LE_ZERO:
-            return False
+# ---------------------------------------------------------------- stacks
+# Every operation works on a stack of zones, an int64 array of shape
+# ``(k, n + 1, n + 1)``, so that the zone engine pays numpy's per-call cost
+# once per batch of successors, not once per zone (issue 13, item 2). The
+# single-zone functions further down are these with ``k = 1``.
+
+def _sum(a: np.ndarray, b) -> np.ndarray:
+    """Bound-code sum without masking: a sum involving INF stays >= _HUGE."""
+    return a + b - ((a | b) & 1)
+
+
+def _clamp(d: np.ndarray) -> None:
     d[d >= _HUGE] = INF
-    return not bool((np.diagonal(d) < LE_ZERO).any())
+
+
+def nonempty_all(d: np.ndarray) -> np.ndarray:
+    """Per zone of the stack: not empty (no negative diagonal)."""
+    return np.diagonal(d, axis1=1, axis2=2).min(axis=1) >= LE_ZERO
+
+
+def _relax(d: np.ndarray, left: np.ndarray, right: np.ndarray, total: np.ndarray, parity: np.ndarray) -> None:
+    """``d = min(d, left + right)`` in bound codes, in place, with the
+    temporaries ``total`` and ``parity`` (no allocation per call)."""
+    np.add(left, right, out=total)
+    np.bitwise_or(left, right, out=parity)
+    np.bitwise_and(parity, 1, out=parity)
+    np.subtract(total, parity, out=total)
+    np.minimum(d, total, out=d)
+
+
+def close_all(d: np.ndarray) -> np.ndarray:
+    """Floyd-Warshall on every zone of the stack in place; per zone, not empty."""
+    total = np.empty_like(d)
+    parity = np.empty_like(d)
+    for k in range(d.shape[1]):
+        _relax(d, d[:, :, k : k + 1], d[:, k : k + 1, :], total, parity)
+    _clamp(d)
+    return nonempty_all(d)
+
+
+def constrain_all(d: np.ndarray, i: np.ndarray, j: np.ndarray, code: np.ndarray) -> np.ndarray:
+    """Intersect zone ``r`` of the (canonical) stack with ``x[i[r]] - x[j[r]]
+    (code[r])`` and re-close in O(n^2) each; per zone, not empty (an empty
+    zone is left in an unspecified state)."""
+    rows = np.arange(d.shape[0])
+    into_i = d[rows, :, i]           # d[x, i] per zone
+    from_j = d[rows, j, :]           # d[j, y] per zone
+    left = _sum(into_i, code[:, None])
+    _relax(d, left[:, :, None], from_j[:, None, :], np.empty_like(d), np.empty_like(d))
+    _clamp(d)
+    return nonempty_all(d)
+
+
+def up_all(d: np.ndarray) -> None:
+    """Let time pass in every zone: drop every upper bound ``xi - 0``."""
+    d[:, 1:, 0] = INF
+
+
+def reset_all(d: np.ndarray, clocks: np.ndarray) -> None:
+    """``x := 0`` for every clock ``x`` with ``clocks[r, x]`` set, in zone ``r``."""
+    d[:] = np.where(clocks[:, :, None], d[:, 0:1, :], d)
+    d[:] = np.where(clocks[:, None, :], d[:, :, 0:1], d)
+
+
+def free_all(d: np.ndarray, clocks: np.ndarray) -> None:
+    """Forget everything about the clocks set in ``clocks[r]`` (but ``x >= 0``), in zone ``r``."""
+    d[:] = np.where(clocks[:, :, None], INF, d)
+    d[:] = np.where(clocks[:, None, :], d[:, :, 0:1], d)  # x - y: only x >= 0 is known; 0 - x <= 0
+    size = d.shape[1]
+    diagonal = d[:, np.arange(size), np.arange(size)]
+    d[:, np.arange(size), np.arange(size)] = np.where(clocks, LE_ZERO, diagonal)
+
+
+def includes_all(big: np.ndarray, small: np.ndarray) -> np.ndarray:
+    """Per pair ``r``: ``small[r]`` is a subset of ``big[r]`` (canonical, non-empty)."""
+    return (small <= big).all(axis=(1, 2))
+
+
+def extrapolate_lu_all(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """``Extra+_LU`` on every zone of the stack in place, then re-close the
+    zones it loosened; per zone, not empty.
+
+    ``lower``/``upper`` hold per clock the largest constant ``x >= c``
+    resp. ``x <= c`` is compared with (a very negative value for none);
+    entry 0 must be a very large value so the reference row and column are
+    never dropped by the first three rules.
+    """
+    value = d >> 1
+    low = -value[:, 0, :]  # lower bound of each clock, per zone
+    drop = (d < INF) & (value > lower[None, :, None])
+    drop |= (low > lower[None, :])[:, :, None]
+    above_upper = low > upper[None, :]
+    above_upper[:, 0] = False
+    drop[:, 1:, :] |= above_upper[:, None, :]
+    new = np.where(drop, INF, d)
+    # the reference row: x_j > U_j keeps only the strict bound (U_j, <), or x_j >= 0
+    replacement = np.minimum(np.where(upper >= 0, 2 * (-upper), LE_ZERO), LE_ZERO)
+    new[:, 0, :] = np.where(above_upper, replacement[None, :], new[:, 0, :])
+    size = d.shape[1]
+    new[:, np.arange(size), np.arange(size)] = LE_ZERO
+    loosened = (new != d).any(axis=(1, 2))
+    result = nonempty_all(d)
+    if loosened.any():
+        changed = np.flatnonzero(loosened)
+        block = new[changed]
+        result[changed] = close_all(block)
+        d[changed] = block
+    return result
+
+
+# ---------------------------------------------------------------- one zone
+def close(d: np.ndarray) -> bool:
+    """Floyd-Warshall in place; False if empty."""
+    stack = d[None]
+    return bool(close_all(stack)[0])
 
 
 def is_empty(d: np.ndarray) -> bool:
@@ -123,36 +235,23 @@ def up(d: np.ndarray) -> None:
 def constrain(d: np.ndarray, i: int, j: int, code: int) -> bool:
     """Intersect with ``xi - xj (code)`` and re-close in O(n^2); False if
     the result is empty (``d`` is then left in an unspecified state)."""
-    if code >= d[i, j]:
-        return True
-    back = d[j, i]
-    if back < INF:
-        total = int(code) + int(back) - ((int(code) | int(back)) & 1)
-        if total < LE_ZERO:
-            d[0, 0] = -1
-            return False
-    d[i, j] = code
-    col = d[:, i : i + 1]
-    row = d[j : j + 1, :]
-    left = col + code - ((col | code) & 1)
-    np.minimum(d, left + row - ((left | row) & 1), out=d)
-    d[d >= _HUGE] = INF
-    return True
+    return bool(constrain_all(d[None], np.array([i]), np.array([j]), np.array([code], dtype=np.int64))[0])
+
+
+def _one_clock(d: np.ndarray, x: int) -> np.ndarray:
+    mask = np.zeros((1, d.shape[0]), dtype=bool)
+    mask[0, x] = True
+    return mask
 
 
 def reset(d: np.ndarray, x: int) -> None:
     """``x := 0``."""
-    d[x, :] = d[0, :]
-    d[:, x] = d[:, 0]
-    d[x, x] = LE_ZERO
+    reset_all(d[None], _one_clock(d, x))
 
 
 def free(d: np.ndarray, x: int) -> None:
     """Forget everything about ``x`` except ``x >= 0``."""
-    d[x, :] = INF
-    d[:, x] = d[:, 0]
-    d[x, x] = LE_ZERO
-    d[0, x] = LE_ZERO
+    free_all(d[None], _one_clock(d, x))
 
 
 def copy_clock(d: np.ndarray, target: int, source: int) -> None:
@@ -170,32 +269,9 @@ def includes(big: np.ndarray, small: np.ndarray) -> bool:
 
 
 def extrapolate_lu(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
-    """``Extra+_LU`` in place, then re-close.
-
-    ``lower``/``upper`` hold per clock the largest constant ``x >= c``
-    resp. ``x <= c`` is compared with (a very negative value for none);
-    entry 0 must be a very large value so the reference row and column are
-    never dropped by the first three rules. Returns False if empty.
-    """
-    value = d >> 1
-    finite = d < INF
-    low = -value[0, :]  # lower bound of each clock
-    drop = finite & (value > lower[:, None])
-    drop |= (low > lower)[:, None]
-    above_upper = low > upper
-    drop[1:, :] |= above_upper[None, :]
-    new = np.where(drop, INF, d)
-    # the reference row: x_j > U_j keeps only the strict bound (U_j, <), or x_j >= 0
-    row_mask = above_upper.copy()
-    row_mask[0] = False
-    if row_mask.any():
-        replacement = np.where(upper >= 0, 2 * (-upper), LE_ZERO)
-        new[0, row_mask] = np.minimum(replacement[row_mask], LE_ZERO)
-    np.fill_diagonal(new, LE_ZERO)
-    if (new == d).all():
-        return not is_empty(d)  # nothing loosened: still canonical
-    d[:, :] = new
-    return close(d)
+    """``Extra+_LU`` in place, then re-close (:func:`extrapolate_lu_all`);
+    False if empty."""
+    return bool(extrapolate_lu_all(d[None], lower, upper)[0])
 
 
 def contains_point(d: np.ndarray, point: Sequence) -> bool:

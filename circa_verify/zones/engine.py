@@ -1,36 +1,50 @@
 """The zone engine: exact verification of SEMANTICS.md section 3.
 
 Forward reachability on the zone graph of the closed loop
-(:mod:`circa_verify.semantics.closedloop`), with a passed/waiting list and inclusion
-subsumption (a new zone included in a stored zone of the same location is
-dropped; stored zones included in a new one are retired). The discrete part
-is explicit: one location per (world state, pending ghost, clock role).
-Measured on the alarms family (BENCHMARKS.md, "Zone engine"): every
-location ends with exactly one zone, and 3-4 locations share each distinct
-zone (N = 8: 28,943 locations, 7,358 distinct zones), while the edges'
-guards, resets and invariants differ from state to state; a symbolic
-discrete part would cut the zone operations by that factor at best, not
-the per-state edge work, so the states stay explicit and the zone
-successors are memoized instead (same zone, same clock signature of the
-edge: same result).
+(:mod:`circa_verify.semantics.closedloop`), with a passed/waiting list and
+inclusion subsumption (a new zone included in a stored zone of the same
+location is dropped; stored zones included in a new one are retired).
+
+How it is built for speed (issue 13, item 2):
+
+- **One location per (world state, pending ghost).** The closed loop's
+  episode clocks ``e0``/``e1`` swap roles at a ghost's creation; the search
+  reads the edges with the roles fixed (:meth:`ClosedLoop.canonical_moves`:
+  ``z := y`` is a clock copy, as section 3 allows), so locations do not
+  double by which clock plays ``y``.
+- **Zones are interned.** A zone is stored once, as the bytes of its
+  canonical int64 DBM, and named by a small integer; a location holds the
+  integers of its zones. Canonical DBMs are unique, so equal zones are
+  equal integers.
+- **Successors are computed in batches and once.** The edges of a chunk of
+  waiting locations are read first; every ``(zone, clock signature of the
+  edge)`` pair not seen before is computed in one batch of numpy operations
+  over a stack of DBMs (:mod:`.dbm`'s ``*_all`` functions), so numpy's
+  per-call cost is paid per batch, not per zone, and locations that share a
+  zone share its successors. The signature is everything the zone
+  successor depends on: guard, copy, resets, target invariant, the target's
+  inactive clocks and whether the target is a violation.
 
 Two abstractions keep the search finite and small, both exact for location
 reachability: clocks that cannot matter before their next reset are freed
 (:meth:`ClosedLoop.active_clocks`), and every zone is extrapolated with
-``Extra+_LU`` (:func:`.dbm.extrapolate_lu`). A violation's symbolic path is
-turned into an exact timed run by :mod:`.trace`, which recomputes the zones
-without abstraction, and re-checked by the independent :mod:`.replay`.
+``Extra+_LU`` (:func:`.dbm.extrapolate_lu_all`). A violation's symbolic path
+is turned into the closed loop's own edges (role by role) and into an exact
+timed run by :mod:`.trace`, which recomputes the zones without abstraction,
+and re-checked by the independent :mod:`.replay`.
 """
 
 from __future__ import annotations
 
 import time
 from collections import deque
+from typing import Callable
 
 import numpy as np
 
 from ..semantics.budget import checkpoint
 from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
+from ..semantics.world import State
 from ..language.model import Plan
 from ..results import Verdict
 from . import dbm
@@ -42,14 +56,18 @@ from .trace import build_trace
 __all__ = ["verify_zone", "ZoneSearch", "SearchResult"]
 
 _NEG = -(1 << 40)  # "no constant" (-inf) in the LU arrays
-_MISSING = object()
-_MEMO_LIMIT = 500_000
 _BIG = 1 << 40
+#: successor results besides a zone number
+_EMPTY, _VIOLATION = -1, -2
+#: how many waiting zones are expanded together
+_CHUNK = 2048
+#: memo entries kept at most (each is a few dozen bytes)
+_MEMO_LIMIT = 8_000_000
 
 
 class SearchResult:
-    """What the search found: the violation's path (edges from an initial
-    location) or None, and the stored zones per location."""
+    """What the search found: the violation's path (edges of the closed loop
+    from an initial location) or None, and the stored zones per location."""
 
     def __init__(self) -> None:
         self.violation: list[Edge] | None = None
@@ -59,14 +77,79 @@ class SearchResult:
         self.successors = 0
         self.locations = 0
         self.stored_count = 0
+        self.distinct_zones = 0
+
+
+class _Signatures:
+    """The clock signatures of edges, interned, with their parts as padded
+    numpy tables for the batches: guard atoms ``x >= c`` (as ``0 - x <=
+    -c``), the copy ``z := y``, the reset clocks, the target invariant
+    ``x <= c``, the freed clocks, and the kind of target."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.ids: dict[tuple, int] = {}
+        self._rows: list[tuple] = []
+        self._tables: tuple | None = None
+
+    def intern(self, guard: tuple, copy: bool, resets: tuple, invariant: tuple, inactive: tuple, kind: int) -> int:
+        key = (guard, copy, resets, invariant, inactive, kind)
+        number = self.ids.get(key)
+        if number is None:
+            number = len(self._rows)
+            self.ids[key] = number
+            self._rows.append(key)
+            self._tables = None
+        return number
+
+    def tables(self) -> tuple:
+        if self._tables is None:
+            rows, size = self._rows, self.size
+            count = len(rows)
+            width_g = max([len(r[0]) for r in rows] + [1])
+            width_i = max([len(r[3]) for r in rows] + [1])
+            guard_clock = np.full((count, width_g), -1, dtype=np.int64)
+            guard_code = np.zeros((count, width_g), dtype=np.int64)
+            inv_clock = np.full((count, width_i), -1, dtype=np.int64)
+            inv_code = np.zeros((count, width_i), dtype=np.int64)
+            copy = np.zeros(count, dtype=bool)
+            resets = np.zeros((count, size), dtype=bool)
+            inactive = np.zeros((count, size), dtype=bool)
+            kind = np.zeros(count, dtype=np.int8)
+            for r, (g, c, rs, inv, ina, k) in enumerate(rows):
+                for a, (clock, ticks) in enumerate(g):
+                    guard_clock[r, a] = clock
+                    guard_code[r, a] = dbm.bound(-ticks)
+                for a, (clock, ticks) in enumerate(inv):
+                    inv_clock[r, a] = clock
+                    inv_code[r, a] = dbm.bound(ticks)
+                copy[r] = c
+                resets[r, list(rs)] = True
+                inactive[r, list(ina)] = True
+                kind[r] = k
+            self._tables = (guard_clock, guard_code, copy, resets, inv_clock, inv_code, inactive, kind)
+        return self._tables
+
+
+#: target kinds of a signature
+_ORDINARY, _TO_FAILURE, _AMBIGUOUS = 0, 1, 2
 
 
 class ZoneSearch:
-    """Breadth-first zone-graph search over one :class:`ClosedLoop`."""
+    """Breadth-first zone-graph search over one :class:`ClosedLoop`.
 
-    def __init__(self, loop: ClosedLoop) -> None:
+    ``allowed``: when given, a set of world states; edges into other states
+    are dropped and the states remembered in :attr:`outside` (the search
+    of the automaton cut down to ``allowed``, :mod:`.exact`)."""
+
+    def __init__(self, loop: ClosedLoop, allowed: set[State] | None = None,
+                 initial: list[Location] | None = None) -> None:
         self.loop = loop
         self.n = loop.clock_count
+        self.size = self.n + 1
+        self.allowed = allowed
+        self.outside: set[State] = set()
+        self._initial = initial
         lower, upper = loop.max_constants()
         largest = max([v for v in lower + upper if v is not None], default=0)
         if largest >= 1 << 46:
@@ -74,180 +157,391 @@ class ZoneSearch:
                              f"1/{loop.scale} s: the zone engine counts in 64-bit integers")
         self.lower = np.array([_BIG] + [_NEG if v is None else v for v in lower[1:]], dtype=np.int64)
         self.upper = np.array([_BIG] + [_NEG if v is None else v for v in upper[1:]], dtype=np.int64)
-        self._inactive: dict[Location, tuple[int, ...]] = {}
-        self._posts: dict[tuple, np.ndarray | None] = {}
-        self._signatures: dict[int, tuple] = {}
+        self.episode = loop.episode
+        if self.episode is not None:
+            e0, e1 = self.episode
+            order = list(range(self.size))
+            order[e0], order[e1] = e1, e0
+            self._copy_order = np.array(order)
+        self.signatures = _Signatures(self.size)
+        self._target_class: dict[Location, int] = {}   # location -> its class number
+        self._class_ids: dict[tuple, int] = {}          # (invariant, inactive clocks, kind) -> number
+        self._classes: list[tuple] = []
+        self._signature_of: dict[tuple, int] = {}       # (guard, copy, resets, class) -> signature
+        self.zone_bytes: list[bytes] = []
+        self.zone_ids: dict[bytes, int] = {}
+        self._memo: dict[int, int] = {}
+        self._inclusions: dict[int, bool] = {}  # big << 32 | small: small is included in big
         self.memo_hits = 0
 
-    def inactive(self, location: Location) -> tuple[int, ...]:
-        cached = self._inactive.get(location)
-        if cached is None:
-            active = self.loop.active_clocks(location)
-            cached = tuple(k for k in range(1, self.n + 1) if k not in active)
-            self._inactive[location] = cached
-        return cached
+    # -- zones ----------------------------------------------------------------
+    def intern(self, zone: np.ndarray) -> int:
+        """The number of ``zone`` (a canonical DBM), given on first sight."""
+        return self._intern_bytes(np.ascontiguousarray(zone, dtype=np.int64).tobytes())
 
-    def _apply_invariant(self, zone: np.ndarray, location: Location) -> bool:
-        for clock, ticks in self.loop.invariant(location):
-            if not dbm.constrain(zone, clock, 0, dbm.bound(ticks)):
-                return False
-        return True
+    def _intern_bytes(self, data: bytes) -> int:
+        number = self.zone_ids.get(data)
+        if number is None:
+            number = len(self.zone_bytes)
+            self.zone_ids[data] = number
+            self.zone_bytes.append(data)
+        return number
 
-    def _abstract(self, zone: np.ndarray, location: Location) -> bool:
-        """Free the inactive clocks, extrapolate, and keep the invariant
-        (the zone held it before: intersecting keeps a superset of it, and
-        spares re-imposing the invariant on every edge taken from it)."""
-        for clock in self.inactive(location):
-            dbm.free(zone, clock)
-        return dbm.extrapolate_lu(zone, self.lower, self.upper) and self._apply_invariant(zone, location)
+    def zone(self, number: int) -> np.ndarray:
+        """The zone named ``number`` (read-only)."""
+        return np.frombuffer(self.zone_bytes[number], dtype=np.int64).reshape(self.size, self.size)
 
-    def initial_zone(self, location: Location) -> np.ndarray | None:
-        zone = dbm.zero(self.n)
-        if not self._apply_invariant(zone, location):
-            return None
-        dbm.up(zone)
-        self._apply_invariant(zone, location)
-        if self.loop.is_violation(location):
-            return zone
-        return zone if self._abstract(zone, location) else None
+    def _stack(self, numbers, writable: bool = True) -> np.ndarray:
+        data = b"".join([self.zone_bytes[k] for k in numbers])
+        stack = np.frombuffer(data, dtype=np.int64).reshape(-1, self.size, self.size)
+        return stack.copy() if writable else stack
 
-    def post(self, zone: np.ndarray, edge: Edge) -> np.ndarray | None:
-        """The abstracted successor zone along ``edge`` (None if empty); at
-        a violating target, the exact entry zone (no delay, no abstraction).
-
-        Memoized on the zone and the edge's clock signature: many locations
-        share a zone and edges with the same guard, resets and invariants."""
-        signature = self._signatures.get(id(edge))
-        if signature is None:
-            target = edge.target
-            signature = (self.loop.invariant(edge.source), edge.guard, edge.resets, self.loop.invariant(target),
-                         self.inactive(target) if target[0] is not None else None,
-                         target[0] is None, self.loop.is_violation(target))
-            self._signatures[id(edge)] = signature  # edges live as long as the closed loop
-        key = (zone.tobytes(), signature)
-        cached = self._posts.get(key, _MISSING)
-        if cached is not _MISSING:
-            self.memo_hits += 1
-            return cached
-        result = self._post(zone, edge)
-        if result is not None:
-            result.setflags(write=False)  # shared by every location it reaches
-        if len(self._posts) < _MEMO_LIMIT:
-            self._posts[key] = result
-        return result
-
-    def _post(self, zone: np.ndarray, edge: Edge) -> np.ndarray | None:
+    # -- the discrete part ------------------------------------------------------
+    def _class(self, target: Location) -> tuple:
+        """What the zone successor needs of ``target``: invariant, inactive clocks, kind."""
         loop = self.loop
-        result = zone.copy()
-        if not self._apply_invariant(result, edge.source):
-            return None
-        for clock, ticks in edge.guard:
-            if not dbm.constrain(result, 0, clock, dbm.bound(-ticks)):
-                return None
-        target = edge.target
         if target[0] is None:
-            return result
-        for clock in edge.resets:
-            dbm.reset(result, clock)
-        if not self._apply_invariant(result, target):
-            return None
-        if loop.is_violation(target):
-            return result
-        dbm.up(result)
-        if not self._apply_invariant(result, target):
-            return None
-        return result if self._abstract(result, target) else None
+            return ((), (), _TO_FAILURE)
+        active = loop.active_clocks(target)
+        inactive = tuple(k for k in range(1, self.size) if k not in active)
+        return (loop.invariant(target), inactive, _AMBIGUOUS if loop.is_violation(target) else _ORDINARY)
 
-    def run(self, stop_at_violation: bool = True, progress=None, every: int = 2000) -> SearchResult:
-        """Explore the zone graph; ``progress(explored, waiting)`` is called
-        every ``every`` explored zones (for a progress line: engines never print)."""
+    def moves(self, location: Location) -> list[tuple[int, Location, int]]:
+        """``(edge index, target, signature)`` for the edges out of the
+        (role 0) ``location``; the index is the edge's in
+        :meth:`ClosedLoop.edges` of every role of the location."""
+        out = []
+        classes = self._target_class
+        signatures = self._signature_of
+        intern = self.signatures.intern
+        allowed = self.allowed
+        for index, (target, guard, resets, copy) in enumerate(self.loop.canonical_moves(location[0], location[1])):
+            if allowed is not None and target[0] is not None and target[0] not in allowed:
+                self.outside.add(target[0])
+                continue
+            number = classes.get(target)
+            if number is None:
+                number = classes[target] = self._class_number(target)
+            key = (guard, copy, resets, number)
+            signature = signatures.get(key)
+            if signature is None:
+                invariant, inactive, kind = self._classes[number]
+                if kind == _TO_FAILURE:
+                    signature = intern(guard, False, (), (), (), kind)
+                else:
+                    signature = intern(guard, copy, resets, invariant, inactive, kind)
+                signatures[key] = signature
+            out.append((index, target, signature))
+        return out
+
+    def _class_number(self, target: Location) -> int:
+        found = self._class(target)
+        number = self._class_ids.get(found)
+        if number is None:
+            number = self._class_ids[found] = len(self._classes)
+            self._classes.append(found)
+        return number
+
+    def initial_locations(self) -> list[Location]:
+        if self._initial is not None:
+            return [loc for loc in self._initial if self.allowed is None or loc[0] in self.allowed]
+        return self.loop.initial_locations()
+
+    # -- zone successors ----------------------------------------------------------
+    def _constrain_slots(self, d: np.ndarray, alive: np.ndarray, clocks: np.ndarray, codes: np.ndarray,
+                         lower_bound: bool) -> None:
+        """Intersect every zone with its atoms (one column of ``clocks`` per
+        slot, -1 for none): ``0 - x <= code`` or ``x - 0 <= code``."""
+        for slot in range(clocks.shape[1]):
+            rows = np.flatnonzero(alive & (clocks[:, slot] >= 0))
+            if rows.size == 0:
+                continue
+            block = d[rows]
+            clock = clocks[rows, slot]
+            zero = np.zeros(rows.size, dtype=np.int64)
+            if lower_bound:
+                ok = dbm.constrain_all(block, zero, clock, codes[rows, slot])
+            else:
+                ok = dbm.constrain_all(block, clock, zero, codes[rows, slot])
+            d[rows] = block
+            alive[rows] &= ok
+
+    def successors(self, pairs: list[int]) -> dict[int, int]:
+        """For memo keys ``zone << 32 | signature``: the number of the
+        abstracted successor zone, :data:`_EMPTY`, or :data:`_VIOLATION` (a
+        non-empty entry into FAILURE or an ambiguous state). Memoized."""
+        memo = self._memo
+        answer: dict[int, int] = {}
+        todo = []
+        for key in pairs:
+            found = memo.get(key)
+            if found is None:
+                todo.append(key)
+            else:
+                self.memo_hits += 1
+                answer[key] = found
+        if todo:
+            results = self._compute(todo)
+            answer.update(results)
+            if len(memo) < _MEMO_LIMIT:
+                memo.update(results)
+        return answer
+
+    def _compute(self, keys: list[int]) -> dict[int, int]:
+        guard_clock, guard_code, copy, resets, inv_clock, inv_code, inactive, kind = self.signatures.tables()
+        zones = [key >> 32 for key in keys]
+        sigs = np.array([key & 0xFFFFFFFF for key in keys], dtype=np.int64)
+        d = self._stack(zones)
+        count = len(keys)
+        alive = np.ones(count, dtype=bool)
+        self._constrain_slots(d, alive, guard_clock[sigs], guard_code[sigs], lower_bound=True)
+        kinds = kind[sigs]
+        result = np.full(count, _EMPTY, dtype=np.int64)
+        result[alive & (kinds == _TO_FAILURE)] = _VIOLATION
+        alive &= kinds != _TO_FAILURE
+        go = np.flatnonzero(alive)
+        if go.size:
+            # copy z := y, then the resets, then the target invariant
+            swapped = go[copy[sigs[go]]]
+            if swapped.size:
+                d[swapped] = d[swapped][:, self._copy_order][:, :, self._copy_order]
+            block = d[go]
+            dbm.reset_all(block, resets[sigs[go]])
+            d[go] = block
+            inv_c, inv_k = inv_clock[sigs], inv_code[sigs]
+            self._constrain_slots(d, alive, inv_c, inv_k, lower_bound=False)
+            ambiguous = alive & (kinds == _AMBIGUOUS)
+            result[ambiguous] = _VIOLATION
+            alive &= ~ambiguous
+            go = np.flatnonzero(alive)
+        if go.size:
+            # delay within the invariant, free the inactive clocks, extrapolate, keep the invariant
+            block = d[go]
+            dbm.up_all(block)
+            d[go] = block
+            self._constrain_slots(d, alive, inv_c, inv_k, lower_bound=False)
+            go = np.flatnonzero(alive)
+        if go.size:
+            block = d[go]
+            dbm.free_all(block, inactive[sigs[go]])
+            alive[go] &= dbm.extrapolate_lu_all(block, self.lower, self.upper)
+            d[go] = block
+            self._constrain_slots(d, alive, inv_c, inv_k, lower_bound=False)
+            rows = np.flatnonzero(alive)
+            if rows.size:
+                data = d[rows].tobytes()
+                width = self.size * self.size * 8
+                intern = self._intern_bytes
+                result[rows] = [intern(data[k * width:(k + 1) * width]) for k in range(rows.size)]
+        return dict(zip(keys, result.tolist()))
+
+    def initial_zone(self, location: Location) -> int | None:
+        """The number of the initial zone of ``location`` (clocks 0, time
+        let pass within the invariant, abstracted), or None if empty; a
+        violation's zone is not abstracted."""
+        loop = self.loop
+        d = np.full((1, self.size, self.size), dbm.LE_ZERO, dtype=np.int64)
+        invariant, inactive, kind = self._class(location)
+        clocks = np.array([[c for c, _ in invariant] or [-1]], dtype=np.int64)
+        codes = np.array([[dbm.bound(t) for _, t in invariant] or [0]], dtype=np.int64)
+        alive = np.ones(1, dtype=bool)
+        self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
+        if not alive[0]:
+            return None
+        dbm.up_all(d)
+        self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
+        if not loop.is_violation(location):
+            mask = np.zeros((1, self.size), dtype=bool)
+            mask[0, list(inactive)] = True
+            dbm.free_all(d, mask)
+            alive &= dbm.extrapolate_lu_all(d, self.lower, self.upper)
+            self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
+            if not alive[0]:
+                return None
+        return self.intern(d[0])
+
+    # -- the search -------------------------------------------------------------------
+    def explore(self, *, retire: bool = True, is_goal: Callable[[Location], bool] | None = None,
+                progress=None, every: int = 2000) -> SearchResult:
+        """Explore the zone graph breadth first, chunk by chunk.
+
+        Without ``is_goal``: stop at the first violation (its path in
+        :attr:`SearchResult.violation`), else explore everything. With
+        ``is_goal``: skip violations, never retire a stored zone (so the
+        first location found is at the least depth), and stop at the first
+        location ``is_goal`` accepts, its path in ``violation``.
+        ``progress(explored, waiting)`` is called every ``every`` explored
+        zones (for a progress line: engines never print)."""
         loop = self.loop
         out = SearchResult()
-        zones: list[np.ndarray] = []
-        locations: list[Location] = []
-        parents: list[int] = []
-        via: list[Edge | None] = []
-        alive: list[bool] = []
+        where: list[Location] = []
+        zone_of: list[int] = []
+        parent: list[int] = []
+        via: list[int] = []
+        alive = bytearray()
         passed: dict[Location, list[int]] = {}
         waiting: deque[int] = deque()
 
-        def path_to(node: int) -> list[Edge]:
-            edges: list[Edge] = []
-            while node >= 0:
-                edge = via[node]
-                if edge is not None:
-                    edges.append(edge)
-                node = parents[node]
-            edges.reverse()
-            return edges
-
-        def store(location: Location, zone: np.ndarray, parent: int, edge: Edge | None) -> bool:
-            bucket = passed.setdefault(location, [])
-            for other in bucket:
-                if dbm.includes(zones[other], zone):
-                    return False
-            keep = []
-            for other in bucket:
-                if dbm.includes(zone, zones[other]):
-                    alive[other] = False
-                else:
-                    keep.append(other)
-            node = len(zones)
-            zones.append(zone)
-            locations.append(location)
-            parents.append(parent)
-            via.append(edge)
-            alive.append(True)
-            keep.append(node)
-            passed[location] = keep
+        def add(location: Location, zone: int, source: int, index: int) -> None:
+            node = len(where)
+            where.append(location)
+            zone_of.append(zone)
+            parent.append(source)
+            via.append(index)
+            alive.append(1)
+            passed.setdefault(location, []).append(node)
             waiting.append(node)
-            return True
 
-        for location in loop.initial_locations():
+        def finish(node: int, last: int | None) -> SearchResult:
+            indices = [] if last is None else [last]
+            while parent[node] >= 0:
+                indices.append(via[node])
+                node = parent[node]
+            indices.reverse()
+            start = where[node]
+            edges: list[Edge] = []
+            location = start
+            for index in indices:
+                edge = loop.edges(location)[index]
+                edges.append(edge)
+                location = edge.target
+            out.violation, out.violation_start = edges, start
+            out.locations = len(passed)
+            out.stored_count = sum(alive)
+            return out
+
+        for location in self.initial_locations():
             zone = self.initial_zone(location)
             if zone is None:
                 continue
-            if loop.is_violation(location):
-                out.violation = []
-                out.violation_start = location
+            if is_goal is None and loop.is_violation(location):
+                out.violation, out.violation_start = [], location
                 return out
-            store(location, zone, -1, None)
+            if is_goal is not None:
+                if loop.is_violation(location):
+                    continue
+                if is_goal(location):
+                    out.violation, out.violation_start = [], location
+                    return out
+            add(location, zone, -1, -1)
 
+        next_report = every
         while waiting:
-            node = waiting.popleft()
-            if not alive[node]:
-                continue
-            out.explored += 1
+            chunk = []
+            while waiting and len(chunk) < _CHUNK:
+                node = waiting.popleft()
+                if alive[node]:
+                    chunk.append(node)
+            if not chunk:
+                break
+            out.explored += len(chunk)
             checkpoint(out.explored, "symbolic states (zones) explored")
-            if progress is not None and out.explored % every == 0:
+            if progress is not None and out.explored >= next_report:
+                next_report = out.explored + every
                 progress(out.explored, len(waiting))
-            zone = zones[node]
-            for edge in loop.edges(locations[node]):
-                successor = self.post(zone, edge)
-                out.successors += 1
-                if successor is None:
+            pending = []
+            keys = []
+            for node in chunk:
+                high = zone_of[node] << 32
+                for index, target, signature in self.moves(where[node]):
+                    key = high | signature
+                    pending.append((node, index, target, key))
+                    keys.append(key)
+            results = self.successors(keys)
+            out.successors += len(pending)
+            candidates: dict[Location, list[tuple[int, int, int]]] = {}
+            for node, index, target, key in pending:
+                zone = results[key]
+                if zone == _EMPTY:
                     continue
-                if loop.is_violation(edge.target):
-                    path = path_to(node) + [edge]
-                    out.violation = path
-                    start = node
-                    while parents[start] >= 0:
-                        start = parents[start]
-                    out.violation_start = locations[start]
-                    if stop_at_violation:
-                        out.locations = len(passed)
-                        out.stored_count = sum(alive)
-                        return out
+                if zone == _VIOLATION:
+                    if is_goal is None:
+                        return finish(node, index)
                     continue
-                store(edge.target, successor, node, edge)
+                if is_goal is not None and is_goal(target):
+                    return finish(node, index)
+                candidates.setdefault(target, []).append((zone, node, index))
+            self._store(candidates, passed, where, zone_of, alive, add, retire)
 
         out.locations = len(passed)
         out.stored_count = sum(alive)
-        for location, bucket in passed.items():
-            live = [zones[k] for k in bucket if alive[k]]
+        zones_seen = set()
+        for location, nodes in passed.items():
+            live = [zone_of[k] for k in nodes if alive[k]]
             if live:
-                out.stored[location] = live
+                zones_seen.update(live)
+                out.stored[location] = [self.zone(k) for k in live]
+        out.distinct_zones = len(zones_seen)
         return out
+
+    def _store(self, candidates, passed, where, zone_of, alive, add, retire: bool) -> None:
+        """Store the chunk's successor zones: a zone included in a stored one
+        (or in another new one) is dropped; with ``retire``, stored zones
+        included in a new one are retired. Inclusions not known yet are
+        tested in one batch and remembered."""
+        plans = []
+        pairs: list[int] = []
+        known = self._inclusions
+        for target, found in candidates.items():
+            nodes = passed.get(target)
+            existing = [k for k in nodes if alive[k]] if nodes is not None else []
+            if len(found) == 1:
+                zone, node, index = found[0]
+                if not existing:
+                    add(target, zone, node, index)
+                    continue
+                if any(zone_of[k] == zone for k in existing):
+                    continue
+                fresh = found
+            else:
+                have = {zone_of[k] for k in existing}
+                fresh = []
+                for entry in found:
+                    if entry[0] not in have:
+                        have.add(entry[0])
+                        fresh.append(entry)
+                if not fresh:
+                    continue
+                if not existing and len(fresh) == 1:
+                    zone, node, index = fresh[0]
+                    add(target, zone, node, index)
+                    continue
+            zones = [zone_of[k] for k in existing] + [f[0] for f in fresh]
+            for a in zones:
+                for b in zones:
+                    if a != b and (a << 32 | b) not in known:
+                        pairs.append(a << 32 | b)
+            plans.append((target, existing, fresh))
+        if not plans:
+            return
+        if pairs:
+            pairs = list(dict.fromkeys(pairs))
+            big = self._stack([p >> 32 for p in pairs], writable=False)
+            small = self._stack([p & 0xFFFFFFFF for p in pairs], writable=False)
+            answers = dbm.includes_all(big, small).tolist()
+            if len(known) < _MEMO_LIMIT:
+                known.update(zip(pairs, answers))
+            else:
+                known = {**known, **dict(zip(pairs, answers))}
+        for target, existing, fresh in plans:
+            kept = [(zone_of[k], k) for k in existing]
+            for zone, node, index in fresh:
+                if any(known[other << 32 | zone] for other, _ in kept):
+                    continue
+                if retire:
+                    survivors = []
+                    for other, k in kept:
+                        if known[zone << 32 | other]:
+                            alive[k] = 0
+                        else:
+                            survivors.append((other, k))
+                    kept = survivors
+                add(target, zone, node, index)
+                kept.append((zone, len(where) - 1))
+
+    def run(self, progress=None, every: int = 2000) -> SearchResult:
+        """Explore until a violation (see :meth:`explore`)."""
+        return self.explore(progress=progress, every=every)
 
 
 def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: bool = True) -> Verdict:
@@ -281,8 +575,8 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: boo
             raise RuntimeError(f"internal error: the zone counterexample does not replay: {check.message}")
         stats["seconds"] = round(time.perf_counter() - started, 6)
         return Verdict(engine="zone", verified=False, trace=trace, stats=stats)
-    # how much a symbolic discrete part could share (locations per distinct zone)
-    stats["distinct zones"] = len({zone.tobytes() for zones in result.stored.values() for zone in zones})
+    # how much the locations share their zones
+    stats["distinct zones"] = result.distinct_zones
     verdict = Verdict(engine="zone", verified=True, stats=stats)
     if evidence:
         verdict.evidence = zone_evidence(loop, result.stored)

@@ -32,13 +32,13 @@ from typing import Any
 from ..language.model import Plan
 from ..latency.engine import verify_latency
 from ..results import Trace, Verdict
-from ..semantics.closedloop import ClosedLoop, Edge, Location, build_closed_loop
+from ..semantics.closedloop import ClosedLoop, build_closed_loop
 from ..semantics.world import State
 from .engine import ZoneSearch, verify_zone
 from .replay import replay_run
 from .trace import build_trace
 
-__all__ = ["verify_exact", "RestrictedLoop", "restricted_violation", "RESTRICTED_LEVELS", "RESTRICTED_ZONES"]
+__all__ = ["verify_exact", "restricted_violation", "RESTRICTED_LEVELS", "RESTRICTED_ZONES"]
 
 #: How many times the cut automaton is widened by the successors of its states.
 RESTRICTED_LEVELS = 2
@@ -48,41 +48,6 @@ RESTRICTED_ZONES = 50_000
 
 class _RestrictedEnough(Exception):
     """The cut search passed :data:`RESTRICTED_ZONES`."""
-
-
-class RestrictedLoop:
-    """A :class:`ClosedLoop` cut down to the locations whose world state is
-    in ``states`` (FAILURE is kept): edges into other states are dropped and
-    remembered in ``outside``. Everything else (clocks, invariants, active
-    clocks, constants) is the whole automaton's, so the zone search's
-    abstractions stay exact for the cut automaton's reachable locations."""
-
-    def __init__(self, loop: ClosedLoop, states: set[State], initial: list[Location]) -> None:
-        self._loop = loop
-        self.states = states
-        self._initial = initial
-        self.outside: set[State] = set()
-        self._edges: dict[Location, tuple[Edge, ...]] = {}
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._loop, name)
-
-    def initial_locations(self) -> list[Location]:
-        return [location for location in self._initial if location[0] in self.states]
-
-    def edges(self, location: Location) -> tuple[Edge, ...]:
-        cached = self._edges.get(location)
-        if cached is None:
-            kept = []
-            for edge in self._loop.edges(location):
-                target = edge.target[0]
-                if target is None or target in self.states:
-                    kept.append(edge)
-                else:
-                    self.outside.add(target)
-            cached = tuple(kept)
-            self._edges[location] = cached
-        return cached
 
 
 def _trace_states(loop: ClosedLoop, trace: Trace) -> set[State]:
@@ -112,8 +77,7 @@ def restricted_violation(plan: Plan, loop: ClosedLoop, latency_trace: Trace,
     states = _trace_states(loop, latency_trace)
     for level in range(levels + 1):
         initial = [(s, None, 0) for s in sorted(states) if world.satisfies(s, initial_literals)]
-        cut = RestrictedLoop(loop, states, initial)
-        search = ZoneSearch(cut)  # type: ignore[arg-type]  # a ClosedLoop in all it reads
+        search = ZoneSearch(loop, allowed=states, initial=initial)
         explored_before = stats["restricted zones explored"]
 
         def stop_past_limit(explored: int, _waiting: int) -> None:
@@ -135,9 +99,9 @@ def restricted_violation(plan: Plan, loop: ClosedLoop, latency_trace: Trace,
                 raise RuntimeError(f"internal error: the restricted zone counterexample does not replay: "
                                    f"{check.message}")
             return trace, stats
-        if not cut.outside:
+        if not search.outside:
             return None, stats   # nothing left outside: the cut search was the whole reachable part
-        states = states | cut.outside
+        states = states | search.outside
     return None, stats
 
 

@@ -16,15 +16,11 @@ meets is at the least depth. The run's exact delays come from
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Callable, Iterable
-
-import numpy as np
 
 from ..results import GoalReport
 from ..semantics.closedloop import Edge, Location
 from ..semantics.definitions import goal_status
-from . import dbm
 from .trace import run_steps, timed_run
 
 __all__ = ["zone_goals"]
@@ -62,52 +58,7 @@ def zone_goals(search, locations: Iterable[Location]) -> GoalReport | None:
 def _shortest(search, is_goal: Callable[[Location], bool]) -> tuple[Location, list[Edge]] | None:
     """Breadth first to the first location ``is_goal`` accepts: its initial
     location and edge path (see the module text)."""
-    loop = search.loop
-    zones: list[np.ndarray] = []
-    parents: list[int] = []
-    via: list[Edge | None] = []
-    where: list[Location] = []
-    passed: dict[Location, list[int]] = {}
-    waiting: deque[int] = deque()
-
-    def answer(node: int, last: Edge | None) -> tuple[Location, list[Edge]]:
-        edges = [] if last is None else [last]
-        while node >= 0:
-            if via[node] is not None:
-                edges.append(via[node])
-            if parents[node] < 0:
-                break
-            node = parents[node]
-        edges.reverse()
-        return where[node], edges
-
-    def store(location: Location, zone: np.ndarray, parent: int, edge: Edge | None) -> None:
-        bucket = passed.setdefault(location, [])
-        if any(dbm.includes(zones[other], zone) for other in bucket):
-            return
-        bucket.append(len(zones))
-        zones.append(zone)
-        parents.append(parent)
-        via.append(edge)
-        where.append(location)
-        waiting.append(len(zones) - 1)
-
-    for location in loop.initial_locations():
-        zone = search.initial_zone(location)
-        if zone is None or loop.is_violation(location):
-            continue
-        if is_goal(location):
-            return location, []
-        store(location, zone, -1, None)
-    while waiting:
-        node = waiting.popleft()
-        for edge in loop.edges(where[node]):
-            if edge.target[0] is None or loop.is_violation(edge.target):
-                continue
-            successor = search.post(zones[node], edge)
-            if successor is None:
-                continue
-            if is_goal(edge.target):
-                return answer(node, edge)
-            store(edge.target, successor, node, edge)
-    return None
+    found = search.explore(retire=False, is_goal=is_goal)
+    if found.violation is None:
+        return None
+    return found.violation_start, found.violation
