@@ -134,6 +134,11 @@ class ClosedLoop:
         self._dmax_ticks = {t.name: self.ticks(t.dmax) for t in self.clocked if t.dmax is not None}
         self._rule: dict[State, int | None] = {}
         self._enabled: dict[State, frozenset[str]] = {}
+        self._preconditions = tuple((t.name, self.world.compile(t.pre)) for t in self.nonvolitional)
+        #: per nonvolitional transition: its kind's name and its guard ``x_t >= dmin`` (none if dmin is 0)
+        self._nonvolitional_guards = tuple(
+            (t, str(t.kind), ((self.clock_of[t.name], self._dmin_ticks[t.name]),) if t.has_clock and t.dmin > 0 else ())
+            for t in self.nonvolitional)
 
     # -- time ---------------------------------------------------------------
     def _scale(self) -> int:
@@ -190,7 +195,8 @@ class ClosedLoop:
         """Names of the nonvolitional transitions enabled in ``state``."""
         names = self._enabled.get(state)
         if names is None:
-            names = frozenset(t.name for t in self.nonvolitional if self.world.enabled(t, state))
+            satisfies = self.world.satisfies
+            names = frozenset([name for name, pre in self._preconditions if satisfies(state, pre)])
             self._enabled[state] = names
         return names
 
@@ -290,17 +296,14 @@ class ClosedLoop:
         moves = []
         rule = self.rule_of(state)
         enabled = self.enabled(state)
-        for t in self.nonvolitional:
+        for t, kind, guard in self._nonvolitional_guards:
             if t.name not in enabled:
                 continue
-            guard: tuple[tuple[int, int], ...] = ()
-            if t.has_clock and t.dmin > 0:
-                guard = ((self.clock_of[t.name], self._dmin_ticks[t.name]),)
             for k, successor in enumerate(self.world.outcomes(t, state)):
                 if successor is None:
-                    moves.append((t, str(t.kind), guard, k, None, (), False))
+                    moves.append((t, kind, guard, k, None, (), False))
                 else:
-                    moves.append((t, str(t.kind), guard, k, successor,
+                    moves.append((t, kind, guard, k, successor,
                                   tuple(self._newly_enabled_resets(state, successor, t.name)),
                                   self.rule_of(successor) != rule))
         self._moves_cache[state] = moves

@@ -31,7 +31,10 @@ import numpy as np
 
 __all__ = [
     "INF",
+    "INF32",
     "LE_ZERO",
+    "compact_dtype",
+    "widen",
     "LT_ZERO",
     "bound",
     "bound_value",
@@ -105,6 +108,29 @@ def universe(n: int) -> np.ndarray:
 #: so INF plus any finite code stays above it and no masking is needed while closing.
 _HUGE = INF >> 1
 
+#: "No bound" in a stack of int32 zones (:func:`compact_dtype`): three of them
+#: still sum below 2**31.
+INF32 = np.int32(1 << 29)
+_INFINITY = {np.dtype(np.int64): (INF, _HUGE), np.dtype(np.int32): (INF32, INF32 >> 1)}
+
+
+def compact_dtype(largest_constant: int, clocks: int) -> np.dtype:
+    """int32 when every finite code of a zone over ``clocks`` clocks whose
+    constants are at most ``largest_constant`` stays far inside int32
+    (stored zones are bounded by the constants, a successor's closure sums
+    at most ``clocks + 2`` of them), else int64. Half the bytes, and numpy
+    runs about twice as fast on them."""
+    return np.dtype(np.int32) if 8 * (clocks + 2) * (abs(largest_constant) + 1) < 1 << 26 else np.dtype(np.int64)
+
+
+def widen(d: np.ndarray) -> np.ndarray:
+    """An int64 copy of a zone or stack, with :data:`INF` for no bound."""
+    if d.dtype == np.int64:
+        return d.copy()
+    wide = d.astype(np.int64)
+    wide[wide >= INF32] = INF
+    return wide
+
 
 # ---------------------------------------------------------------- stacks
 # Every operation works on a stack of zones, an int64 array of shape
@@ -118,7 +144,8 @@ def _sum(a: np.ndarray, b) -> np.ndarray:
 
 
 def _clamp(d: np.ndarray) -> None:
-    d[d >= _HUGE] = INF
+    inf, huge = _INFINITY[d.dtype]
+    d[d >= huge] = inf
 
 
 def nonempty_all(d: np.ndarray) -> np.ndarray:
@@ -153,7 +180,7 @@ def constrain_all(d: np.ndarray, i: np.ndarray, j: np.ndarray, code: np.ndarray)
     rows = np.arange(d.shape[0])
     into_i = d[rows, :, i]           # d[x, i] per zone
     from_j = d[rows, j, :]           # d[j, y] per zone
-    left = _sum(into_i, code[:, None])
+    left = _sum(into_i, code.astype(d.dtype)[:, None])
     _relax(d, left[:, :, None], from_j[:, None, :], np.empty_like(d), np.empty_like(d))
     _clamp(d)
     return nonempty_all(d)
@@ -161,7 +188,7 @@ def constrain_all(d: np.ndarray, i: np.ndarray, j: np.ndarray, code: np.ndarray)
 
 def up_all(d: np.ndarray) -> None:
     """Let time pass in every zone: drop every upper bound ``xi - 0``."""
-    d[:, 1:, 0] = INF
+    d[:, 1:, 0] = _INFINITY[d.dtype][0]
 
 
 def reset_all(d: np.ndarray, clocks: np.ndarray) -> None:
@@ -172,7 +199,7 @@ def reset_all(d: np.ndarray, clocks: np.ndarray) -> None:
 
 def free_all(d: np.ndarray, clocks: np.ndarray) -> None:
     """Forget everything about the clocks set in ``clocks[r]`` (but ``x >= 0``), in zone ``r``."""
-    d[:] = np.where(clocks[:, :, None], INF, d)
+    d[:] = np.where(clocks[:, :, None], _INFINITY[d.dtype][0], d)
     d[:] = np.where(clocks[:, None, :], d[:, :, 0:1], d)  # x - y: only x >= 0 is known; 0 - x <= 0
     size = d.shape[1]
     diagonal = d[:, np.arange(size), np.arange(size)]
@@ -193,17 +220,18 @@ def extrapolate_lu_all(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> n
     entry 0 must be a very large value so the reference row and column are
     never dropped by the first three rules.
     """
+    inf = _INFINITY[d.dtype][0]
     value = d >> 1
     low = -value[:, 0, :]  # lower bound of each clock, per zone
-    drop = (d < INF) & (value > lower[None, :, None])
+    drop = (d < inf) & (value > lower[None, :, None])
     drop |= (low > lower[None, :])[:, :, None]
     above_upper = low > upper[None, :]
     above_upper[:, 0] = False
     drop[:, 1:, :] |= above_upper[:, None, :]
-    new = np.where(drop, INF, d)
+    new = np.where(drop, inf, d)
     # the reference row: x_j > U_j keeps only the strict bound (U_j, <), or x_j >= 0
     replacement = np.minimum(np.where(upper >= 0, 2 * (-upper), LE_ZERO), LE_ZERO)
-    new[:, 0, :] = np.where(above_upper, replacement[None, :], new[:, 0, :])
+    new[:, 0, :] = np.where(above_upper, replacement.astype(d.dtype)[None, :], new[:, 0, :])
     size = d.shape[1]
     new[:, np.arange(size), np.arange(size)] = LE_ZERO
     loosened = (new != d).any(axis=(1, 2))

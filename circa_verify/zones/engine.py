@@ -13,9 +13,9 @@ How it is built for speed (issue 13, item 2):
   ``z := y`` is a clock copy, as section 3 allows), so locations do not
   double by which clock plays ``y``.
 - **Zones are interned.** A zone is stored once, as the bytes of its
-  canonical int64 DBM, and named by a small integer; a location holds the
-  integers of its zones. Canonical DBMs are unique, so equal zones are
-  equal integers.
+  canonical DBM (int32 when the constants allow), and named by a small
+  integer; a location holds the integers of its zones. Canonical DBMs are
+  unique, so equal zones are equal integers.
 - **Successors are computed in batches and once.** The edges of a chunk of
   waiting locations are read first; every ``(zone, clock signature of the
   edge)`` pair not seen before is computed in one batch of numpy operations
@@ -155,6 +155,8 @@ class ZoneSearch:
         if largest >= 1 << 46:
             raise ValueError(f"a delay bound of {loop.seconds(largest)} s is too large for ticks of "
                              f"1/{loop.scale} s: the zone engine counts in 64-bit integers")
+        #: the zones' integer type: int32 when the constants allow (:func:`.dbm.compact_dtype`)
+        self.dtype = dbm.compact_dtype(largest, self.n)
         self.lower = np.array([_BIG] + [_NEG if v is None else v for v in lower[1:]], dtype=np.int64)
         self.upper = np.array([_BIG] + [_NEG if v is None else v for v in upper[1:]], dtype=np.int64)
         self.episode = loop.episode
@@ -177,7 +179,7 @@ class ZoneSearch:
     # -- zones ----------------------------------------------------------------
     def intern(self, zone: np.ndarray) -> int:
         """The number of ``zone`` (a canonical DBM), given on first sight."""
-        return self._intern_bytes(np.ascontiguousarray(zone, dtype=np.int64).tobytes())
+        return self._intern_bytes(np.ascontiguousarray(zone, dtype=self.dtype).tobytes())
 
     def _intern_bytes(self, data: bytes) -> int:
         number = self.zone_ids.get(data)
@@ -188,12 +190,12 @@ class ZoneSearch:
         return number
 
     def zone(self, number: int) -> np.ndarray:
-        """The zone named ``number`` (read-only)."""
-        return np.frombuffer(self.zone_bytes[number], dtype=np.int64).reshape(self.size, self.size)
+        """The zone named ``number``, as an int64 DBM (:data:`.dbm.INF` for no bound)."""
+        return dbm.widen(np.frombuffer(self.zone_bytes[number], dtype=self.dtype).reshape(self.size, self.size))
 
     def _stack(self, numbers, writable: bool = True) -> np.ndarray:
         data = b"".join([self.zone_bytes[k] for k in numbers])
-        stack = np.frombuffer(data, dtype=np.int64).reshape(-1, self.size, self.size)
+        stack = np.frombuffer(data, dtype=self.dtype).reshape(-1, self.size, self.size)
         return stack.copy() if writable else stack
 
     # -- the discrete part ------------------------------------------------------
@@ -273,13 +275,13 @@ class ZoneSearch:
         memo = self._memo
         answer: dict[int, int] = {}
         todo = []
-        for key in pairs:
+        for key in dict.fromkeys(pairs):
             found = memo.get(key)
             if found is None:
                 todo.append(key)
             else:
-                self.memo_hits += 1
                 answer[key] = found
+        self.memo_hits += len(pairs) - len(todo)
         if todo:
             results = self._compute(todo)
             answer.update(results)
@@ -330,7 +332,7 @@ class ZoneSearch:
             rows = np.flatnonzero(alive)
             if rows.size:
                 data = d[rows].tobytes()
-                width = self.size * self.size * 8
+                width = self.size * self.size * self.dtype.itemsize
                 intern = self._intern_bytes
                 result[rows] = [intern(data[k * width:(k + 1) * width]) for k in range(rows.size)]
         return dict(zip(keys, result.tolist()))
@@ -340,7 +342,7 @@ class ZoneSearch:
         let pass within the invariant, abstracted), or None if empty; a
         violation's zone is not abstracted."""
         loop = self.loop
-        d = np.full((1, self.size, self.size), dbm.LE_ZERO, dtype=np.int64)
+        d = np.full((1, self.size, self.size), dbm.LE_ZERO, dtype=self.dtype)
         invariant, inactive, kind = self._class(location)
         clocks = np.array([[c for c, _ in invariant] or [-1]], dtype=np.int64)
         codes = np.array([[dbm.bound(t) for _, t in invariant] or [0]], dtype=np.int64)
@@ -379,7 +381,7 @@ class ZoneSearch:
         parent: list[int] = []
         via: list[int] = []
         alive = bytearray()
-        passed: dict[Location, list[int]] = {}
+        passed: dict[Location, list[int]] = {}   # location -> its live nodes
         waiting: deque[int] = deque()
 
         def add(location: Location, zone: int, source: int, index: int) -> None:
@@ -460,7 +462,14 @@ class ZoneSearch:
                     continue
                 if is_goal is not None and is_goal(target):
                     return finish(node, index)
-                candidates.setdefault(target, []).append((zone, node, index))
+                stored = passed.get(target)
+                if stored is not None and len(stored) == 1 and zone_of[stored[0]] == zone:
+                    continue  # the zone the location already has (the common case)
+                found = candidates.get(target)
+                if found is None:
+                    candidates[target] = [(zone, node, index)]
+                else:
+                    found.append((zone, node, index))
             self._store(candidates, passed, where, zone_of, alive, add, retire)
 
         out.locations = len(passed)
@@ -483,8 +492,7 @@ class ZoneSearch:
         pairs: list[int] = []
         known = self._inclusions
         for target, found in candidates.items():
-            nodes = passed.get(target)
-            existing = [k for k in nodes if alive[k]] if nodes is not None else []
+            existing = passed.get(target, ())   # its live nodes
             if len(found) == 1:
                 zone, node, index = found[0]
                 if not existing:
@@ -535,6 +543,8 @@ class ZoneSearch:
                             alive[k] = 0
                         else:
                             survivors.append((other, k))
+                    if len(survivors) < len(kept):
+                        passed[target] = [k for _, k in survivors]
                     kept = survivors
                 add(target, zone, node, index)
                 kept.append((zone, len(where) - 1))
