@@ -246,3 +246,72 @@ def test_extrapolation_only_adds_simulated_valuations(zone, data):
     for p in grid(n):
         if dbm.contains_point(extra, p) and not satisfies(p, constraints):
             assert simulated_by_zone(p, constraints, lower, upper), p
+
+
+# -- stacks (issue 13, item 2): one batch of zones, each with its own
+# operation, must give what the single-zone operation gives zone by zone,
+# and the int32 stack what the int64 one gives.
+
+@st.composite
+def stacks(draw):
+    n = draw(st.integers(1, 3))
+    members = []
+    while len(members) < draw(st.integers(2, 6)):
+        constraints = draw(zones(min_clocks=n, max_clocks=n))[1]
+        d = build(n, constraints)
+        if d is not None and not dbm.is_empty(d):
+            members.append(d)
+    return n, members
+
+
+def both_widths(members):
+    wide = np.stack(members)
+    narrow = wide.astype(np.int32)
+    narrow[wide >= dbm.INF] = dbm.INF32
+    return wide, narrow
+
+
+@SETTINGS
+@given(stacks(), st.data())
+def test_stack_operations_equal_the_single_zone_ones_in_both_widths(stack, data):
+    n, members = stack
+    k = len(members)
+    clock = st.integers(0, n)
+    atoms = [(data.draw(clock), data.draw(clock), data.draw(st.integers(-3, 3)), data.draw(st.booleans()))
+             for _ in range(k)]
+    atoms = [(i, j if j != i else (i + 1) % (n + 1), c, s) for i, j, c, s in atoms]
+    masks = np.array([[False] + [data.draw(st.booleans()) for _ in range(n)] for _ in range(k)])
+    lower, upper = data.draw(lu_bounds(n))
+    for d in both_widths(members):
+        # constrain, one atom per zone
+        stacked = d.copy()
+        ok = dbm.constrain_all(stacked, np.array([a[0] for a in atoms]), np.array([a[1] for a in atoms]),
+                               np.array([dbm.bound(a[2], a[3]) for a in atoms], dtype=np.int64))
+        for r, (i, j, c, s) in enumerate(atoms):
+            single = members[r].copy()
+            assert ok[r] == dbm.constrain(single, i, j, dbm.bound(c, s))
+            if ok[r]:
+                assert (dbm.widen(stacked[r]) == single).all()
+        # resets, frees, delays and extrapolation, per zone its own clocks
+        for operation, one in ((dbm.reset_all, dbm.reset), (dbm.free_all, dbm.free)):
+            stacked = d.copy()
+            operation(stacked, masks)
+            for r in range(k):
+                single = members[r].copy()
+                for x in np.flatnonzero(masks[r]):
+                    one(single, int(x))
+                assert (dbm.widen(stacked[r]) == single).all()
+        stacked = d.copy()
+        dbm.up_all(stacked)
+        nonempty = dbm.extrapolate_lu_all(stacked, lower, upper)
+        for r in range(k):
+            single = members[r].copy()
+            dbm.up(single)
+            assert nonempty[r] == dbm.extrapolate_lu(single, lower, upper)
+            assert (dbm.widen(stacked[r]) == single).all()
+        assert (dbm.includes_all(d, d[::-1]) == [dbm.includes(a, b) for a, b in zip(members, members[::-1])]).all()
+
+
+def test_compact_dtype_only_when_the_constants_fit():
+    assert dbm.compact_dtype(210, 12) == np.int32
+    assert dbm.compact_dtype(10**7, 12) == np.int64
