@@ -72,7 +72,7 @@ class SearchResult:
     def __init__(self) -> None:
         self.violation: list[Edge] | None = None
         self.violation_start: Location | None = None
-        self.stored: dict[Location, list[np.ndarray]] = {}
+        self.stored: dict[Location, list[int]] = {}   # the numbers of its zones (ZoneSearch.zone)
         self.explored = 0
         self.successors = 0
         self.locations = 0
@@ -90,7 +90,8 @@ class _Signatures:
         self.size = size
         self.ids: dict[tuple, int] = {}
         self._rows: list[tuple] = []
-        self._tables: tuple | None = None
+        self._built = 0          # rows already in the tables
+        self._tables: list[np.ndarray] | None = None
 
     def intern(self, guard: tuple, copy: bool, resets: tuple, invariant: tuple, inactive: tuple, kind: int) -> int:
         key = (guard, copy, resets, invariant, inactive, kind)
@@ -99,36 +100,55 @@ class _Signatures:
             number = len(self._rows)
             self.ids[key] = number
             self._rows.append(key)
-            self._tables = None
         return number
 
+    def _block(self, rows: list[tuple]) -> list[np.ndarray]:
+        """The tables of ``rows`` alone."""
+        size, count = self.size, len(rows)
+        width_g = max([len(r[0]) for r in rows] + [1])
+        width_i = max([len(r[3]) for r in rows] + [1])
+        guard_clock = np.full((count, width_g), -1, dtype=np.int64)
+        guard_code = np.zeros((count, width_g), dtype=np.int64)
+        inv_clock = np.full((count, width_i), -1, dtype=np.int64)
+        inv_code = np.zeros((count, width_i), dtype=np.int64)
+        copy = np.zeros(count, dtype=bool)
+        resets = np.zeros((count, size), dtype=bool)
+        inactive = np.zeros((count, size), dtype=bool)
+        kind = np.zeros(count, dtype=np.int8)
+        for r, (g, c, rs, inv, ina, k) in enumerate(rows):
+            for a, (clock, ticks) in enumerate(g):
+                guard_clock[r, a] = clock
+                guard_code[r, a] = dbm.bound(-ticks)
+            for a, (clock, ticks) in enumerate(inv):
+                inv_clock[r, a] = clock
+                inv_code[r, a] = dbm.bound(ticks)
+            copy[r] = c
+            resets[r, list(rs)] = True
+            inactive[r, list(ina)] = True
+            kind[r] = k
+        return [guard_clock, guard_code, copy, resets, inv_clock, inv_code, inactive, kind]
+
     def tables(self) -> tuple:
-        if self._tables is None:
-            rows, size = self._rows, self.size
-            count = len(rows)
-            width_g = max([len(r[0]) for r in rows] + [1])
-            width_i = max([len(r[3]) for r in rows] + [1])
-            guard_clock = np.full((count, width_g), -1, dtype=np.int64)
-            guard_code = np.zeros((count, width_g), dtype=np.int64)
-            inv_clock = np.full((count, width_i), -1, dtype=np.int64)
-            inv_code = np.zeros((count, width_i), dtype=np.int64)
-            copy = np.zeros(count, dtype=bool)
-            resets = np.zeros((count, size), dtype=bool)
-            inactive = np.zeros((count, size), dtype=bool)
-            kind = np.zeros(count, dtype=np.int8)
-            for r, (g, c, rs, inv, ina, k) in enumerate(rows):
-                for a, (clock, ticks) in enumerate(g):
-                    guard_clock[r, a] = clock
-                    guard_code[r, a] = dbm.bound(-ticks)
-                for a, (clock, ticks) in enumerate(inv):
-                    inv_clock[r, a] = clock
-                    inv_code[r, a] = dbm.bound(ticks)
-                copy[r] = c
-                resets[r, list(rs)] = True
-                inactive[r, list(ina)] = True
-                kind[r] = k
-            self._tables = (guard_clock, guard_code, copy, resets, inv_clock, inv_code, inactive, kind)
-        return self._tables
+        """``(guard clocks, guard codes, copy, resets, invariant clocks,
+        invariant codes, inactive, kind)``, one row per signature; the rows
+        interned since the last call are appended (atom columns padded)."""
+        if self._built < len(self._rows):
+            block = self._block(self._rows[self._built:])
+            if self._tables is None:
+                self._tables = block
+            else:
+                for column in (0, 1, 4, 5):  # atom tables: pad the narrower one
+                    old, new = self._tables[column], block[column]
+                    fill = -1 if column in (0, 4) else 0
+                    width = max(old.shape[1], new.shape[1])
+                    if old.shape[1] < width:
+                        old = np.hstack([old, np.full((old.shape[0], width - old.shape[1]), fill, dtype=old.dtype)])
+                    if new.shape[1] < width:
+                        new = np.hstack([new, np.full((new.shape[0], width - new.shape[1]), fill, dtype=new.dtype)])
+                    self._tables[column], block[column] = old, new
+                self._tables = [np.concatenate([old, new]) for old, new in zip(self._tables, block)]
+            self._built = len(self._rows)
+        return tuple(self._tables)
 
 
 #: target kinds of a signature
@@ -172,6 +192,7 @@ class ZoneSearch:
         self._signature_of: dict[tuple, int] = {}       # (guard, copy, resets, class) -> signature
         self.zone_bytes: list[bytes] = []
         self.zone_ids: dict[bytes, int] = {}
+        self.zone_weight: list[int] = []
         self._memo: dict[int, int] = {}
         self._inclusions: dict[int, bool] = {}  # big << 32 | small: small is included in big
         self.memo_hits = 0
@@ -187,7 +208,16 @@ class ZoneSearch:
             number = len(self.zone_bytes)
             self.zone_ids[data] = number
             self.zone_bytes.append(data)
+            self.zone_weight.append(self._weight(data))
         return number
+
+    def _weight(self, data: bytes) -> int:
+        """A number that strictly grows with strict inclusion: how many
+        bounds are infinite, then the sum of the finite ones (a subset's
+        bounds are each at most the superset's)."""
+        zone = np.frombuffer(data, dtype=self.dtype)
+        infinite = zone >= (dbm.INF32 if self.dtype == np.int32 else dbm.INF)
+        return (int(infinite.sum()) << 58) + int(np.where(infinite, 0, zone).sum(dtype=np.int64)) + (1 << 57)
 
     def zone(self, number: int) -> np.ndarray:
         """The zone named ``number``, as an int64 DBM (:data:`.dbm.INF` for no bound)."""
@@ -443,6 +473,7 @@ class ZoneSearch:
                 progress(out.explored, len(waiting))
             pending = []
             keys = []
+            inclusions = self._inclusions
             for node in chunk:
                 high = zone_of[node] << 32
                 for index, target, signature in self.moves(where[node]):
@@ -463,8 +494,10 @@ class ZoneSearch:
                 if is_goal is not None and is_goal(target):
                     return finish(node, index)
                 stored = passed.get(target)
-                if stored is not None and len(stored) == 1 and zone_of[stored[0]] == zone:
-                    continue  # the zone the location already has (the common case)
+                if stored is not None and len(stored) == 1:
+                    have = zone_of[stored[0]]
+                    if have == zone or inclusions.get(have << 32 | zone):
+                        continue  # the zone the location has, or one known to be inside it (the common cases)
                 found = candidates.get(target)
                 if found is None:
                     candidates[target] = [(zone, node, index)]
@@ -479,7 +512,7 @@ class ZoneSearch:
             live = [zone_of[k] for k in nodes if alive[k]]
             if live:
                 zones_seen.update(live)
-                out.stored[location] = [self.zone(k) for k in live]
+                out.stored[location] = live
         out.distinct_zones = len(zones_seen)
         return out
 
@@ -487,39 +520,44 @@ class ZoneSearch:
         """Store the chunk's successor zones: a zone included in a stored one
         (or in another new one) is dropped; with ``retire``, stored zones
         included in a new one are retired. Inclusions not known yet are
-        tested in one batch and remembered."""
+        tested in one batch and remembered.
+
+        A location's zones are taken in decreasing :attr:`zone_weight`: a
+        zone is never included in one of lower weight, so a new zone is
+        only tested against the heavier ones kept before it, and only the
+        lighter stored ones can be retired by it."""
         plans = []
         pairs: list[int] = []
         known = self._inclusions
+        weight = self.zone_weight
         for target, found in candidates.items():
             existing = passed.get(target, ())   # its live nodes
-            if len(found) == 1:
+            if not existing and len(found) == 1:
                 zone, node, index = found[0]
-                if not existing:
-                    add(target, zone, node, index)
-                    continue
-                if any(zone_of[k] == zone for k in existing):
-                    continue
-                fresh = found
-            else:
-                have = {zone_of[k] for k in existing}
-                fresh = []
-                for entry in found:
-                    if entry[0] not in have:
-                        have.add(entry[0])
-                        fresh.append(entry)
-                if not fresh:
-                    continue
-                if not existing and len(fresh) == 1:
-                    zone, node, index = fresh[0]
-                    add(target, zone, node, index)
-                    continue
-            zones = [zone_of[k] for k in existing] + [f[0] for f in fresh]
-            for a in zones:
-                for b in zones:
-                    if a != b and (a << 32 | b) not in known:
-                        pairs.append(a << 32 | b)
-            plans.append((target, existing, fresh))
+                add(target, zone, node, index)
+                continue
+            have = {zone_of[k]: k for k in existing}
+            fresh = {}
+            for entry in found:
+                if entry[0] not in have and entry[0] not in fresh:
+                    fresh[entry[0]] = entry
+            if not fresh:
+                continue
+            if not existing and len(fresh) == 1:
+                zone, node, index = next(iter(fresh.values()))
+                add(target, zone, node, index)
+                continue
+            order = sorted([*have, *fresh], key=weight.__getitem__, reverse=True)
+            for position, zone in enumerate(order):
+                if zone in fresh:
+                    for heavier in order[:position]:
+                        if (heavier << 32 | zone) not in known:
+                            pairs.append(heavier << 32 | zone)
+                elif retire:
+                    for heavier in order[:position]:
+                        if heavier in fresh and (heavier << 32 | zone) not in known:
+                            pairs.append(heavier << 32 | zone)
+            plans.append((target, order, have, fresh))
         if not plans:
             return
         if pairs:
@@ -531,23 +569,24 @@ class ZoneSearch:
                 known.update(zip(pairs, answers))
             else:
                 known = {**known, **dict(zip(pairs, answers))}
-        for target, existing, fresh in plans:
-            kept = [(zone_of[k], k) for k in existing]
-            for zone, node, index in fresh:
-                if any(known[other << 32 | zone] for other, _ in kept):
-                    continue
-                if retire:
-                    survivors = []
-                    for other, k in kept:
-                        if known[zone << 32 | other]:
-                            alive[k] = 0
-                        else:
-                            survivors.append((other, k))
-                    if len(survivors) < len(kept):
-                        passed[target] = [k for _, k in survivors]
-                    kept = survivors
-                add(target, zone, node, index)
-                kept.append((zone, len(where) - 1))
+        for target, order, have, fresh in plans:
+            kept = []
+            retired = False
+            for zone in order:
+                if zone in have:
+                    if retire and any(other in fresh and known.get(other << 32 | zone) for other in kept):
+                        alive[have[zone]] = 0
+                        retired = True
+                    else:
+                        kept.append(zone)
+                elif not any(known.get(other << 32 | zone) for other in kept):
+                    kept.append(zone)
+            if retired:
+                passed[target] = [have[zone] for zone in kept if zone in have]
+            for zone in kept:
+                if zone in fresh:
+                    _, node, index = fresh[zone]
+                    add(target, zone, node, index)
 
     def run(self, progress=None, every: int = 2000) -> SearchResult:
         """Explore until a violation (see :meth:`explore`)."""
@@ -589,7 +628,8 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: boo
     stats["distinct zones"] = result.distinct_zones
     verdict = Verdict(engine="zone", verified=True, stats=stats)
     if evidence:
-        verdict.evidence = zone_evidence(loop, result.stored)
+        verdict.evidence = zone_evidence(loop, {location: [search.zone(k) for k in zones]
+                                                for location, zones in result.stored.items()})
     stats["seconds"] = round(time.perf_counter() - started, 6)
     if goals:
         verdict.goals = zone_goals(search, result.stored)
