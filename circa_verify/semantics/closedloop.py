@@ -135,6 +135,7 @@ class ClosedLoop:
         self._rule: dict[State, int | None] = {}
         self._enabled: dict[State, frozenset[str]] = {}
         self._preconditions = tuple((t.name, self.world.compile(t.pre)) for t in self.nonvolitional)
+        self._action_preconditions = {a.name: self.world.compile(a.pre) for a in set(self.actions)}
         #: per nonvolitional transition: its kind's name and its guard ``x_t >= dmin`` (none if dmin is 0)
         self._nonvolitional_guards = tuple(
             (t, str(t.kind), ((self.clock_of[t.name], self._dmin_ticks[t.name]),) if t.has_clock and t.dmin > 0 else ())
@@ -268,14 +269,14 @@ class ClosedLoop:
     def _newly_enabled_resets(self, state: State, successor: State, fired: str | None) -> list[int]:
         """The transition clocks restarted by a step (in clock order):
         those of the transitions it enables, and the fired one's if it stays enabled."""
-        before = self.enabled(state)
-        after = self.enabled(successor)
-        clock_of = self.clock_of
-        restarted = [clock_of[name] for name in after - before if name in clock_of]
-        if fired is not None and fired in after and fired in before and fired in clock_of:
-            restarted.append(clock_of[fired])
-        restarted.sort()
-        return restarted
+        before = self._state_clocks(state)[1]
+        after = self._state_clocks(successor)[1]
+        restarted = after - before
+        if fired is not None:
+            clock = self.clock_of.get(fired)
+            if clock is not None and clock in after:
+                restarted = restarted | {clock}
+        return sorted(restarted)
 
     def edges(self, location: Location) -> tuple[Edge, ...]:
         """Every edge out of ``location``, in a fixed order: nonvolitional
@@ -316,7 +317,7 @@ class ClosedLoop:
         if key in self._action_cache:
             return self._action_cache[key]
         moves: list | None = None
-        if self.world.enabled(action, state):
+        if self.world.satisfies(state, self._action_preconditions[action.name]):
             rule = self.rule_of(state)
             moves = []
             for k, successor in enumerate(self.world.outcomes(action, state)):
