@@ -71,6 +71,8 @@ class Edge:
         return self.target[0] is None
 
 
+_UNSEEN = object()
+
 #: How a step treats the episode clocks (section 3): keeps them, restarts
 #: ``y`` (the rule changed, a ghost stays pending), starts a new episode
 #: (the rule changed and nothing is pending, or an action ran), or
@@ -314,9 +316,10 @@ class ClosedLoop:
         """``None`` if ``action`` is inappropriate in ``state``, else per
         outcome ``(outcome, successor, restarted clocks, rule changes)``."""
         key = (state, action.name)
-        if key in self._action_cache:
-            return self._action_cache[key]
-        moves: list | None = None
+        moves = self._action_cache.get(key, _UNSEEN)
+        if moves is not _UNSEEN:
+            return moves
+        moves = None
         if self.world.satisfies(state, self._action_preconditions[action.name]):
             rule = self.rule_of(state)
             moves = []

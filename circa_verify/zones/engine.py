@@ -188,6 +188,7 @@ class ZoneSearch:
         self.signatures = _Signatures(self.size)
         self._target_class: dict[Location, int] = {}   # location -> its class number
         self._class_ids: dict[tuple, int] = {}          # (invariant, inactive clocks, kind) -> number
+        self._inactive: dict[frozenset[int], tuple[int, ...]] = {}  # active clocks -> the others
         self._classes: list[tuple] = []
         self._signature_of: dict[tuple, int] = {}       # (guard, copy, resets, class) -> signature
         self.zone_bytes: list[bytes] = []
@@ -235,7 +236,9 @@ class ZoneSearch:
         if target[0] is None:
             return ((), (), _TO_FAILURE)
         active = loop.active_clocks(target)
-        inactive = tuple(k for k in range(1, self.size) if k not in active)
+        inactive = self._inactive.get(active)
+        if inactive is None:
+            inactive = self._inactive[active] = tuple(k for k in range(1, self.size) if k not in active)
         return (loop.invariant(target), inactive, _AMBIGUOUS if loop.is_violation(target) else _ORDINARY)
 
     def moves(self, location: Location) -> list[tuple[int, Location, int]]:
