@@ -130,6 +130,7 @@ class ClosedLoop:
         self._moves_cache: dict[State, list] = {}
         self._action_cache: dict[tuple[State, str], list | None] = {}
         self._state_part: dict[State, tuple] = {}
+        self._shared_states: dict[State, State] = {}
         self._ambiguity: dict[State, tuple[int, int] | None] = {}
         self._response_ticks = tuple(self.ticks(r) for r in self.response)
         self._dmin_ticks = {t.name: self.ticks(t.dmin) for t in self.clocked}
@@ -302,7 +303,7 @@ class ClosedLoop:
         for t, kind, guard in self._nonvolitional_guards:
             if t.name not in enabled:
                 continue
-            for k, successor in enumerate(self.world.outcomes(t, state)):
+            for k, successor in enumerate(self._outcomes(t, state)):
                 if successor is None:
                     moves.append((t, kind, guard, k, None, (), False))
                 else:
@@ -311,6 +312,13 @@ class ClosedLoop:
                                   self.rule_of(successor) != rule))
         self._moves_cache[state] = moves
         return moves
+
+    def _outcomes(self, transition: Transition, state: State) -> tuple[State | None, ...]:
+        """The world's successors, each state one shared tuple (the caches
+        and the searches' locations hold millions of references to them)."""
+        shared = self._shared_states
+        return tuple(None if successor is None else shared.setdefault(successor, successor)
+                     for successor in self.world.outcomes(transition, state))
 
     def _action_moves(self, state: State, action: Transition) -> list[tuple[int, State | None, tuple[int, ...], bool]] | None:
         """``None`` if ``action`` is inappropriate in ``state``, else per
@@ -323,7 +331,7 @@ class ClosedLoop:
         if self.world.satisfies(state, self._action_preconditions[action.name]):
             rule = self.rule_of(state)
             moves = []
-            for k, successor in enumerate(self.world.outcomes(action, state)):
+            for k, successor in enumerate(self._outcomes(action, state)):
                 if successor is None:
                     moves.append((k, None, (), False))
                 else:
