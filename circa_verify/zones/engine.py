@@ -201,24 +201,29 @@ class ZoneSearch:
     # -- zones ----------------------------------------------------------------
     def intern(self, zone: np.ndarray) -> int:
         """The number of ``zone`` (a canonical DBM), given on first sight."""
-        return self._intern_bytes(np.ascontiguousarray(zone, dtype=self.dtype).tobytes())
+        return self._intern_stack(np.ascontiguousarray(zone, dtype=self.dtype)[None])[0]
 
-    def _intern_bytes(self, data: bytes) -> int:
-        number = self.zone_ids.get(data)
-        if number is None:
-            number = len(self.zone_bytes)
-            self.zone_ids[data] = number
-            self.zone_bytes.append(data)
-            self.zone_weight.append(self._weight(data))
-        return number
-
-    def _weight(self, data: bytes) -> int:
-        """A number that strictly grows with strict inclusion: how many
-        bounds are infinite, then the sum of the finite ones (a subset's
-        bounds are each at most the superset's)."""
-        zone = np.frombuffer(data, dtype=self.dtype)
-        infinite = zone >= (dbm.INF32 if self.dtype == np.int32 else dbm.INF)
-        return (int(infinite.sum()) << 58) + int(np.where(infinite, 0, zone).sum(dtype=np.int64)) + (1 << 57)
+    def _intern_stack(self, stack: np.ndarray) -> list[int]:
+        """The numbers of the zones of ``stack``, new ones numbered in turn
+        (with their :attr:`zone_weight`: how many bounds are infinite, then
+        the sum of the finite ones, which strictly grows with strict
+        inclusion, since a subset's bounds are each at most the superset's)."""
+        data = np.ascontiguousarray(stack).tobytes()
+        width = self.size * self.size * self.dtype.itemsize
+        infinite = stack >= (dbm.INF32 if self.dtype == np.int32 else dbm.INF)
+        weights = ((infinite.sum(axis=(1, 2)).astype(np.int64) << 58)
+                   + np.where(infinite, 0, stack).sum(axis=(1, 2), dtype=np.int64) + (1 << 57)).tolist()
+        ids, zone_bytes, zone_weight = self.zone_ids, self.zone_bytes, self.zone_weight
+        numbers = []
+        for k in range(len(stack)):
+            piece = data[k * width:(k + 1) * width]
+            number = ids.get(piece)
+            if number is None:
+                number = ids[piece] = len(zone_bytes)
+                zone_bytes.append(piece)
+                zone_weight.append(weights[k])
+            numbers.append(number)
+        return numbers
 
     def zone(self, number: int) -> np.ndarray:
         """The zone named ``number``, as an int64 DBM (:data:`.dbm.INF` for no bound)."""
@@ -364,10 +369,7 @@ class ZoneSearch:
             self._constrain_slots(d, alive, inv_c, inv_k, lower_bound=False)
             rows = np.flatnonzero(alive)
             if rows.size:
-                data = d[rows].tobytes()
-                width = self.size * self.size * self.dtype.itemsize
-                intern = self._intern_bytes
-                result[rows] = [intern(data[k * width:(k + 1) * width]) for k in range(rows.size)]
+                result[rows] = self._intern_stack(d[rows])
         return dict(zip(keys, result.tolist()))
 
     def initial_zone(self, location: Location) -> int | None:
