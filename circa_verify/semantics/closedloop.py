@@ -72,6 +72,8 @@ class Edge:
 
 
 _UNSEEN = object()
+#: a pending ghost, whichever it is (the transitions' steps do not depend on which)
+_PENDING = -1
 
 #: How a step treats the episode clocks (section 3): keeps them, restarts
 #: ``y`` (the rule changed, a ghost stays pending), starts a new episode
@@ -131,6 +133,7 @@ class ClosedLoop:
         self._action_cache: dict[tuple[State, str], list | None] = {}
         self._state_part: dict[State, tuple] = {}
         self._shared_states: dict[State, State] = {}
+        self._pending_moves: dict[State, list] = {}
         self._ambiguity: dict[State, tuple[int, int] | None] = {}
         self._response_ticks = tuple(self.ticks(r) for r in self.response)
         self._dmin_ticks = {t.name: self.ticks(t.dmin) for t in self.clocked}
@@ -349,8 +352,12 @@ class ClosedLoop:
         (:data:`KEEP`, :data:`RESTART_Y`, :data:`NEW_EPISODE`,
         :data:`CREATE_GHOST`), which :meth:`edges` turns into clocks per
         role and :meth:`canonical_moves` into the role-free form."""
+        yield from self._transition_steps(state, ghost)
+        yield from self._controller_steps(state, ghost)
+
+    def _transition_steps(self, state: State, ghost: int | None) -> Iterator[Step]:
+        """Edge kind 1, the nonvolitional transitions, in domain order."""
         rule = self.rule_of(state)
-        # 1. nonvolitional transitions
         for t, kind, guard, k, successor, resets, changed in self._moves(state):
             if successor is None:
                 yield Step(kind, t.name, k, None, None, guard, (), KEEP)
@@ -364,7 +371,11 @@ class ClosedLoop:
                 if rule is not None:
                     # the action may be in flight: a ghost, z := old y, new y = 0
                     yield Step(kind, t.name, k, successor, rule, guard, resets, CREATE_GHOST)
-        # 2. the current action (only when no ghost is pending)
+
+    def _controller_steps(self, state: State, ghost: int | None) -> Iterator[Step]:
+        """Edge kinds 2 and 3: the current action (only when no ghost is
+        pending), then the pending ghost."""
+        rule = self.rule_of(state)
         if rule is not None and ghost is None:
             yield from self._action_steps(state, self.actions[rule], "action", new_episode=True)
         # 3. the pending ghost
@@ -419,9 +430,24 @@ class ClosedLoop:
         allows either form: a location ``(s, g, 1)`` with zone ``Z`` is
         ``(s, g, 0)`` with ``e0`` and ``e1`` exchanged in ``Z``, so the zone
         engine stores only role 0 (issue 13, item 2)."""
+        if ghost is None:
+            return self._canonical(self.steps(state, None))
+        # the transitions' part is the same for every pending ghost but for
+        # the ghost the targets keep: read it once per state
+        shared = self._pending_moves.get(state)
+        if shared is None:
+            shared = self._pending_moves[state] = [
+                (None if target[0] is None else target[0], guard, resets)
+                for target, guard, resets, _ in self._canonical(self._transition_steps(state, _PENDING))]
+        moves = [(FAILURE_LOCATION if target is None else (target, ghost, 0), guard, resets, False)
+                 for target, guard, resets in shared]
+        moves += self._canonical(self._controller_steps(state, ghost))
+        return moves
+
+    def _canonical(self, steps: Iterator[Step]) -> list[tuple[Location, tuple, tuple[int, ...], bool]]:
         moves = []
         e0 = self.episode[0] if self.episode else None
-        for step in self.steps(state, ghost):
+        for step in steps:
             if step.successor is None:
                 moves.append((FAILURE_LOCATION, step.guard, (), False))
             elif step.episode == KEEP:
