@@ -133,3 +133,32 @@ def test_reliable_temporal_has_an_invariant_and_the_response_bound_is_R():
     assert inv[loop.clock_of["iru-warms"]] == loop.ticks(Fraction(8))
     off = loop.world.encode({"iru": "off", "phase": "cruise"})
     assert dict(loop.invariant((off, None, 0)))[loop.y_clock((off, None, 0))] == loop.ticks(Fraction(2))
+
+
+def canonical_edge(loop, move):
+    """A canonical move (roles fixed, issue 13 item 2) in the vocabulary of logical_edge."""
+    (target_state, target_ghost, _), guard, resets, copy = move
+    names = loop.clock_names
+    logical = {names[c] for c in resets if names[c].startswith("x(")}
+    if loop.episode is not None and loop.episode[0] in resets:
+        logical.add("y")
+    assert loop.episode is None or loop.episode[1] not in resets, "z is only ever copied from y"
+    return target_state, target_ghost, copy, frozenset(logical), guard
+
+
+@pytest.mark.parametrize("name", PLANS)
+def test_canonical_moves_are_the_edges_of_every_role_in_the_same_order(name, case):
+    """The zone engine reads canonical_moves and rebuilds a counterexample's
+    edges by index from edges(): both must list the same steps in the same
+    order, with the same guards and the same logical resets, for both roles."""
+    loop = build_closed_loop(case(name))
+    for location in loop.reachable_locations():
+        state, ghost, _ = location
+        if state is None:
+            continue
+        moves = loop.canonical_moves(state, ghost)
+        edges = loop.edges(location)
+        assert len(moves) == len(edges)
+        for move, edge in zip(moves, edges):
+            _, _, target_state, target_ghost, created, resets, _ = logical_edge(loop, edge)
+            assert canonical_edge(loop, move) == (target_state, target_ghost, created, resets, edge.guard)
