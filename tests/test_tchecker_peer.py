@@ -30,6 +30,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 import random_plans  # noqa: E402
 from casebook import ZONE  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from alarms_tchecker import alarms_tchecker_model  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 TCK_REACH = Path(os.environ.get("CIRCA_TCK_REACH") or ROOT.parent / "shared" / "tools" / "tchecker" / "tck-reach")
 
@@ -70,6 +73,18 @@ def test_tck_reach_finds_the_alarms_threshold(n, encoding, tmp_path):
     verifies = alarms_min_whole_deadline(n)
     assert failure_reachable(export_tchecker(load_member("alarms", n, verifies), encoding), tmp_path) is False
     assert failure_reachable(export_tchecker(load_member("alarms", n, verifies - 1), encoding), tmp_path) is True
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_the_compositional_alarms_model_agrees_with_the_zone_engine(n, tmp_path):
+    """``benchmarks/alarms_tchecker.py``, the hand-written peer of issue 13
+    (one process per alarm, the controller as a process), is the automaton
+    of section 3: on both sides of the threshold its answer is the zone
+    engine's."""
+    verifies = alarms_min_whole_deadline(n)
+    for deadline in (verifies - 1, verifies):
+        plan = load_member("alarms", n, deadline)
+        assert failure_reachable(alarms_tchecker_model(n, deadline), tmp_path) is zone_violated(plan), deadline
 
 
 TIMES = [Fraction(1, 2), Fraction(1), Fraction(3, 2), Fraction(2), Fraction(3)]
