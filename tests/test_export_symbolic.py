@@ -105,3 +105,23 @@ def test_the_api_names_the_encodings_it_knows(case):
     assert "int:1:" in api.export(case("ghost.yaml"), "tchecker").model
     with pytest.raises(InputError, match="unknown export encoding 'state'.*states"):
         api.export(case("ghost.yaml"), "tchecker", encoding="state")
+
+
+@pytest.mark.parametrize("name", sorted(ZONE))
+def test_symbolic_invariants_bound_clocks_only_and_z_is_cleared_before_y_copies_it(name, case):
+    """The processes' locations carry clock bounds only (no move is chosen
+    by an invariant that filters it), and in every step creating a ghost
+    ``Z`` clears ``z`` before ``Y`` copies ``z := y`` (TChecker applies a
+    synchronisation's updates in the order listed: the other way round the
+    ghost would get a fresh deadline)."""
+    text = export_tchecker(case(name))
+    clocks = set(re.findall(r"^clock:1:(\w+)$", text, re.M))
+    for invariant in re.findall(r"invariant: ([^}:]*)", text):
+        for atom in invariant.split("&&"):
+            assert atom.strip().split("<=")[0] in clocks, invariant
+    copies = {event for event in re.findall(r"^edge:Y:\w+:\w+:(\w+)\{.*do: z=y; y=0\}$", text, re.M)}
+    for line in re.findall(r"^sync:.*$", text, re.M):
+        moves = [move.split("@") for move in line.split(":")[1:]]
+        if any(process == "Y" and event in copies for process, event in moves):
+            names = [process for process, _ in moves]
+            assert "Z" in names and names.index("Z") < names.index("Y"), line

@@ -14,6 +14,7 @@ suite needs it.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from fractions import Fraction
@@ -25,6 +26,7 @@ from hypothesis import HealthCheck, given, settings
 from circa_verify import api
 from circa_verify.exporters.tchecker import export_tchecker
 from circa_verify.language.families import alarms_min_whole_deadline, load_member
+from circa_verify.language.plan import load_plan
 
 sys.path.insert(0, str(Path(__file__).parent))
 import random_plans  # noqa: E402
@@ -85,6 +87,46 @@ def test_the_compositional_alarms_model_agrees_with_the_zone_engine(n, tmp_path)
     for deadline in (verifies - 1, verifies):
         plan = load_member("alarms", n, deadline)
         assert failure_reachable(alarms_tchecker_model(n, deadline), tmp_path) is zone_violated(plan), deadline
+
+
+LATE_GHOST = """\
+;; A ghost created late in its rule's episode has little time left (z := y).
+FEATURES
+  f: a b c done
+INITIAL ((f a))
+TEMPORAL drift
+  PRECONDS: ((f a))
+  POSTCONDS: ((f b))
+  MIN-DELAY: 1 [seconds]
+TEMPORAL decay
+  PRECONDS: ((f b))
+  POSTCONDS: ((f c))
+  MIN-DELAY: 1.5 [seconds]
+ACTION settle
+  PRECONDS: ((f (ONE-OF a b)))
+  POSTCONDS: ((f done))
+  WORST-CASE-EXEC-TIME: 1 [seconds]
+"""
+
+
+def test_a_ghost_keeps_the_time_its_episode_has_used(tmp_path):
+    """``drift`` leaves the rule's region no sooner than 1 s into its
+    episode (R = 2 s), so a ghost then lands within 1 s, before ``decay``
+    (1.5 s) makes it inappropriate: safe, as the zone engine says (the
+    latency bounds are pessimistic here). The symbolic export copies
+    ``z := y`` in ``Y``'s edge after ``Z``'s edge cleared ``z``, relying on
+    TChecker applying a synchronisation's updates in the order it lists
+    them: listed the other way round, the ghost gets a fresh ``R`` and
+    ``tck-reach`` finds the inappropriate landing."""
+    (tmp_path / "late-ghost.circa").write_text(LATE_GHOST, encoding="utf-8")
+    (tmp_path / "late-ghost.yaml").write_text("domain: late-ghost.circa\ncontroller:\n  - when: {f: a}\n"
+                                               "    do: settle\n", encoding="utf-8")
+    plan = load_plan(tmp_path / "late-ghost.yaml")
+    assert not zone_violated(plan)
+    text = export_tchecker(plan)
+    assert failure_reachable(text, tmp_path) is False
+    reversed_order = re.sub(r"^(sync:W@\w+(?::M_\w+@\w+)*)(:Z@\w+)(:Y@\w+)$", r"\1\3\2", text, flags=re.M)
+    assert reversed_order != text and failure_reachable(reversed_order, tmp_path) is True
 
 
 TIMES = [Fraction(1, 2), Fraction(1), Fraction(3, 2), Fraction(2), Fraction(3)]

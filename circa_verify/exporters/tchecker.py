@@ -1,8 +1,8 @@
 """Export the closed loop (SEMANTICS.md section 3) as a TChecker model.
 
 Two encodings: ``symbolic`` (the default; :mod:`.symbolic`: integer
-variables, one edge per transition and outcome, monitor processes for the
-state-dependent invariants, ``z := y`` as a clock copy) and ``states`` (one
+variables, one edge per transition and outcome, small processes holding the
+clocks and their state-dependent invariants, ``z := y`` as a clock copy) and ``states`` (one
 location per reachable world state, ghost and clock role, :mod:`.common`).
 
 The TChecker file format (ticktac-project/tchecker, ``doc/file-format.md``):
@@ -97,7 +97,8 @@ def export_tchecker(plan: Plan, encoding: str = "symbolic") -> str:
 
 # -- the symbolic encoding ----------------------------------------------------------
 def _member(var: str, allowed: frozenset[int], size: int) -> str | None:
-    """``var`` in ``allowed`` as a TChecker expression; ``None`` when always true."""
+    """``var`` (a variable or a parenthesised term) in ``allowed`` as a
+    TChecker expression; ``None`` when always true."""
     values = sorted(allowed)
     if len(values) == size:
         return None
@@ -124,7 +125,7 @@ def _cond(cond: tuple) -> str:
 
 def _atom(atom) -> str | None:
     if isinstance(atom, In):
-        return _member(atom.var, atom.allowed, atom.size)
+        return _member(atom.var if isinstance(atom.var, str) else _term(atom.var), atom.allowed, atom.size)
     if isinstance(atom, Not):
         return f"(if {_cond(atom.cond)} then 0 else 1)==1"
     if isinstance(atom, Cmp):
@@ -145,14 +146,41 @@ def _term(term) -> str:
 
 
 def _statement(statement: tuple) -> str:
+    if statement[0] == "let":
+        return f"local {statement[1]} = {_term(statement[2])}"
     if statement[0] == "reset":
         _, clock, cond = statement
         return f"{clock}=0" if not cond else f"if {_cond(cond)} then {clock}=0 end"
     if statement[0] == "ghost":
         return "z=y; y=0"
+    if statement[0] == "clear":
+        return f"{statement[1]}=0"
     if statement[0] == "set":
         return f"{statement[1]}={_term(statement[2])}"
     raise TypeError(f"not a statement: {statement!r}")
+
+
+def _location(process: str, location) -> str:
+    attributes: list[tuple[str, str]] = []
+    if location.initial:
+        attributes.append(("initial", ""))
+    if location.committed:
+        attributes.append(("committed", ""))
+    if location.failure:
+        attributes.append(("labels", "failure"))
+    if location.invariant:
+        attributes.append(("invariant", _cond(location.invariant)))
+    return f"location:{process}:{location.name}{_attributes(attributes)}"
+
+
+def _edge(process: str, edge) -> str:
+    attributes = []
+    guard = _cond(edge.guard)
+    if guard != "1":
+        attributes.append(("provided", guard))
+    if edge.statements:
+        attributes.append(("do", "; ".join(_statement(s) for s in edge.statements)))
+    return f"edge:{process}:{edge.source}:{edge.target}:{edge.event}{_attributes(attributes)}"
 
 
 def _symbolic_text(model: SymbolicModel) -> str:
@@ -162,20 +190,19 @@ def _symbolic_text(model: SymbolicModel) -> str:
         f"# plan: {model.plan_name}",
         f"# times are integers in ticks of 1/{loop.scale} s",
         "# Features are integers holding their value index; rule = rule(s), ghost = the pending ghost's rule,",
-        f"# {model.none} standing for none. Process W is the world and the controller; the monitor processes",
-        "# carry the invariants that depend on the state (one location per case, its condition in the invariant).",
+        f"# {model.none} standing for none. Process W is the world; each monitor M_x holds the clock of one",
+        "# transition (enabled or not), Y and Z the episode clocks y and z (the classes of rule and ghost);",
+        "# they move with the edges of W that change them (the sync declarations at the end, whose",
+        "# updates TChecker applies in the order listed: Z clears z before Y copies z := y).",
         "# Safe iff no location labelled 'failure' is reachable (FAILURE, or an ambiguous state).",
         f"system:{model.name}",
         "",
     ]
-    synced = {edge.event for edge in model.edges if edge.steps or edge.fires}
-    lines += [f"event:{edge.event}" for edge in model.edges]
-    if model.monitors:
-        lines.append("event:step")
-    if any(monitor.clock for monitor in model.monitors):
-        lines.append("event:fire")
-    if model.choices:
-        lines.append("event:choose_initial")
+    events: dict[str, None] = {}
+    for process in model.processes:
+        for edge in process.edges:
+            events.setdefault(edge.event, None)
+    lines += [f"event:{event}" for event in events]
     lines.append("")
     for var, size, initial, comment in model.features:
         lines.append(f"# {comment}")
@@ -183,42 +210,17 @@ def _symbolic_text(model: SymbolicModel) -> str:
     lines.append(f"int:1:0:{model.none}:{model.none}:rule")
     lines.append(f"int:1:0:{model.none}:{model.none}:ghost")
     lines += [f"clock:1:{clock}" for clock in model.clocks]
-    lines += ["", "process:W", "location:W:start{initial: : committed:}"]
-    for j in range(1, len(model.choices) + 1):
-        lines.append(f"location:W:start_{j}{{committed:}}")
-    run = [("invariant", _cond(model.run_invariant))] if model.run_invariant else []
-    lines.append(f"location:W:run{_attributes(run)}")
-    lines.append("location:W:failure{labels: failure}")
-    for j, (var, values) in enumerate(model.choices):
-        source = "start" if j == 0 else f"start_{j}"
-        for value in values:
-            lines.append(f"edge:W:{source}:start_{j + 1}:choose_initial{{do: {var}={value}}}")
-    for edge in model.edges:
-        attributes = []
-        guard = _cond(edge.guard)
-        if guard != "1":
-            attributes.append(("provided", guard))
-        if edge.statements:
-            attributes.append(("do", "; ".join(_statement(s) for s in edge.statements)))
-        lines.append(f"# {edge.comment}")
-        lines.append(f"edge:W:{edge.source}:{edge.target}:{edge.event}{_attributes(attributes)}")
-    for monitor in model.monitors:
-        lines += ["", f"# {monitor.comment}", f"process:{monitor.name}", f"location:{monitor.name}:boot{{initial:}}"]
-        for name, cond in monitor.cases:
-            lines.append(f"location:{monitor.name}:{name}{{invariant: {_cond(cond)}}}")
-        for source in ["boot"] + [name for name, _ in monitor.cases]:
-            for target, _ in monitor.cases:
-                reset = monitor.clock is not None and target == "enabled" and source != "enabled"
-                attributes = _attributes([("do", f"{monitor.clock}=0")] if reset else [])
-                lines.append(f"edge:{monitor.name}:{source}:{target}:step{attributes}")
-        if monitor.clock is not None:
-            guard = [("provided", _cond(monitor.fire_guard))] if monitor.fire_guard else []
-            lines.append(f"edge:{monitor.name}:enabled:enabled:fire{_attributes(guard + [('do', f'{monitor.clock}=0')])}")
-            lines.append(f"edge:{monitor.name}:enabled:disabled:fire{_attributes(guard)}")
+    for process in model.processes:
+        lines += ["", f"# {process.comment}", f"process:{process.name}"]
+        lines += [_location(process.name, location) for location in process.locations]
+        for edge in process.edges:
+            if edge.comment:
+                lines.append(f"# {edge.comment}")
+            lines.append(_edge(process.name, edge))
+    world = model.processes[0]
+    synced = [edge for edge in world.edges if edge.syncs]
     if synced:
         lines.append("")
-    for edge in model.edges:
-        if edge.event in synced:
-            fires = [f":{edge.fires}@fire"] if edge.fires else []
-            lines.append("sync:W@" + edge.event + "".join(fires) + "".join(f":{name}@step" for name in edge.steps))
+    for edge in synced:
+        lines.append(f"sync:{world.name}@{edge.event}" + "".join(f":{p}@{e}" for p, e in edge.syncs))
     return "\n".join(lines) + "\n"

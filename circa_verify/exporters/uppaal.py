@@ -17,9 +17,13 @@ and ``ghost`` are ``int[lo,hi]`` variables, each edge's update is a
 function of the declaration (so that a clock reset can depend on the
 state), the episode clocks are ``e[2]`` with ``b`` saying which plays ``y``
 (a ghost's creation flips ``b`` and resets the new ``y``: UPPAAL assigns
-only integers to clocks), and the monitors move with ``W`` on broadcast
-channels, their invariants (which UPPAAL evaluates after the update, a
-state violating them does not exist) leaving each one place to go.
+only integers to clocks), and the monitors and the controller ``C`` move
+with ``W`` on broadcast channels, one channel per set of moves made
+together. Their receiving edges are deterministic (the guards, integer
+only, read the state before the update, as TChecker's do), so each receiver
+takes exactly the move TChecker's synchronisation takes; a firing
+transition's clock guard is on ``W``'s sending edge, since UPPAAL allows no
+clock guard on a broadcast receiver.
 """
 
 from __future__ import annotations
@@ -133,7 +137,7 @@ def _cond(cond: tuple) -> str:
 
 def _atom(atom) -> str | None:
     if isinstance(atom, In):
-        return _member(atom.var, atom.allowed, atom.size)
+        return _member(atom.var if isinstance(atom.var, str) else _term(atom.var), atom.allowed, atom.size)
     if isinstance(atom, Not):
         return f"!({_cond(atom.cond)})"
     if isinstance(atom, Cmp):
@@ -154,6 +158,8 @@ def _term(term) -> str:
 
 
 def _statement(statement: tuple) -> str:
+    if statement[0] == "let":
+        return f"int {statement[1]} = {_term(statement[2])};"
     if statement[0] == "reset":
         _, clock, cond = statement
         reset = f"{_CLOCK.get(clock, clock)} = 0;"
@@ -165,15 +171,46 @@ def _statement(statement: tuple) -> str:
     raise TypeError(f"not a statement: {statement!r}")
 
 
+def _assignment(statements: tuple) -> str:
+    """A receiver's update (unconditional resets and the ghost's role swap
+    only) as UPPAAL's comma-separated assignment, evaluated in order."""
+    parts = []
+    for statement in statements:
+        if statement[0] == "reset" and not statement[2]:
+            parts.append(f"{_CLOCK.get(statement[1], statement[1])} = 0")
+        elif statement[0] == "ghost":
+            parts += ["b = 1 - b", "e[b] = 0"]
+        elif statement[0] == "clear":
+            continue  # for TChecker's clock bounds; e[1-b] is overwritten by the swap
+        else:
+            raise TypeError(f"not an update a receiving edge makes: {statement!r}")
+    return ", ".join(parts)
+
+
+def _transition(source: str, target: str, guard: str, sync: str | None, update: str, comment: str = "") -> list[str]:
+    out = ["\t\t" + _comment(comment)] if comment else []
+    out += ["\t\t<transition>", f'\t\t\t<source ref="{source}"/>', f'\t\t\t<target ref="{target}"/>']
+    if guard and guard != "true":
+        out.append('\t\t\t<label kind="guard">' + escape(guard) + "</label>")
+    if sync:
+        out.append('\t\t\t<label kind="synchronisation">' + escape(sync) + "</label>")
+    if update:
+        out.append('\t\t\t<label kind="assignment">' + escape(update) + "</label>")
+    out.append("\t\t</transition>")
+    return out
+
+
 def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
     loop = model.loop
-    # one broadcast channel per set of monitors moving together (and the one whose transition fires)
-    channels: dict[tuple[tuple[str, ...], str | None], str] = {}
-    for edge in model.edges:
-        key = (edge.steps, edge.fires)
-        if (edge.steps or edge.fires) and key not in channels:
+    world, others = model.processes[0], model.processes[1:]
+    # one broadcast channel per set of moves made together (the pruning self-loops change nothing: left out)
+    channels: dict[tuple[tuple[str, str], ...], str] = {}
+    sent: list[str | None] = []
+    for edge in world.edges:
+        key = tuple(sync for sync in edge.syncs if sync not in model.pruning)
+        if key and key not in channels:
             channels[key] = f"go_{len(channels)}"
-    fire_guard = {monitor.name: monitor.fire_guard for monitor in model.monitors}
+        sent.append(channels[key] if key else None)
     declaration = [
         "// The closed loop of SEMANTICS.md section 3, exported by circa-verify (symbolic encoding).",
         f"// plan: {model.plan_name}",
@@ -192,82 +229,42 @@ def _symbolic_xml(model: SymbolicModel) -> tuple[str, str]:
         declaration.append("int[0,1] b = 0;")
     for channel in channels.values():
         declaration.append(f"broadcast chan {channel};")
-    for k, edge in enumerate(model.edges):
+    for k, edge in enumerate(world.edges):
         if edge.statements:
             body = " ".join(_statement(s) for s in edge.statements)
             declaration.append(f"void update_{k}() {{ {body} }} // {edge.event}")
     out = ['<?xml version="1.0" encoding="utf-8"?>', _DOCTYPE, "<nta>"]
     out.append("\t<declaration>" + escape("\n".join(declaration)) + "</declaration>")
-    # W
-    names = ["start"] + [f"start_{j}" for j in range(1, len(model.choices) + 1)] + ["run", "failure"]
-    ids = {name: f"w{k}" for k, name in enumerate(names)}
-    out += ["\t<template>", "\t\t<name>W</name>"]
-    for k, name in enumerate(names):
-        out.append(f'\t\t<location id="{ids[name]}" x="{200 * k}" y="0">')
-        out.append(f"\t\t\t<name>{name}</name>")
-        if name == "run" and model.run_invariant:
-            out.append('\t\t\t<label kind="invariant">' + escape(_cond(model.run_invariant)) + "</label>")
-        if name.startswith("start"):
-            out.append("\t\t\t<committed/>")
-        out.append("\t\t</location>")
-    out.append(f'\t\t<init ref="{ids["start"]}"/>')
-    transitions = []
-    for j, (var, values) in enumerate(model.choices):
-        source = "start" if j == 0 else f"start_{j}"
-        for value in values:
-            transitions.append((source, f"start_{j + 1}", "", None, f"{var} = {value}", "the initial state"))
-    for k, edge in enumerate(model.edges):
-        # the clock guard of a firing transition goes on the sender (its monitor's receiving edge has none)
-        guard = _cond(edge.guard + (fire_guard[edge.fires] if edge.fires else ()))
-        sync = f"{channels[(edge.steps, edge.fires)]}!" if (edge.steps or edge.fires) else None
-        transitions.append((edge.source, edge.target, "" if guard == "true" else guard, sync,
-                            f"update_{k}()" if edge.statements else "", f"{edge.event}: {edge.comment}"))
-    for source, target, guard, sync, update, comment in transitions:
-        out.append("\t\t" + _comment(comment))
-        out.append("\t\t<transition>")
-        out.append(f'\t\t\t<source ref="{ids[source]}"/>')
-        out.append(f'\t\t\t<target ref="{ids[target]}"/>')
-        if guard:
-            out.append('\t\t\t<label kind="guard">' + escape(guard) + "</label>")
-        if sync:
-            out.append('\t\t\t<label kind="synchronisation">' + escape(sync) + "</label>")
-        if update:
-            out.append('\t\t\t<label kind="assignment">' + escape(update) + "</label>")
-        out.append("\t\t</transition>")
-    out.append("\t</template>")
-    # the monitors
-    for monitor in model.monitors:
-        cases = ["boot"] + [name for name, _ in monitor.cases]
-        mids = {name: f"{monitor.name}_{k}" for k, name in enumerate(cases)}
-        invariants = dict(monitor.cases)
-        out += ["\t<template>", f"\t\t<name>{monitor.name}</name>", "\t\t" + _comment(monitor.comment)]
-        for k, name in enumerate(cases):
-            out.append(f'\t\t<location id="{mids[name]}" x="{200 * k}" y="0">')
-            out.append(f"\t\t\t<name>{name}</name>")
-            if name in invariants:
-                out.append('\t\t\t<label kind="invariant">' + escape(_cond(invariants[name])) + "</label>")
+    for process in model.processes:
+        ids = {location.name: f"{process.name}_{k}" for k, location in enumerate(process.locations)}
+        out += ["\t<template>", f"\t\t<name>{process.name}</name>", "\t\t" + _comment(process.comment)]
+        for k, location in enumerate(process.locations):
+            out.append(f'\t\t<location id="{ids[location.name]}" x="{200 * k}" y="0">')
+            out.append(f"\t\t\t<name>{location.name}</name>")
+            if location.invariant:
+                out.append('\t\t\t<label kind="invariant">' + escape(_cond(location.invariant)) + "</label>")
+            if location.committed:
+                out.append("\t\t\t<committed/>")
             out.append("\t\t</location>")
-        out.append(f'\t\t<init ref="{mids["boot"]}"/>')
-        moves = []
-        for (steps, fires), channel in channels.items():
-            if monitor.name in steps:
-                for source in cases:
-                    for target in cases[1:]:
-                        reset = monitor.clock is not None and target == "enabled" and source != "enabled"
-                        moves.append((source, target, channel, reset))
-            if monitor.name == fires:
-                moves += [("enabled", "enabled", channel, True), ("enabled", "disabled", channel, False)]
-        for source, target, channel, reset in moves:
-            out.append("\t\t<transition>")
-            out.append(f'\t\t\t<source ref="{mids[source]}"/>')
-            out.append(f'\t\t\t<target ref="{mids[target]}"/>')
-            out.append(f'\t\t\t<label kind="synchronisation">{channel}?</label>')
-            if reset:
-                out.append(f'\t\t\t<label kind="assignment">{monitor.clock} = 0</label>')
-            out.append("\t\t</transition>")
+        initial = next(location.name for location in process.locations if location.initial)
+        out.append(f'\t\t<init ref="{ids[initial]}"/>')
+        if process is world:
+            for k, (edge, channel) in enumerate(zip(world.edges, sent)):
+                # the clock guard of a firing transition goes on the sender: UPPAAL's receivers of a broadcast
+                # take no clock guard
+                update = f"update_{k}()" if edge.statements else ""
+                out += _transition(ids[edge.source], ids[edge.target], _cond(edge.guard + edge.fire_guard),
+                                   f"{channel}!" if channel else None, update, f"{edge.event}: {edge.comment}")
+        else:
+            for key, channel in channels.items():
+                events = {event for name, event in key if name == process.name}
+                for edge in process.edges:
+                    if edge.event in events:
+                        guard = tuple(atom for atom in edge.guard if not isinstance(atom, Clk))
+                        out += _transition(ids[edge.source], ids[edge.target], _cond(guard), f"{channel}?",
+                                           _assignment(edge.statements))
         out.append("\t</template>")
-    processes = ["W"] + [m.name for m in model.monitors]
-    out.append(f"\t<system>system {', '.join(processes)};</system>")
+    out.append(f"\t<system>system {', '.join(p.name for p in model.processes)};</system>")
     query = ("/* SEMANTICS.md section 3: the controller is safe iff no run reaches FAILURE or an ambiguous state "
              "(tck-reach -l failure answers REACHABLE false exactly when this holds). */\n"
              "A[] not (W.failure)\n")
