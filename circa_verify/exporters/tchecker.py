@@ -1,9 +1,10 @@
 """Export the closed loop (SEMANTICS.md section 3) as a TChecker model.
 
 Two encodings: ``symbolic`` (the default; :mod:`.symbolic`: integer
-variables, one edge per transition and outcome, small processes holding the
-clocks and their state-dependent invariants, ``z := y`` as a clock copy) and ``states`` (one
-location per reachable world state, ghost and clock role, :mod:`.common`).
+variables, one edge per transition and outcome, small processes holding
+the clocks and their state-dependent invariants, ``z := y`` as a clock
+copy) and ``states`` (one location per reachable world state, ghost and
+clock role, :mod:`.common`).
 
 The TChecker file format (ticktac-project/tchecker, ``doc/file-format.md``):
 a ``system:`` declaration first, then ``event:``, ``clock:1:name``,
