@@ -24,7 +24,8 @@ from pathlib import Path
 
 from ..language.model import Plan
 from .common import layout
-from .symbolic import Clk, Cmp, Const, In, Ite, Not, SymbolicModel, Var, symbolic_model
+from .printing import ExpressionPrinter
+from .symbolic import SymbolicModel, symbolic_model
 
 __all__ = ["export_tchecker", "ENCODINGS"]
 
@@ -97,68 +98,61 @@ def export_tchecker(plan: Plan, encoding: str = "symbolic") -> str:
 
 
 # -- the symbolic encoding ----------------------------------------------------------
-def _member(var: str, allowed: frozenset[int], size: int) -> str | None:
-    """``var`` (a variable or a parenthesised term) in ``allowed`` as a
-    TChecker expression; ``None`` when always true."""
-    values = sorted(allowed)
-    if len(values) == size:
-        return None
-    if not values:
-        return "0==1"
-    if len(values) == 1:
-        return f"{var}=={values[0]}"
-    excluded = sorted(set(range(size)) - allowed)
-    if len(excluded) == 1:
-        return f"{var}!={excluded[0]}"
-    if values[-1] - values[0] + 1 == len(values):
-        return f"{var}>={values[0]} && {var}<={values[-1]}"
-    term = "0"
-    for value in reversed(values):
-        term = f"(if {var}=={value} then 1 else {term})"
-    return f"{term}==1"
+class _TCheckerPrinter(ExpressionPrinter):
+    """TChecker's expression syntax (``file-format.md``): no boolean
+    negation or disjunction, so both are written as integer conditionals."""
 
+    true = "1"
 
-def _cond(cond: tuple) -> str:
-    """A conjunction; ``1`` when empty (true)."""
-    parts = [part for part in (_atom(atom) for atom in cond) if part is not None]
-    return " && ".join(parts) if parts else "1"
+    def member(self, var: str, allowed: frozenset[int], size: int) -> str | None:
+        values = sorted(allowed)
+        if len(values) == size:
+            return None
+        if not values:
+            return "0==1"
+        if len(values) == 1:
+            return f"{var}=={values[0]}"
+        excluded = sorted(set(range(size)) - allowed)
+        if len(excluded) == 1:
+            return f"{var}!={excluded[0]}"
+        if values[-1] - values[0] + 1 == len(values):
+            return f"{var}>={values[0]} && {var}<={values[-1]}"
+        term = "0"
+        for value in reversed(values):
+            term = f"(if {var}=={value} then 1 else {term})"
+        return f"{term}==1"
 
+    def negation(self, cond: str) -> str:
+        return f"(if {cond} then 0 else 1)==1"
 
-def _atom(atom) -> str | None:
-    if isinstance(atom, In):
-        return _member(atom.var if isinstance(atom.var, str) else _term(atom.var), atom.allowed, atom.size)
-    if isinstance(atom, Not):
-        return f"(if {_cond(atom.cond)} then 0 else 1)==1"
-    if isinstance(atom, Cmp):
-        return f"{_term(atom.left)}{atom.op}{_term(atom.right)}"
-    if isinstance(atom, Clk):
-        return f"{atom.clock}{atom.op}{atom.ticks}"
-    raise TypeError(f"not an atom: {atom!r}")
+    def comparison(self, left: str, op: str, right: str) -> str:
+        return f"{left}{op}{right}"
 
+    def clock(self, clock: str, op: str, ticks: int) -> str:
+        return f"{clock}{op}{ticks}"
 
-def _term(term) -> str:
-    if isinstance(term, Var):
-        return term.name
-    if isinstance(term, Const):
-        return str(term.value)
-    if isinstance(term, Ite):
-        return f"(if {_cond(term.cond)} then {_term(term.then)} else {_term(term.orelse)})"
-    raise TypeError(f"not a term: {term!r}")
+    def conditional(self, cond: str, then: str, orelse: str) -> str:
+        return f"(if {cond} then {then} else {orelse})"
 
+    def let(self, name: str, value: str) -> str:
+        return f"local {name} = {value}"
 
-def _statement(statement: tuple) -> str:
-    if statement[0] == "let":
-        return f"local {statement[1]} = {_term(statement[2])}"
-    if statement[0] == "reset":
-        _, clock, cond = statement
-        return f"{clock}=0" if not cond else f"if {_cond(cond)} then {clock}=0 end"
-    if statement[0] == "ghost":
+    def reset(self, clock: str, cond: str | None) -> str:
+        return f"{clock}=0" if cond is None else f"if {cond} then {clock}=0 end"
+
+    def ghost(self) -> str:
         return "z=y; y=0"
-    if statement[0] == "clear":
-        return f"{statement[1]}=0"
-    if statement[0] == "set":
-        return f"{statement[1]}={_term(statement[2])}"
-    raise TypeError(f"not a statement: {statement!r}")
+
+    def clear(self, clock: str) -> str:
+        return f"{clock}=0"
+
+    def assign(self, name: str, value: str) -> str:
+        return f"{name}={value}"
+
+
+_PRINTER = _TCheckerPrinter()
+_cond = _PRINTER.cond
+_statement = _PRINTER.statement
 
 
 def _location(process: str, location) -> str:

@@ -34,7 +34,8 @@ from pathlib import Path
 
 from ..language.model import Plan
 from .common import layout
-from .symbolic import Clk, Cmp, Const, In, Ite, Not, SymbolicModel, Var, symbolic_model
+from .printing import ExpressionPrinter
+from .symbolic import Clk, SymbolicModel, symbolic_model
 
 __all__ = ["export_uppaal"]
 
@@ -116,59 +117,52 @@ def export_uppaal(plan: Plan, encoding: str = "symbolic") -> tuple[str, str]:
 _CLOCK = {"y": "e[b]", "z": "e[1-b]"}
 
 
-def _member(var: str, allowed: frozenset[int], size: int) -> str | None:
-    values = sorted(allowed)
-    if len(values) == size:
-        return None
-    if not values:
-        return "false"
-    excluded = sorted(set(range(size)) - allowed)
-    if len(excluded) == 1 and len(values) > 1:
-        return f"{var} != {excluded[0]}"
-    if len(values) == 1:
-        return f"{var} == {values[0]}"
-    return "(" + " || ".join(f"{var} == {v}" for v in values) + ")"
+class _UppaalPrinter(ExpressionPrinter):
+    """UPPAAL's C-like expressions; the logical clocks ``y`` and ``z`` are
+    the array ``e`` read through the role bit ``b``."""
 
+    def member(self, var: str, allowed: frozenset[int], size: int) -> str | None:
+        values = sorted(allowed)
+        if len(values) == size:
+            return None
+        if not values:
+            return "false"
+        excluded = sorted(set(range(size)) - allowed)
+        if len(excluded) == 1 and len(values) > 1:
+            return f"{var} != {excluded[0]}"
+        if len(values) == 1:
+            return f"{var} == {values[0]}"
+        return "(" + " || ".join(f"{var} == {v}" for v in values) + ")"
 
-def _cond(cond: tuple) -> str:
-    parts = [part for part in (_atom(atom) for atom in cond) if part is not None]
-    return " && ".join(parts) if parts else "true"
+    def negation(self, cond: str) -> str:
+        return f"!({cond})"
 
+    def comparison(self, left: str, op: str, right: str) -> str:
+        return f"{left} {op} {right}"
 
-def _atom(atom) -> str | None:
-    if isinstance(atom, In):
-        return _member(atom.var if isinstance(atom.var, str) else _term(atom.var), atom.allowed, atom.size)
-    if isinstance(atom, Not):
-        return f"!({_cond(atom.cond)})"
-    if isinstance(atom, Cmp):
-        return f"{_term(atom.left)} {atom.op} {_term(atom.right)}"
-    if isinstance(atom, Clk):
-        return f"{_CLOCK.get(atom.clock, atom.clock)} {atom.op} {atom.ticks}"
-    raise TypeError(f"not an atom: {atom!r}")
+    def clock(self, clock: str, op: str, ticks: int) -> str:
+        return f"{_CLOCK.get(clock, clock)} {op} {ticks}"
 
+    def conditional(self, cond: str, then: str, orelse: str) -> str:
+        return f"({cond} ? {then} : {orelse})"
 
-def _term(term) -> str:
-    if isinstance(term, Var):
-        return term.name
-    if isinstance(term, Const):
-        return str(term.value)
-    if isinstance(term, Ite):
-        return f"({_cond(term.cond)} ? {_term(term.then)} : {_term(term.orelse)})"
-    raise TypeError(f"not a term: {term!r}")
+    def let(self, name: str, value: str) -> str:
+        return f"int {name} = {value};"
 
-
-def _statement(statement: tuple) -> str:
-    if statement[0] == "let":
-        return f"int {statement[1]} = {_term(statement[2])};"
-    if statement[0] == "reset":
-        _, clock, cond = statement
+    def reset(self, clock: str, cond: str | None) -> str:
         reset = f"{_CLOCK.get(clock, clock)} = 0;"
-        return reset if not cond else f"if ({_cond(cond)}) {{ {reset} }}"
-    if statement[0] == "ghost":
+        return reset if cond is None else f"if ({cond}) {{ {reset} }}"
+
+    def ghost(self) -> str:
         return "b = 1 - b; e[b] = 0;"
-    if statement[0] == "set":
-        return f"{statement[1]} = {_term(statement[2])};"
-    raise TypeError(f"not a statement: {statement!r}")
+
+    def assign(self, name: str, value: str) -> str:
+        return f"{name} = {value};"
+
+
+_PRINTER = _UppaalPrinter()
+_cond = _PRINTER.cond
+_statement = _PRINTER.statement
 
 
 def _assignment(statements: tuple) -> str:
