@@ -180,13 +180,7 @@ def coarse_pass(loop: Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
     # every node of the finest graph and is closed under every arc, so the
     # coarse graph's nodes cover every image.
     everything = {t.name: loop.pre[t.name] for t in loop.timed}
-    untimed = frontier = loop.init
-    layers = 0
-    while not sp.is_empty(frontier):
-        layers += 1
-        checkpoint(layers, "untimed reachability layers (latency engine, coarse pass)")
-        frontier = sp.difference(loop.post(frontier, everything), untimed)
-        untimed = sp.union(untimed, frontier)
+    _, untimed = loop.reachable(everything, "untimed reachability layers (latency engine, coarse pass)")
     blocks: list[Block] = []
     regions = [(i, loop.region[i]) for i in range(n)] + [(None, loop.norule)]
     for r, region in regions:

@@ -17,7 +17,7 @@ from ..semantics.definitions import arcs_of, is_preempted, node_arcs
 from ..semantics.plangraph import Bound, PlanArc, PlanGraph, PlanNode
 from .coarse import node_cubes
 from .loop import GHOST, Loop, Set, SingleNodeSets
-from .timed import Fixpoint, TimedBounds
+from .timed import Fixpoint, timed_bounds
 
 __all__ = ["finest_evidence", "arc_count"]
 
@@ -50,7 +50,7 @@ def finest_evidence(loop: Loop, fix: Fixpoint) -> PlanGraph:
         split([("on", loop.pre[rel.name]), ("off", sp.complement(loop.pre[rel.name]))])
     lmin_classes: dict[str, list[tuple[Fraction, Set]]] = {}
     for t in loop.timed:
-        bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted)
+        bounds = timed_bounds(loop, t, fix.reached, fix.unpreempted)
         table = bounds.lmin_classes()
         enabled = bounds.enabled
         lmin_classes[t.name] = table

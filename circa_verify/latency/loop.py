@@ -12,18 +12,20 @@ pass evaluates the definitions of section 4 block by block.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from ..language.model import Literal, Plan, Transition
 from ..semantics.bounds import response_bounds
-from ..semantics.definitions import (CREATES_GHOST, SAME_GHOST, Arc, DwellTerm, arcs_of, dwell_classes, node_dwell,
-                                     plan_dwell_terms)
+from ..semantics.budget import checkpoint
+from ..semantics.definitions import (CREATES_GHOST, SAME_GHOST, Arc, DwellTerm, arcs_of, dwell_classes,
+                                     is_enabling_label, node_dwell, plan_dwell_terms)
 from ..semantics.regions import StateRegions
 from ..semantics.world import World
 from ..symbolic import make_space
 
-__all__ = ["GHOST", "Set", "ghost_value", "Loop", "SingleNodeSets", "SymbolicRegions"]
+__all__ = ["GHOST", "Set", "ghost_value", "Loop", "SingleNodeSets", "SymbolicRegions", "Transfer"]
 
 #: The engine's own feature: the pending ghost (``none`` or a rule index).
 GHOST = "@ghost"
@@ -38,6 +40,22 @@ ACTION_OR_GHOST = "action or ghost"
 
 def ghost_value(rule: int | None) -> str:
     return "none" if rule is None else str(rule)
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """One arc label and outcome of :func:`~circa_verify.semantics.definitions.arcs_of`
+    out of every node at once, as a guarded update (one part of a
+    partitioned transition relation): the image of nodes ``S`` is
+    ``image_onto(S, guard, features, onto)``, of the tagged ``S`` when
+    ``tagged`` (a ``ghost-created`` arc, :meth:`SingleNodeSets.creating`)."""
+
+    transition: str
+    kind: str
+    tagged: bool
+    guard: Set
+    features: tuple[str, ...]
+    onto: Set
 
 
 class Loop:
@@ -105,6 +123,17 @@ class Loop:
                 self.acting_by[(name, kind, True)] = sp.intersect(acting, self.pre[name])
                 self.acting_by[(name, kind, False)] = sp.difference(acting, self.pre[name])
         self._firing_tags: dict[str, tuple[Set, Set]] = {}
+        #: ``(s, i)`` for every state ``s`` where rule ``i`` applies (:meth:`tag`)
+        self.tag_relation = self.union_of(sp.intersect(self.region[i], self.ghost_is[i]) for i in range(n))
+        #: the timed transitions with an outcome other than failure: the only
+        #: ones whose preemption sets change an image (and reachability)
+        self.moving = tuple(t for t in self.timed if any(not o.failure for o in t.outcomes))
+        self._transfers: dict[tuple[str, int, object], tuple[tuple[str, ...], Set]] = {}
+        self._tables: dict[tuple[Set, ...], tuple[Transfer, ...]] = {}
+        self._ontos: dict[tuple[tuple[Set, ...], Set], tuple[Set, ...]] = {}
+        self._reachable: dict[tuple[Set, ...], tuple[list[Set], Set]] = {}
+        #: :func:`circa_verify.latency.timed.timed_bounds`, by transition, reached set and :meth:`moving_key`
+        self.bounds_cache: dict[tuple[str, Set, tuple[Set, ...]], Any] = {}
         self.dwell_terms = plan_dwell_terms(domain, [rule.action for rule in self.rules], self.response)
         self.regions = SymbolicRegions(self)
         self.state_regions = StateRegions(self.world)
@@ -121,11 +150,10 @@ class Loop:
         return result
 
     def tag(self, nodes: Set) -> Set:
-        """``(s, i)`` for every ``(s, none)`` of ``nodes`` where rule ``i`` applies."""
-        sp = self.space
-        plain = sp.intersect(nodes, self.none)
-        return self.union_of(
-            sp.image(sp.intersect(plain, self.region[i]), {GHOST: str(i)}) for i in range(len(self.rules)))
+        """``(s, i)`` for every ``(s, none)`` of ``nodes`` where rule ``i``
+        applies: ``nodes`` without ghost, the ghost then read off
+        :attr:`tag_relation` (one and-abstract, whatever the rule count)."""
+        return self.space.image_onto(nodes, self.none, (GHOST,), self.tag_relation)
 
     def firing_tag(self, transition: Transition, firing: Set) -> Set:
         """:meth:`tag` of ``firing``, the nodes where nonvolitional
@@ -166,10 +194,96 @@ class Loop:
         arcs to FAILURE too."""
         return arcs_of(SingleNodeSets(self, unpreempted, labelled), sources, self.nonvolitional, exclude, failures)
 
-    def post(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None) -> Set:
+    def transfer(self, transition: Transition, outcome: int, mode: object) -> tuple[tuple[str, ...], Set]:
+        """``(features, onto)`` of an arc of ``arcs_of`` (its ``mode``): its
+        image of nodes ``S`` is ``image_onto(S, full, features, onto)``: the
+        outcome's features (and the ghost, cleared by an action's arc) take
+        their new values; a created ghost lands only where its rule does not
+        apply (:attr:`leave_tag`)."""
+        key = (transition.name, outcome, mode)
+        held = self._transfers.get(key)
+        if held is None:
+            sp = self.space
+            assignments = transition.outcomes[outcome].as_dict()
+            if mode is not SAME_GHOST and mode is not CREATES_GHOST:
+                assignments = {**assignments, GHOST: "none"}
+            onto = sp.assignment(assignments)
+            if mode is CREATES_GHOST:
+                onto = sp.intersect(onto, self.leave_tag)
+            held = self._transfers[key] = (tuple(assignments), onto)
+        return held
+
+    def moving_key(self, unpreempted: Mapping[str, Set]) -> tuple[Set, ...]:
+        """What of ``unpreempted`` the images read: the sets of the
+        :attr:`moving` transitions (the others' arcs all go to FAILURE)."""
+        return tuple(unpreempted[t.name] for t in self.moving)
+
+    def transfers(self, unpreempted: Mapping[str, Set]) -> tuple[Transfer, ...]:
+        """The arcs of :meth:`arcs` out of every node (FAILURE aside), as
+        guarded updates: the arcs out of nodes ``S`` are these cut to ``S``,
+        since :class:`SingleNodeSets` answers each question node by node
+        (and tagging commutes with intersection)."""
+        key = self.moving_key(unpreempted)
+        table = self._tables.get(key)
+        if table is None:
+            entries = []
+            for arc in self.arcs(self.space.full, unpreempted, failures=False):
+                features, onto = self.transfer(arc.via, arc.outcome, arc.mode)  # type: ignore[arg-type]
+                entries.append(Transfer(arc.transition, arc.kind, arc.mode is CREATES_GHOST, arc.source, features,
+                                        onto))
+            table = self._tables[key] = tuple(entries)
+        return table
+
+    def post(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None,
+             within: Set | None = None) -> Set:
         """Every node an arc from ``sources`` reaches (FAILURE aside), over
-        arcs labelled other than ``exclude`` (a nonvolitional transition)."""
-        return self.union_of(arc.image for arc in self.arcs(sources, unpreempted, exclude, failures=False))
+        arcs labelled other than ``exclude`` (a nonvolitional transition);
+        only those inside ``within`` when given."""
+        sp = self.space
+        table = self.transfers(unpreempted)
+        if within is None:
+            ontos = tuple(entry.onto for entry in table)
+        else:
+            key = (self.moving_key(unpreempted), within)
+            ontos = self._ontos.get(key)  # type: ignore[assignment]
+            if ontos is None:
+                ontos = self._ontos[key] = tuple(sp.intersect(entry.onto, within) for entry in table)
+        result = sp.empty
+        tagged: Set | None = None
+        for entry, onto in zip(table, ontos):
+            if exclude is not None and not is_enabling_label(exclude, entry.transition, entry.kind):
+                continue
+            if sp.is_empty(onto):
+                continue
+            if entry.tagged:
+                if tagged is None:
+                    tagged = self.tag(sources)
+                source = tagged
+            else:
+                source = sources
+            result = sp.union(result, sp.image_onto(source, entry.guard, entry.features, onto))
+        return result
+
+    def reachable(self, unpreempted: Mapping[str, Set], what: str) -> tuple[list[Set], Set]:
+        """The BFS layers from the initial nodes over the arcs of
+        ``unpreempted`` and their union; the same for every ``unpreempted``
+        with the same :meth:`moving_key` (the coarse pass's untimed set is
+        then the first fixpoint iteration's)."""
+        key = self.moving_key(unpreempted)
+        held = self._reachable.get(key)
+        if held is None:
+            sp = self.space
+            layers = [self.init]
+            reached = frontier = self.init
+            while True:
+                checkpoint(len(layers), what)
+                frontier = sp.difference(self.post(frontier, unpreempted), reached)
+                if sp.is_empty(frontier):
+                    break
+                layers.append(frontier)
+                reached = sp.union(reached, frontier)
+            held = self._reachable[key] = (layers, reached)
+        return held[0], held[1]
 
     def bad(self, reached: Set, unpreempted: Mapping[str, Set]) -> Set:
         """Reached nodes with an arc to FAILURE, or an ambiguous state."""
@@ -226,13 +340,9 @@ class SingleNodeSets:
         return self.space.intersect(nodes, self.loop.acting_by[(action.name, kind, enabled)])
 
     def image(self, part: Set, transition: Transition, outcome: int, mode: object) -> Set:
-        sp, loop = self.space, self.loop
-        assignments = transition.outcomes[outcome].as_dict()
-        if mode is SAME_GHOST:
-            return sp.image(part, assignments)
-        if mode is CREATES_GHOST:   # ``part`` is tagged (:meth:`creating`)
-            return sp.intersect(sp.image(part, assignments), loop.leave_tag)
-        return sp.image(part, {**assignments, GHOST: "none"})
+        # under CREATES_GHOST ``part`` is tagged (:meth:`creating`)
+        features, onto = self.loop.transfer(transition, outcome, mode)
+        return self.space.image_onto(part, self.space.full, features, onto)
 
     def preimage(self, arc: Arc[Set], targets: Set) -> Set:
         """The nodes whose arc of this label (out of ``arc.source``) reaches ``targets``."""

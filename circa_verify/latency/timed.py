@@ -23,12 +23,11 @@ from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
 from ..language.model import Transition
-from ..semantics.budget import checkpoint
 from ..semantics.definitions import enabling_edges, is_preempted, latency_weights, lmin_from_weights, weight_needed
 from ..semantics.plangraph import node_arcs
 from .loop import GHOST, Loop, Set
 
-__all__ = ["Fixpoint", "TimedBounds", "least_fixpoint", "MAX_THRESHOLDS", "EXPLICIT_NODES"]
+__all__ = ["Fixpoint", "TimedBounds", "timed_bounds", "least_fixpoint", "MAX_THRESHOLDS", "EXPLICIT_NODES"]
 
 
 @dataclass
@@ -89,8 +88,7 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
 
     def post_of(level: Fraction) -> Set:
         if level not in posts:
-            posts[level] = sp.intersect(
-                loop.post(ge[level], unpreempted, exclude=t), enabled)
+            posts[level] = loop.post(ge[level], unpreempted, exclude=t, within=enabled)
         return posts[level]
 
     def ceil(x: Fraction) -> Fraction | None:
@@ -173,9 +171,8 @@ class TimedBounds:
     def _post(self, level: Fraction) -> Set:
         sp = self.loop.space
         if level not in self.posts:
-            self.posts[level] = sp.intersect(
-                self.loop.post(self.ge[level], self.unpreempted_arcs, exclude=self.t),
-                self.enabled)
+            self.posts[level] = self.loop.post(self.ge[level], self.unpreempted_arcs, exclude=self.t,
+                                               within=self.enabled)
         return self.posts[level]
 
     def weight(self, node: Mapping[str, str]) -> Fraction:
@@ -220,8 +217,21 @@ class TimedBounds:
         return table
 
 
+def timed_bounds(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[str, Set]) -> TimedBounds:
+    """:class:`TimedBounds` of ``t``, made once per reached set and what of
+    ``unpreempted`` the arcs read (:meth:`Loop.moving_key`): the fixpoint's
+    last iteration, the witness and the evidence share them."""
+    key = (t.name, reached, loop.moving_key(unpreempted))
+    bounds = loop.bounds_cache.get(key)
+    if bounds is None:
+        bounds = loop.bounds_cache[key] = TimedBounds(loop, t, reached, unpreempted)
+    return bounds
+
+
 def least_fixpoint(loop: Loop) -> Fixpoint:
-    """The least plan graph: reachability and preemption, alternated."""
+    """The least plan graph: reachability and preemption, alternated (an
+    iteration whose arcs are those of an earlier one repeats its sets from
+    the caches of :meth:`Loop.reachable` and :func:`timed_bounds`)."""
     sp = loop.space
     unpreempted = {t.name: sp.empty for t in loop.timed}
     iterations = 0
@@ -229,19 +239,11 @@ def least_fixpoint(loop: Loop) -> Fixpoint:
     explicit = 0
     while True:
         iterations += 1
-        layers = [loop.init]
-        reached = loop.init
-        frontier = loop.init
-        while not sp.is_empty(frontier):
-            checkpoint(len(layers), f"reachability layers of fixpoint iteration {iterations} (latency engine)")
-            frontier = sp.difference(loop.post(frontier, unpreempted), reached)
-            if sp.is_empty(frontier):
-                break
-            layers.append(frontier)
-            reached = sp.union(reached, frontier)
+        layers, reached = loop.reachable(unpreempted,
+                                         f"reachability layers of fixpoint iteration {iterations} (latency engine)")
         fresh = {}
         for t in loop.timed:
-            bounds = TimedBounds(loop, t, reached, unpreempted)
+            bounds = timed_bounds(loop, t, reached, unpreempted)
             thresholds = max(thresholds, bounds.thresholds)
             explicit += bounds.explicit
             fresh[t.name] = bounds.unpreempted

@@ -19,7 +19,7 @@ from ..language.model import Kind, Literal, Transition
 from ..results import Reason, Trace, TraceStep
 from ..semantics.definitions import arcs_of
 from .loop import GHOST, Loop, Set, SingleNodeSets
-from .timed import Fixpoint, TimedBounds
+from .timed import Fixpoint, timed_bounds
 
 __all__ = ["witness", "shortest_chain", "chain_steps"]
 
@@ -148,7 +148,7 @@ def _lmin_at(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) 
     """``L_min(t, node)`` of the finest graph, from the weight sets, and the
     chain of enabling predecessors it comes from (the seed's DFS path)."""
     sp = loop.space
-    bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted)
+    bounds = timed_bounds(loop, t, fix.reached, fix.unpreempted)
     enabled = bounds.enabled
     weight = bounds.weight
 

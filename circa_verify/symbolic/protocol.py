@@ -107,6 +107,12 @@ class StateSpace(Protocol):
         """``image(states & precondition, assignments)``."""
     def successors(self, states: StateSet, transition: Transition) -> StateSet:
         """The images of the enabled part under the non-failure outcomes."""
+    def image_onto(self, states: StateSet, guard: StateSet, features: Iterable[str], onto: StateSet) -> StateSet:
+        """The states of ``onto`` that agree with a state of ``states`` and
+        ``guard`` outside ``features``: the image of ``states & guard``
+        under an assignment of ``features``, cut to ``onto`` when ``onto``
+        lies inside that assignment (a fused and-abstract where the package
+        has one)."""
     def forget(self, states: StateSet, features: Iterable[str]) -> StateSet:
         """Existential projection: the named features become free."""
     def values_of(self, states: StateSet, feature: str) -> tuple[str, ...]:

@@ -56,6 +56,7 @@ class EncodedSpace:
         self._image_cache: dict[tuple[tuple[str, str], ...], tuple[Any, Any, Any]] = {}
         self._point_cache: dict[tuple[str, str], Any] = {}
         self._guard_cache: dict[tuple[tuple[str, tuple[str, ...]], ...], Any] = {}
+        self._quantify_cache: dict[tuple[str, ...], Any] = {}
 
     # -- what a backend provides --------------------------------------------
     # (``_true``/``_false`` are attributes set by ``_init_bdd``)
@@ -258,6 +259,22 @@ class EncodedSpace:
             return states
         quantified, cube, _ = self._transfer(assignments)
         return self._and(self._exist(quantified, states), cube)
+
+    def image_onto(self, states: StateSet, guard: StateSet, features: Iterable[str], onto: StateSet) -> StateSet:
+        """The states of ``onto`` that agree with a state of ``states`` and
+        ``guard`` on every feature outside ``features``: one fused
+        and-abstract and one conjunction. With ``onto`` inside
+        ``assignment(a)`` (``a`` assigning exactly ``features``), it is
+        ``intersect(image(intersect(states, guard), a), onto)``."""
+        key = tuple(sorted(set(features)))
+        quantified = self._quantify_cache.get(key)
+        if quantified is None:
+            bits: list[int] = []
+            for name in key:
+                self.encoding.values(name)
+                bits.extend(self.encoding.bits[name])
+            quantified = self._quantify_cache[key] = self._prepare_vars(sorted(bits))
+        return self._and(self._and_exist(quantified, states, guard), onto)
 
     def preimage(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
         if not assignments:
