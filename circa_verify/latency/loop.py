@@ -130,7 +130,7 @@ class Loop:
         self.moving = tuple(t for t in self.timed if any(not o.failure for o in t.outcomes))
         self._transfers: dict[tuple[str, int, object], tuple[tuple[str, ...], Set]] = {}
         self._tables: dict[tuple[Set, ...], tuple[Transfer, ...]] = {}
-        self._ontos: dict[tuple[tuple[Set, ...], Set], tuple[Set, ...]] = {}
+        self._relations: dict[tuple[tuple[Set, ...], tuple[int, ...]], tuple[Any, Any | None]] = {}
         self._reachable: dict[tuple[Set, ...], tuple[list[Set], Set]] = {}
         #: :func:`circa_verify.latency.timed.timed_bounds`, by transition, reached set and :meth:`moving_key`
         self.bounds_cache: dict[tuple[str, Set, tuple[Set, ...]], Any] = {}
@@ -234,35 +234,34 @@ class Loop:
             table = self._tables[key] = tuple(entries)
         return table
 
+    def relations(self, unpreempted: Mapping[str, Set], exclude: Transition | None = None
+                  ) -> tuple[Any, Any | None]:
+        """:meth:`transfers` over labels other than ``exclude``, as two
+        relations of the space (``space.relation``): from nodes, and from
+        tagged nodes (the ``ghost-created`` arcs; None when there are none)."""
+        table = self.transfers(unpreempted)
+        kept = tuple(k for k, entry in enumerate(table)
+                     if exclude is None or is_enabling_label(exclude, entry.transition, entry.kind))
+        key = (self.moving_key(unpreempted), kept)
+        held = self._relations.get(key)
+        if held is None:
+            sp = self.space
+            plain = [(table[k].guard, table[k].features, table[k].onto) for k in kept if not table[k].tagged]
+            tagged = [(table[k].guard, table[k].features, table[k].onto) for k in kept if table[k].tagged]
+            held = self._relations[key] = (sp.relation(plain), sp.relation(tagged) if tagged else None)
+        return held
+
     def post(self, sources: Set, unpreempted: Mapping[str, Set], exclude: Transition | None = None,
              within: Set | None = None) -> Set:
         """Every node an arc from ``sources`` reaches (FAILURE aside), over
         arcs labelled other than ``exclude`` (a nonvolitional transition);
         only those inside ``within`` when given."""
         sp = self.space
-        table = self.transfers(unpreempted)
-        if within is None:
-            ontos = tuple(entry.onto for entry in table)
-        else:
-            key = (self.moving_key(unpreempted), within)
-            ontos = self._ontos.get(key)  # type: ignore[assignment]
-            if ontos is None:
-                ontos = self._ontos[key] = tuple(sp.intersect(entry.onto, within) for entry in table)
-        result = sp.empty
-        tagged: Set | None = None
-        for entry, onto in zip(table, ontos):
-            if exclude is not None and not is_enabling_label(exclude, entry.transition, entry.kind):
-                continue
-            if sp.is_empty(onto):
-                continue
-            if entry.tagged:
-                if tagged is None:
-                    tagged = self.tag(sources)
-                source = tagged
-            else:
-                source = sources
-            result = sp.union(result, sp.image_onto(source, entry.guard, entry.features, onto))
-        return result
+        plain, tagged = self.relations(unpreempted, exclude)
+        result = sp.relation_image(sources, plain)
+        if tagged is not None:
+            result = sp.union(result, sp.relation_image(self.tag(sources), tagged))
+        return result if within is None else sp.intersect(result, within)
 
     def reachable(self, unpreempted: Mapping[str, Set], what: str) -> tuple[list[Set], Set]:
         """The BFS layers from the initial nodes over the arcs of

@@ -2,7 +2,11 @@
 
 Only adapts the package; the meaning of every operation is in :mod:`.space`.
 Dynamic reordering stays off: the order of :mod:`.encoding` is chosen from
-the domain, and a fixed order keeps run times reproducible.
+the domain, and a fixed order keeps run times reproducible. Each variable
+``x{i}`` has a next-state copy ``y{i}`` just below it (sets never mention
+them): a :meth:`~CuddSpace.relation` is one BDD over both, so that its image
+is one and-abstract and a renaming instead of one image per part (with the
+copies interleaved, the frame ``y{i} = x{i}`` of a relation stays small).
 """
 
 from __future__ import annotations
@@ -57,13 +61,47 @@ class CuddSpace(DDSpace):
         _sweep()
         self._bdd = _cudd.BDD()
         _MANAGERS.append((weakref.ref(self), self._bdd))
-        self._declare(nbits)
+        self._declare(nbits, primed=True)
+        self._next_of = {x: y for x, y in zip(self._varnames, self._nextnames)}
+        self._current_of = {y: x for x, y in zip(self._varnames, self._nextnames)}
+        self._frames: dict[tuple[str, ...], Any] = {}
 
     def _is_false(self, a: Any) -> bool:
         return a == self._false
 
     def _and_exist(self, prepared: Any, a: Any, b: Any) -> Any:
         return _cudd.and_exists(a, b, prepared)
+
+    def _frame(self, features: tuple[str, ...]) -> Any:
+        """``y{i} = x{i}`` for every bit outside ``features``."""
+        frame = self._frames.get(features)
+        if frame is None:
+            changed = {b for name in features for b in self.encoding.bits[name]}
+            frame = self._true
+            for i in reversed(range(self._nbits)):
+                if i not in changed:
+                    frame = frame & self._bdd.apply("<=>", self._vars[i], self._bdd.var(self._nextnames[i]))
+            self._frames[features] = frame
+        return frame
+
+    def relation(self, parts: Any) -> Any:
+        """One BDD over current and next variables: ``guard(x)``,
+        ``onto(y)`` and the frame, for each part, in one union."""
+        relation = self._false
+        for guard, features, onto in parts:
+            if onto == self._false:
+                continue
+            key = tuple(sorted(set(features)))
+            for name in key:
+                self.encoding.values(name)
+            relation = relation | (guard & self._bdd.let(self._next_of, onto) & self._frame(key))
+        return relation
+
+    def relation_image(self, states: Any, relation: Any) -> Any:
+        if states == self._false:
+            return self._false
+        moved = _cudd.and_exists(states, relation, self._varnames)
+        return self._bdd.let(self._current_of, moved)
 
     def _count(self, u: Any) -> int:
         approximate = self._bdd.count(u, nvars=self._nbits)
@@ -77,7 +115,8 @@ class CuddSpace(DDSpace):
         return self._models(u, {}) * 2 ** self._depth(u)
 
     def _depth(self, f: Any) -> int:
-        return self._nbits if f == self._true or f == self._false else f.level
+        # the sets' variables sit at the even levels (next-state copies between)
+        return self._nbits if f == self._true or f == self._false else f.level // 2
 
     def _models(self, f: Any, memo: dict[int, int]) -> int:
         """Models over the variables at levels >= the node's."""
@@ -91,7 +130,7 @@ class CuddSpace(DDSpace):
             low, high = f.low, f.high
             if f.negated:
                 low, high = ~low, ~high
-            here = f.level
+            here = f.level // 2
             found = self._models(low, memo) * 2 ** (self._depth(low) - here - 1)
             found += self._models(high, memo) * 2 ** (self._depth(high) - here - 1)
             memo[key] = found

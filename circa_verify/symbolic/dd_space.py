@@ -19,11 +19,16 @@ __all__ = ["DDSpace"]
 class DDSpace(EncodedSpace):
     """An :class:`EncodedSpace` on a dd ``BDD`` manager held in ``_bdd``."""
 
-    def _declare(self, nbits: int) -> None:
-        """Declare the encoding's ``nbits`` variables on ``self._bdd``."""
+    def _declare(self, nbits: int, primed: bool = False) -> None:
+        """Declare the encoding's ``nbits`` variables on ``self._bdd``;
+        ``primed``: each followed by its next-state copy ``y{i}`` (level
+        ``2 i + 1``, variable ``x{i}`` at level ``2 i``), for relations."""
         self._bdd.configure(reordering=False)
         self._varnames = tuple(f"x{i}" for i in range(nbits))
-        if nbits:
+        self._nextnames = tuple(f"y{i}" for i in range(nbits)) if primed else ()
+        if primed:
+            self._bdd.declare(*(name for i in range(nbits) for name in (self._varnames[i], self._nextnames[i])))
+        elif nbits:
             self._bdd.declare(*self._varnames)
         self._vars = tuple(self._bdd.var(n) for n in self._varnames)
         self._nbits = nbits

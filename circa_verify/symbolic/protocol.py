@@ -113,6 +113,12 @@ class StateSpace(Protocol):
         under an assignment of ``features``, cut to ``onto`` when ``onto``
         lies inside that assignment (a fused and-abstract where the package
         has one)."""
+    def relation(self, parts: Iterable[tuple[StateSet, Iterable[str], StateSet]]) -> Any:
+        """A one-step relation, the union of guarded updates ``(guard,
+        features, onto)``: an opaque handle for :meth:`relation_image`."""
+    def relation_image(self, states: StateSet, relation: Any) -> StateSet:
+        """The union over the parts of ``relation`` of
+        ``image_onto(states, guard, features, onto)``."""
     def forget(self, states: StateSet, features: Iterable[str]) -> StateSet:
         """Existential projection: the named features become free."""
     def values_of(self, states: StateSet, feature: str) -> tuple[str, ...]:

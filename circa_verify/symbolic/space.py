@@ -276,6 +276,22 @@ class EncodedSpace:
             quantified = self._quantify_cache[key] = self._prepare_vars(sorted(bits))
         return self._and(self._and_exist(quantified, states, guard), onto)
 
+    def relation(self, parts: Iterable[tuple[StateSet, Iterable[str], StateSet]]) -> Any:
+        """A one-step relation: the union of guarded updates ``(guard,
+        features, onto)``, as :meth:`relation_image` reads it. Here the
+        parts themselves; a backend with next-state variables
+        (:mod:`.cudd_backend`) makes one BDD of them (a monolithic
+        transition relation), built once and applied in one and-abstract."""
+        return tuple((guard, tuple(features), onto) for guard, features, onto in parts)
+
+    def relation_image(self, states: StateSet, relation: Any) -> StateSet:
+        """The union of ``image_onto(states, guard, features, onto)`` over
+        the parts of ``relation`` (:meth:`relation`)."""
+        result = self._false
+        for guard, features, onto in relation:
+            result = self._or(result, self.image_onto(states, guard, features, onto))
+        return result
+
     def preimage(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
         if not assignments:
             return states
