@@ -77,16 +77,23 @@ def _block_lfp(loop: Loop, blocks: list[Block], succs: list[list[Succ]],
         groups.setdefault((r, g), []).append(k)
     regions = {r: (loop.norule if r is None else loop.region[r]) for r, _ in groups}
     ghosts = sorted({g for _, g in groups}, key=lambda g: -1 if g is None else g)
+    by_ghost: dict[int | None, list[tuple[int | None, list[int]]]] = {g: [] for g in ghosts}
+    for (r, g), members in groups.items():
+        by_ghost[g].append((r, members))
+    world = [f.name for f in loop.domain.features]
 
     def meets(target: Set) -> list[int]:
-        """The blocks ``target`` meets, looked up by ghost, then rule."""
+        """The blocks ``target`` meets, looked up by ghost (the ghosts it
+        holds read off its projection on the ghost), then rule."""
         found = []
+        held = sp.forget(target, world)
         for g in ghosts:
-            piece = sp.intersect(target, loop.none if g is None else loop.ghost_is[g])
-            if sp.is_empty(piece):
+            ghost = loop.none if g is None else loop.ghost_is[g]
+            if sp.disjoint(held, ghost):
                 continue
-            for (r, g2), members in groups.items():
-                if g2 != g or sp.is_empty(sp.intersect(piece, regions[r])):
+            piece = sp.intersect(target, ghost)
+            for r, members in by_ghost[g]:
+                if sp.is_empty(sp.intersect(piece, regions[r])):
                     continue
                 if len(members) == 1:
                     found.append(members[0])

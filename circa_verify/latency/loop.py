@@ -263,6 +263,15 @@ class Loop:
             result = sp.union(result, sp.relation_image(self.tag(sources), tagged))
         return result if within is None else sp.intersect(result, within)
 
+    def neighbourhood(self, nodes: Set) -> Set:
+        """The nodes equal to a node of ``nodes`` outside the features one
+        outcome of one transition assigns, and the ghost: every node with an
+        arc into ``nodes`` (or from it) lies in it."""
+        sp = self.space
+        changed = {tuple(outcome.as_dict()) + (GHOST,) for t in self.domain.transitions for outcome in t.outcomes
+                   if not outcome.failure}
+        return self.union_of(sp.forget(nodes, features) for features in sorted(changed))
+
     def reachable(self, unpreempted: Mapping[str, Set], what: str) -> tuple[list[Set], Set]:
         """The BFS layers from the initial nodes over the arcs of
         ``unpreempted`` and their union; the same for every ``unpreempted``

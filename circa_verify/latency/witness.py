@@ -126,7 +126,8 @@ def _predecessor_sets(loop: Loop, fix: Fixpoint, node: Mapping[str, str], source
     sp = loop.space
     here = sp.state(node)
     nodes = SingleNodeSets(loop, fix.unpreempted, labelled=True)
-    for arc in arcs_of(nodes, sources, loop.nonvolitional, exclude):
+    # only the nodes an arc can lead from to ``node`` (the same arcs, read on fewer nodes)
+    for arc in arcs_of(nodes, sp.intersect(sources, loop.neighbourhood(here)), loop.nonvolitional, exclude):
         if arc.failure:
             continue
         found = nodes.preimage(arc, here)
