@@ -80,18 +80,14 @@ def _block_lfp(loop: Loop, blocks: list[Block], succs: list[list[Succ]],
     by_ghost: dict[int | None, list[tuple[int | None, list[int]]]] = {g: [] for g in ghosts}
     for (r, g), members in groups.items():
         by_ghost[g].append((r, members))
-    world = [f.name for f in loop.domain.features]
 
     def meets(target: Set) -> list[int]:
-        """The blocks ``target`` meets, looked up by ghost (the ghosts it
-        holds read off its projection on the ghost), then rule."""
+        """The blocks ``target`` meets, looked up by ghost, then rule."""
         found = []
-        held = sp.forget(target, world)
         for g in ghosts:
-            ghost = loop.none if g is None else loop.ghost_is[g]
-            if sp.disjoint(held, ghost):
+            piece = sp.intersect(target, loop.none if g is None else loop.ghost_is[g])
+            if sp.is_empty(piece):
                 continue
-            piece = sp.intersect(target, ghost)
             for r, members in by_ghost[g]:
                 if sp.is_empty(sp.intersect(piece, regions[r])):
                     continue

@@ -256,12 +256,9 @@ class Loop:
         """Every node an arc from ``sources`` reaches (FAILURE aside), over
         arcs labelled other than ``exclude`` (a nonvolitional transition);
         only those inside ``within`` when given."""
-        sp = self.space
         plain, tagged = self.relations(unpreempted, exclude)
-        result = sp.relation_image(sources, plain)
-        if tagged is not None:
-            result = sp.union(result, sp.relation_image(self.tag(sources), tagged))
-        return result if within is None else sp.intersect(result, within)
+        pairs = [(sources, plain)] if tagged is None else [(sources, plain), (self.tag(sources), tagged)]
+        return self.space.relation_image(pairs, within)
 
     def neighbourhood(self, nodes: Set) -> Set:
         """The nodes equal to a node of ``nodes`` outside the features one

@@ -65,6 +65,8 @@ class CuddSpace(DDSpace):
         self._next_of = {x: y for x, y in zip(self._varnames, self._nextnames)}
         self._current_of = {y: x for x, y in zip(self._varnames, self._nextnames)}
         self._frames: dict[tuple[str, ...], Any] = {}
+        #: the last ``within`` of :meth:`relation_image` and its next-state copy
+        self._within: tuple[Any, Any] = (None, None)
 
     def _is_false(self, a: Any) -> bool:
         return a == self._false
@@ -97,10 +99,19 @@ class CuddSpace(DDSpace):
             relation = relation | (guard & self._bdd.let(self._next_of, onto) & self._frame(key))
         return relation
 
-    def relation_image(self, states: Any, relation: Any) -> Any:
-        if states == self._false:
-            return self._false
-        moved = _cudd.and_exists(states, relation, self._varnames)
+    def relation_image(self, pairs: Any, within: Any = None) -> Any:
+        # the images over the next-state variables, united and cut there,
+        # so that one renaming (a full rebuild of the result) brings them back
+        moved = self._false
+        for states, relation in pairs:
+            if states != self._false:
+                moved = moved | _cudd.and_exists(states, relation, self._varnames)
+        if moved == self._false:
+            return moved
+        if within is not None:
+            if self._within[0] is not within:
+                self._within = (within, self._bdd.let(self._next_of, within))
+            moved = moved & self._within[1]
         return self._bdd.let(self._current_of, moved)
 
     def _count(self, u: Any) -> int:

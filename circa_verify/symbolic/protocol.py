@@ -116,9 +116,10 @@ class StateSpace(Protocol):
     def relation(self, parts: Iterable[tuple[StateSet, Iterable[str], StateSet]]) -> Any:
         """A one-step relation, the union of guarded updates ``(guard,
         features, onto)``: an opaque handle for :meth:`relation_image`."""
-    def relation_image(self, states: StateSet, relation: Any) -> StateSet:
-        """The union over the parts of ``relation`` of
-        ``image_onto(states, guard, features, onto)``."""
+    def relation_image(self, pairs: Iterable[tuple[StateSet, Any]], within: StateSet | None = None) -> StateSet:
+        """The union, over ``(states, relation)`` pairs and the parts of each
+        relation, of ``image_onto(states, guard, features, onto)``, cut to
+        ``within`` when given."""
     def forget(self, states: StateSet, features: Iterable[str]) -> StateSet:
         """Existential projection: the named features become free."""
     def values_of(self, states: StateSet, feature: str) -> tuple[str, ...]:

@@ -284,12 +284,16 @@ class EncodedSpace:
         transition relation), built once and applied in one and-abstract."""
         return tuple((guard, tuple(features), onto) for guard, features, onto in parts)
 
-    def relation_image(self, states: StateSet, relation: Any) -> StateSet:
-        """The union of ``image_onto(states, guard, features, onto)`` over
-        the parts of ``relation`` (:meth:`relation`)."""
+    def relation_image(self, pairs: Iterable[tuple[StateSet, Any]], within: StateSet | None = None) -> StateSet:
+        """The union, over ``(states, relation)`` pairs, of
+        ``image_onto(states, guard, features, onto)`` for every part of the
+        relation (:meth:`relation`), cut to ``within`` when given."""
         result = self._false
-        for guard, features, onto in relation:
-            result = self._or(result, self.image_onto(states, guard, features, onto))
+        for states, relation in pairs:
+            for guard, features, onto in relation:
+                if within is not None:
+                    onto = self._and(onto, within)
+                result = self._or(result, self.image_onto(states, guard, features, onto))
         return result
 
     def preimage(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
