@@ -405,6 +405,43 @@ class TestSpaceConformance:
 
     @PROPERTY
     @given(scenarios())
+    def test_guarded_images_and_relations(self, scenario):
+        features, _, _, literals, outcome = scenario
+        space, ref, (a, ra), (b, rb) = self.both_sets(scenario)
+        guard, rguard = space.conjunction(literals), ref.where(lambda s: all(s[l.feature] in l.allowed for l in literals))
+        changed = [k for k, name in enumerate(ref.names) if name in outcome]
+
+        def onto_of(sources, features_at, onto):
+            """The states of ``onto`` equal to a source outside the features at ``features_at``."""
+            keep = [k for k in range(len(ref.names)) if k not in features_at]
+            seen = {tuple(s[k] for k in keep) for s in sources}
+            return frozenset(y for y in onto if tuple(y[k] for k in keep) in seen)
+
+        # onto inside the assignment: the image of a & guard, cut to b
+        onto = space.intersect(space.assignment(outcome), b)
+        ronto = frozenset(s for s in rb if all(ref.as_dict(s)[f] == v for f, v in outcome.items()))
+        got = space.image_onto(a, guard, list(outcome), onto)
+        assert states_of(space, ref, got) == frozenset(ref.update(s, outcome) for s in ra & rguard) & rb
+        # onto anywhere: agreeing outside the features
+        assert states_of(space, ref, space.image_onto(a, guard, list(outcome), b)) == onto_of(ra & rguard, changed, rb)
+        # a relation of two parts, applied to two sets, cut to a third
+        first = (guard, tuple(outcome), onto)
+        last_name = ref.names[-1]
+        second = (b, (last_name,), space.full)
+        one, two = space.relation([first]), space.relation([first, second])
+        expected_one = onto_of(ra & rguard, changed, ronto)
+        expected_two = expected_one | onto_of(ra & rb, [len(ref.names) - 1], ref.all)
+        assert states_of(space, ref, space.relation_image([(a, one)])) == expected_one
+        assert states_of(space, ref, space.relation_image([(a, two)])) == expected_two
+        assert states_of(space, ref, space.relation_image([(a, two)], within=b)) == expected_two & rb
+        both = space.relation_image([(a, one), (b, two)], within=space.complement(a))
+        expected_both = expected_one | onto_of(rb & rguard, changed, ronto) | onto_of(rb, [len(ref.names) - 1], ref.all)
+        assert states_of(space, ref, both) == expected_both - ra
+        assert space.is_empty(space.relation_image([(space.empty, two)]))
+        assert space.is_empty(space.relation_image([(a, space.relation([]))]))
+
+    @PROPERTY
+    @given(scenarios())
     def test_reading_sets_back(self, scenario):
         features, ea, _, _, outcome = scenario
         space, ref = self.make(features), Explicit(features)
