@@ -17,7 +17,9 @@ import pytest
 
 import circa_verify.latency.timed as latency_timed
 from circa_verify.language.families import load_member
+from circa_verify.latency.coarse import coarse_pass
 from circa_verify.latency.engine import verify_latency
+from circa_verify.latency.loop import Loop
 from circa_verify.language.plan import load_plan
 from circa_verify.semantics.plangraph import PlanGraph, explicit_plan_graph
 from circa_verify.results import Trace
@@ -195,3 +197,19 @@ def test_fine_grained_times_take_either_bound_computation(monkeypatch, explicit_
     assert verdict.stats["explicit_bounds"] > 0 if (explicit_nodes and deadline == "9") else True
     if not verdict.verified:
         replay(explicit_plan_graph(plan), verdict.trace)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_an_iteration_with_the_same_arcs_is_not_recomputed(backend):
+    """The alarms' temporals only fail, so their preemption sets never change
+    an arc: the coarse pass's untimed set is the first iteration's reached
+    set, and the second iteration (its preemption sets changed) repeats the
+    first one's reachability and bounds instead of computing them again."""
+    loop = Loop(load_member("alarms", 3, 20), backend)
+    assert loop.moving == ()
+    coarse_pass(loop)
+    fix = latency_timed.least_fixpoint(loop)
+    assert fix.iterations == 2
+    assert len(loop._reachable) == 1
+    assert len(loop.bounds_cache) == len(loop.timed)
+    assert fix.reached == loop.reachable({t.name: loop.space.empty for t in loop.timed}, "test")[1]
