@@ -8,6 +8,16 @@ action acts on, ``D_max`` by value and the image of a node set under every
 arc. :class:`SymbolicRegions` is the BDD reading of
 :class:`circa_verify.semantics.definitions.RegionAlgebra`, on which the coarse
 pass evaluates the definitions of section 4 block by block.
+
+Images (:meth:`Loop.post`) do not walk the arcs one by one: the arcs of
+:func:`~circa_verify.semantics.definitions.arcs_of` out of every node at once
+are read once as guarded updates (:class:`Transfer`, a partitioned transition
+relation), made one relation of the space (on cudd one BDD over current and
+next-state variables), and applied to a node set in one and-abstract. They,
+the reachable layers and the timed bounds are kept by what of the preemption
+sets the arcs read (:meth:`Loop.moving_key`): a transition whose outcomes all
+fail changes no image, so an iteration that only changes its preemption set
+repeats the previous one's sets.
 """
 
 from __future__ import annotations

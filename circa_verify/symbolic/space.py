@@ -13,7 +13,10 @@ and complement rely on it.
 Images follow the issue's advice (no primed copy): the image of an outcome
 ``F1 := v1, ...`` is ``(exists bits(F1..)) S  and  code(F1 = v1) and ...``;
 the preimage is ``S`` with those bits substituted by the codes (a
-restriction), intersected with the valid states.
+restriction), intersected with the valid states. A *relation* (many guarded
+updates applied at once, :meth:`EncodedSpace.relation`) is here the list of
+its parts; the cudd backend makes it one BDD over next-state copies of the
+variables, which sets never mention.
 """
 
 from __future__ import annotations
