@@ -77,6 +77,9 @@ def _block_lfp(loop: Loop, blocks: list[Block], succs: list[list[Succ]],
         groups.setdefault((r, g), []).append(k)
     regions = {r: (loop.norule if r is None else loop.region[r]) for r, _ in groups}
     ghosts = sorted({g for _, g in groups}, key=lambda g: -1 if g is None else g)
+    by_ghost: dict[int | None, list[tuple[int | None, list[int]]]] = {g: [] for g in ghosts}
+    for (r, g), members in groups.items():
+        by_ghost[g].append((r, members))
 
     def meets(target: Set) -> list[int]:
         """The blocks ``target`` meets, looked up by ghost, then rule."""
@@ -85,8 +88,8 @@ def _block_lfp(loop: Loop, blocks: list[Block], succs: list[list[Succ]],
             piece = sp.intersect(target, loop.none if g is None else loop.ghost_is[g])
             if sp.is_empty(piece):
                 continue
-            for (r, g2), members in groups.items():
-                if g2 != g or sp.is_empty(sp.intersect(piece, regions[r])):
+            for r, members in by_ghost[g]:
+                if sp.is_empty(sp.intersect(piece, regions[r])):
                     continue
                 if len(members) == 1:
                     found.append(members[0])
@@ -180,13 +183,7 @@ def coarse_pass(loop: Loop) -> tuple[bool, PlanGraph | None, dict[str, int]]:
     # every node of the finest graph and is closed under every arc, so the
     # coarse graph's nodes cover every image.
     everything = {t.name: loop.pre[t.name] for t in loop.timed}
-    untimed = frontier = loop.init
-    layers = 0
-    while not sp.is_empty(frontier):
-        layers += 1
-        checkpoint(layers, "untimed reachability layers (latency engine, coarse pass)")
-        frontier = sp.difference(loop.post(frontier, everything), untimed)
-        untimed = sp.union(untimed, frontier)
+    _, untimed = loop.reachable(everything, "untimed reachability layers (latency engine, coarse pass)")
     blocks: list[Block] = []
     regions = [(i, loop.region[i]) for i in range(n)] + [(None, loop.norule)]
     for r, region in regions:

@@ -19,7 +19,7 @@ from ..language.model import Kind, Literal, Transition
 from ..results import Reason, Trace, TraceStep
 from ..semantics.definitions import arcs_of
 from .loop import GHOST, Loop, Set, SingleNodeSets
-from .timed import Fixpoint, TimedBounds
+from .timed import Fixpoint, timed_bounds
 
 __all__ = ["witness", "shortest_chain", "chain_steps"]
 
@@ -126,7 +126,8 @@ def _predecessor_sets(loop: Loop, fix: Fixpoint, node: Mapping[str, str], source
     sp = loop.space
     here = sp.state(node)
     nodes = SingleNodeSets(loop, fix.unpreempted, labelled=True)
-    for arc in arcs_of(nodes, sources, loop.nonvolitional, exclude):
+    # only the nodes an arc can lead from to ``node`` (the same arcs, read on fewer nodes)
+    for arc in arcs_of(nodes, sp.intersect(sources, loop.neighbourhood(here)), loop.nonvolitional, exclude):
         if arc.failure:
             continue
         found = nodes.preimage(arc, here)
@@ -148,7 +149,7 @@ def _lmin_at(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) 
     """``L_min(t, node)`` of the finest graph, from the weight sets, and the
     chain of enabling predecessors it comes from (the seed's DFS path)."""
     sp = loop.space
-    bounds = TimedBounds(loop, t, fix.reached, fix.unpreempted)
+    bounds = timed_bounds(loop, t, fix.reached, fix.unpreempted)
     enabled = bounds.enabled
     weight = bounds.weight
 

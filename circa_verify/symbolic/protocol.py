@@ -107,6 +107,19 @@ class StateSpace(Protocol):
         """``image(states & precondition, assignments)``."""
     def successors(self, states: StateSet, transition: Transition) -> StateSet:
         """The images of the enabled part under the non-failure outcomes."""
+    def image_onto(self, states: StateSet, guard: StateSet, features: Iterable[str], onto: StateSet) -> StateSet:
+        """The states of ``onto`` that agree with a state of ``states`` and
+        ``guard`` outside ``features``: the image of ``states & guard``
+        under an assignment of ``features``, cut to ``onto`` when ``onto``
+        lies inside that assignment (a fused and-abstract where the package
+        has one)."""
+    def relation(self, parts: Iterable[tuple[StateSet, Iterable[str], StateSet]]) -> Any:
+        """A one-step relation, the union of guarded updates ``(guard,
+        features, onto)``: an opaque handle for :meth:`relation_image`."""
+    def relation_image(self, pairs: Iterable[tuple[StateSet, Any]], within: StateSet | None = None) -> StateSet:
+        """The union, over ``(states, relation)`` pairs and the parts of each
+        relation, of ``image_onto(states, guard, features, onto)``, cut to
+        ``within`` when given."""
     def forget(self, states: StateSet, features: Iterable[str]) -> StateSet:
         """Existential projection: the named features become free."""
     def values_of(self, states: StateSet, feature: str) -> tuple[str, ...]:

@@ -13,7 +13,10 @@ and complement rely on it.
 Images follow the issue's advice (no primed copy): the image of an outcome
 ``F1 := v1, ...`` is ``(exists bits(F1..)) S  and  code(F1 = v1) and ...``;
 the preimage is ``S`` with those bits substituted by the codes (a
-restriction), intersected with the valid states.
+restriction), intersected with the valid states. A *relation* (many guarded
+updates applied at once, :meth:`EncodedSpace.relation`) is here the list of
+its parts; the cudd backend makes it one BDD over next-state copies of the
+variables, which sets never mention.
 """
 
 from __future__ import annotations
@@ -56,6 +59,7 @@ class EncodedSpace:
         self._image_cache: dict[tuple[tuple[str, str], ...], tuple[Any, Any, Any]] = {}
         self._point_cache: dict[tuple[str, str], Any] = {}
         self._guard_cache: dict[tuple[tuple[str, tuple[str, ...]], ...], Any] = {}
+        self._quantify_cache: dict[tuple[str, ...], Any] = {}
 
     # -- what a backend provides --------------------------------------------
     # (``_true``/``_false`` are attributes set by ``_init_bdd``)
@@ -258,6 +262,42 @@ class EncodedSpace:
             return states
         quantified, cube, _ = self._transfer(assignments)
         return self._and(self._exist(quantified, states), cube)
+
+    def image_onto(self, states: StateSet, guard: StateSet, features: Iterable[str], onto: StateSet) -> StateSet:
+        """The states of ``onto`` that agree with a state of ``states`` and
+        ``guard`` on every feature outside ``features``: one fused
+        and-abstract and one conjunction. With ``onto`` inside
+        ``assignment(a)`` (``a`` assigning exactly ``features``), it is
+        ``intersect(image(intersect(states, guard), a), onto)``."""
+        key = tuple(sorted(set(features)))
+        quantified = self._quantify_cache.get(key)
+        if quantified is None:
+            bits: list[int] = []
+            for name in key:
+                self.encoding.values(name)
+                bits.extend(self.encoding.bits[name])
+            quantified = self._quantify_cache[key] = self._prepare_vars(sorted(bits))
+        return self._and(self._and_exist(quantified, states, guard), onto)
+
+    def relation(self, parts: Iterable[tuple[StateSet, Iterable[str], StateSet]]) -> Any:
+        """A one-step relation: the union of guarded updates ``(guard,
+        features, onto)``, as :meth:`relation_image` reads it. Here the
+        parts themselves; a backend with next-state variables
+        (:mod:`.cudd_backend`) makes one BDD of them (a monolithic
+        transition relation), built once and applied in one and-abstract."""
+        return tuple((guard, tuple(features), onto) for guard, features, onto in parts)
+
+    def relation_image(self, pairs: Iterable[tuple[StateSet, Any]], within: StateSet | None = None) -> StateSet:
+        """The union, over ``(states, relation)`` pairs, of
+        ``image_onto(states, guard, features, onto)`` for every part of the
+        relation (:meth:`relation`), cut to ``within`` when given."""
+        result = self._false
+        for states, relation in pairs:
+            for guard, features, onto in relation:
+                if within is not None:
+                    onto = self._and(onto, within)
+                result = self._or(result, self.image_onto(states, guard, features, onto))
+        return result
 
     def preimage(self, states: StateSet, assignments: Mapping[str, str]) -> StateSet:
         if not assignments:
