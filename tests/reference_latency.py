@@ -81,20 +81,28 @@ def reference_verdict(plan: Plan) -> tuple[bool, str]:
             return {src for (src, label, nv, dst) in arcs
                     if dst == node and nv != t.name and world.enabled(t, src[0])}
 
+        on_path = set()
+
         @lru_cache(maxsize=None)
         def search(tname, node, cost):
             """min over backward paths from ``node`` of dmin(t) - cost - (path
-            cost), stopping with 0 once the path cost reaches dmin(t)."""
+            cost), stopping with 0 once the path cost reaches dmin(t). A
+            cycle of cost 0 (times of 0 s) never reaches it: the search
+            meets the same (node, cost) again and, like any cycle, counts
+            as reaching dmin(t) (0: the weight of a cycle is infinite,
+            circa_verify.semantics.definitions.latency_weights)."""
             t = plan.domain.transition(tname)
-            if cost is INF or cost >= t.dmin:
+            if cost is INF or cost >= t.dmin or (tname, node, cost) in on_path:
                 return Fraction(0)
             preds = ep(t, node)
             if not preds:
                 return t.dmin - cost
             results = []
+            on_path.add((tname, node, cost))
             for p in sorted(preds, key=repr):
                 d = D_max(p)
                 results.append(search(tname, p, INF if d is INF else cost + d))
+            on_path.discard((tname, node, cost))
             return min(results)
 
         def L_min(t, node):

@@ -56,6 +56,27 @@ def test_engine_equals_reference(plan):
         replay(graph, verdict.trace)
 
 
+ZERO_TIMES = [Fraction(0), Fraction(1), Fraction(2), Fraction(3)]
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_plans.plans(times=ZERO_TIMES, wcets=ZERO_TIMES[:2], need_temporal=True))
+def test_zero_second_times_equal_the_reference(plan):
+    """Times of 0 s (an instant action, so nodes of dwell 0): a node of
+    dwell 0 weighs what its heaviest enabling predecessor weighs, so the
+    threshold sets close over such nodes (they once raised an internal
+    error); the verdict is the reference's, enumerated or symbolic."""
+    expected, why = reference_verdict(plan)
+    verdict = verify_latency(plan, backend=BACKENDS[0])
+    assert verdict.verified is expected, why
+    saved = latency.MAX_THRESHOLDS
+    latency.MAX_THRESHOLDS = 0
+    try:
+        assert verify_latency(plan, coarse=False).verified is expected, ("enumerated bounds", why)
+    finally:
+        latency.MAX_THRESHOLDS = saved
+
+
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(plans())
 def test_every_proof_is_a_valid_certificate(tmp_path_factory, plan):

@@ -81,6 +81,18 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
     classes = [(d, sp.intersect(part, enabled)) for d, part in loop.dwell_classes]
     classes = [(d, part) for d, part in classes if not sp.is_empty(part)]
     infinite = sp.intersect(enabled, loop.infinite)
+    weightless = loop.union_of(part for d, part in classes if d == 0)
+    if not sp.is_empty(weightless):
+        # a cycle of enabling predecessors makes W infinite (latency_weights); one of
+        # dwell 0 never climbs the thresholds: the nodes of dwell 0 with enabling
+        # predecessors of dwell 0 without end (on or after such a cycle) weigh infinite
+        chained = weightless
+        while True:
+            fewer = sp.intersect(weightless, loop.post(chained, unpreempted, exclude=t, within=enabled))
+            if sp.equal(fewer, chained):
+                break
+            chained = fewer
+        infinite = sp.union(infinite, chained)
     sums = _sums_below([d for d, _ in classes], t.dmin)
     thresholds = (sums or []) + [t.dmin]
     ge: dict[Fraction, Set] = {}
@@ -97,15 +109,28 @@ def _weight_sets(loop: Loop, t: Transition, reached: Set, unpreempted: Mapping[s
 
     for s in thresholds:
         result = infinite
+        zero_dwell = None   # nodes of dwell 0: they weigh what their heaviest enabling predecessor weighs
         for d, part in classes:
             needed = weight_needed(d, s)
             if needed is None:
                 result = sp.union(result, part)
                 continue
+            if needed == s:
+                zero_dwell = part if zero_dwell is None else sp.union(zero_dwell, part)
+                continue
             level = ceil(needed)
             if level is None or level >= s:
                 raise RuntimeError(f"threshold {needed} has no smaller sum (internal error)")
             result = sp.union(result, sp.intersect(part, post_of(level)))
+        if zero_dwell is not None:
+            # W(t, n) >= s at a node of dwell 0 iff some enabling predecessor's is:
+            # the least set closed under that, grown from the other nodes of Ge_s
+            while True:
+                grown = sp.union(result, sp.intersect(zero_dwell, loop.post(result, unpreempted, exclude=t,
+                                                                              within=enabled)))
+                if sp.equal(grown, result):
+                    break
+                result = grown
         ge[s] = result
     return thresholds, ge, posts, enabled
 
