@@ -253,7 +253,6 @@ class ZoneSearch:
         out = []
         classes = self._target_class
         signatures = self._signature_of
-        intern = self.signatures.intern
         allowed = self.allowed
         for index, (target, guard, resets, copy) in enumerate(self.loop.canonical_moves(location[0], location[1])):
             if allowed is not None and target[0] is not None and target[0] not in allowed:
@@ -262,17 +261,22 @@ class ZoneSearch:
             number = classes.get(target)
             if number is None:
                 number = classes[target] = self._class_number(target)
-            key = (guard, copy, resets, number)
-            signature = signatures.get(key)
+            signature = signatures.get((guard, copy, resets, number))
             if signature is None:
-                invariant, inactive, kind = self._classes[number]
-                if kind == _TO_FAILURE:
-                    signature = intern(guard, False, (), (), (), kind)
-                else:
-                    signature = intern(guard, copy, resets, invariant, inactive, kind)
-                signatures[key] = signature
+                signature = self._signature(guard, copy, resets, number)
             out.append((index, target, signature))
         return out
+
+    def _signature(self, guard: tuple, copy: bool, resets: tuple, number: int) -> int:
+        """The signature of an edge with ``guard``, ``copy`` and ``resets``
+        into a target of class ``number`` (remembered under that key)."""
+        invariant, inactive, kind = self._classes[number]
+        if kind == _TO_FAILURE:
+            signature = self.signatures.intern(guard, False, (), (), (), kind)
+        else:
+            signature = self.signatures.intern(guard, copy, resets, invariant, inactive, kind)
+        self._signature_of[(guard, copy, resets, number)] = signature
+        return signature
 
     def _class_number(self, target: Location) -> int:
         found = self._class(target)
@@ -372,30 +376,16 @@ class ZoneSearch:
                 result[rows] = self._intern_stack(d[rows])
         return dict(zip(keys, result.tolist()))
 
-    def initial_zone(self, location: Location) -> int | None:
-        """The number of the initial zone of ``location`` (clocks 0, time
-        let pass within the invariant, abstracted), or None if empty; a
-        violation's zone is not abstracted."""
-        loop = self.loop
-        d = np.full((1, self.size, self.size), dbm.LE_ZERO, dtype=self.dtype)
-        invariant, inactive, kind = self._class(location)
-        clocks = np.array([[c for c, _ in invariant] or [-1]], dtype=np.int64)
-        codes = np.array([[dbm.bound(t) for _, t in invariant] or [0]], dtype=np.int64)
-        alive = np.ones(1, dtype=bool)
-        self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
-        if not alive[0]:
-            return None
-        dbm.up_all(d)
-        self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
-        if not loop.is_violation(location):
-            mask = np.zeros((1, self.size), dtype=bool)
-            mask[0, list(inactive)] = True
-            dbm.free_all(d, mask)
-            alive &= dbm.extrapolate_lu_all(d, self.lower, self.upper)
-            self._constrain_slots(d, alive, clocks, codes, lower_bound=False)
-            if not alive[0]:
-                return None
-        return self.intern(d[0])
+    def initial_zone(self, location: Location) -> int:
+        """The number of the initial zone of ``location`` (all clocks 0, then
+        what every successor gets: the invariant, time let pass within it,
+        the abstraction), :data:`_EMPTY`, or :data:`_VIOLATION` when
+        ``location`` is a violation: the successor of the all-zero zone
+        along an edge without guard or reset."""
+        zero = self.intern(np.full((self.size, self.size), dbm.LE_ZERO, dtype=self.dtype))
+        signature = self._signature((), False, (), self._class_number(location))
+        key = zero << 32 | signature
+        return self.successors([key])[key]
 
     # -- the search -------------------------------------------------------------------
     def explore(self, *, retire: bool = True, is_goal: Callable[[Location], bool] | None = None,
@@ -449,17 +439,16 @@ class ZoneSearch:
 
         for location in self.initial_locations():
             zone = self.initial_zone(location)
-            if zone is None:
+            if zone == _EMPTY:
                 continue
-            if is_goal is None and loop.is_violation(location):
-                out.violation, out.violation_start = [], location
-                return out
-            if is_goal is not None:
-                if loop.is_violation(location):
-                    continue
-                if is_goal(location):
+            if zone == _VIOLATION:
+                if is_goal is None:
                     out.violation, out.violation_start = [], location
                     return out
+                continue
+            if is_goal is not None and is_goal(location):
+                out.violation, out.violation_start = [], location
+                return out
             add(location, zone, -1, -1)
 
         next_report = every
