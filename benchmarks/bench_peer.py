@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 from alarms_tchecker import alarms_tchecker_model  # noqa: E402
+from bench_export import run_tck  # noqa: E402
 
 from circa_verify.exporters.tchecker import export_tchecker  # noqa: E402
 from circa_verify.language.families import alarms_min_whole_deadline, load_member  # noqa: E402
@@ -51,7 +52,9 @@ print(json.dumps(stats))
 
 def zone_engine(n: int, deadline: int, timeout: float) -> dict:
     try:
-        run = subprocess.run([sys.executable, "-c", _ZONE_RUN, str(n), str(deadline)], capture_output=True,
+        # through a shell that does not exec it, as run_tck does: a peak memory survives exec
+        run = subprocess.run(["/bin/sh", "-c", '"$0" "$@"; status=$?; exit $status', sys.executable, "-c",
+                              _ZONE_RUN, str(n), str(deadline)], capture_output=True,
                              text=True, timeout=timeout, cwd=ROOT)
     except subprocess.TimeoutExpired:
         return {"timeout": timeout}
@@ -61,21 +64,18 @@ def zone_engine(n: int, deadline: int, timeout: float) -> dict:
 
 
 def tck_reach(tck: Path, text: str, timeout: float) -> dict[str, str]:
+    """:func:`bench_export.run_tck` on ``text`` written to a file."""
     with tempfile.NamedTemporaryFile("w", suffix=".tck", delete=False) as handle:
         handle.write(text)
     try:
-        run = subprocess.run([str(tck), "-a", "covreach", "-l", "failure", handle.name],
-                             capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return {"timeout": str(timeout)}
+        return run_tck(tck, Path(handle.name), timeout)
     finally:
         Path(handle.name).unlink()
-    return dict(line.split(None, 1) for line in run.stdout.splitlines() if " " in line)
 
 
 def _tck_cells(stats: dict[str, str]) -> tuple[str, str, str, str, float | None]:
-    if "timeout" in stats:
-        return "", "", f"> {float(stats['timeout']):g}", "", None
+    if "RUNNING_TIME_SECONDS" not in stats:  # timed out: run_tck says "> T s"
+        return "", "", stats.get("REACHABLE", "?"), "", None
     answer = {"true": "failure reachable", "false": "safe"}.get(stats.get("REACHABLE", ""), "?")
     seconds = float(stats["RUNNING_TIME_SECONDS"])
     return (answer, f"{int(stats['STORED_STATES']):,}", f"{seconds:.2f}",
