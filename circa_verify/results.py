@@ -23,7 +23,8 @@ from typing import Any
 
 from .language.times import exact_text
 
-__all__ = ["TraceStep", "Reason", "Trace", "GoalReport", "Verdict", "REASON_KINDS", "ROUTES", "json_ready"]
+__all__ = ["TraceStep", "Reason", "Trace", "GoalReport", "Slack", "Verdict", "Margin", "MarginReport",
+           "REASON_KINDS", "ROUTES", "MARGIN_KINDS", "MARGIN_METHODS", "json_ready"]
 
 #: Why a run is a failure.
 REASON_KINDS = (
@@ -66,6 +67,8 @@ class TraceStep:
     rule: int | None = None
     node: str | None = None
     note: str = ""
+    dwell: Fraction | None = None
+    dwell_source: str = ""
 
 
 @dataclass(frozen=True)
@@ -129,6 +132,28 @@ class GoalReport:
     initial_rule: int | None = None
 
 
+@dataclass(frozen=True)
+class Slack:
+    """The tightest preemption of a verified plan (issue 14, item 2).
+
+    Latency engine: the smallest ``L_min(t, S) - D_max(S)`` over the reached
+    nodes ``S`` of the plan graph where a nonvolitional ``t`` to failure is
+    enabled and preempted (SEMANTICS.md section 4), with that ``t`` and
+    ``S`` (``node``: the node described as ``feature=value, ...``).
+    Zone engine: the smallest ``dmin(t) - sup x_t`` over the reachable
+    symbolic states where such a ``t`` is enabled (how near its clock comes
+    to letting it fire; section 3). ``value`` is exact seconds; ``engine``
+    says which reading it is.
+    """
+
+    engine: str
+    value: Fraction
+    transition: str
+    node: str
+    lmin: Fraction | None = None
+    dmax: Fraction | None = None
+
+
 @dataclass
 class Verdict:
     """An engine's answer for one plan.
@@ -162,6 +187,7 @@ class Verdict:
     synthesis: Any = field(default=None, repr=False, compare=False)
     certificate: dict[str, Any] | None = field(default=None, repr=False, compare=False)
     route: str | None = None
+    slack: Slack | None = None
 
     @property
     def proof_engine(self) -> str:
@@ -170,6 +196,46 @@ class Verdict:
         if self.route is None:
             return self.engine
         return ROUTES[self.route]
+
+
+#: The timing parameters ``circa-verify margin`` moves (issue 14, item 1).
+MARGIN_KINDS = ("min-delay", "max-delay", "wcet", "test-time", "response")
+
+#: How a critical value was found: from the latency bounds' linear
+#: inequalities, or by a search over exact rationals that re-verifies.
+MARGIN_METHODS = ("structure", "search")
+
+
+@dataclass(frozen=True)
+class Margin:
+    """One parameter's critical value (issue 14, item 1).
+
+    ``kind`` is one of :data:`MARGIN_KINDS`; ``name`` the transition or
+    action (None for ``test-time``); ``value`` the parameter's value in the
+    plan; ``critical`` the nearest value, moving the parameter the way that
+    hurts a verified plan (a delay down, a time or bound up) or helps a
+    failing one, at which the verdict changes (None: it never does);
+    ``critical_verdict`` the verdict *at* ``critical`` (``verified`` or
+    ``violation``); ``method`` one of :data:`MARGIN_METHODS`.
+    """
+
+    kind: str
+    name: str | None
+    value: Fraction
+    critical: Fraction | None
+    critical_verdict: str | None
+    method: str
+    note: str = ""
+
+
+@dataclass
+class MarginReport:
+    """``circa-verify margin`` for one plan: its verdict and the margins."""
+
+    plan: str
+    engine: str
+    verdict: str
+    margins: list[Margin] = field(default_factory=list)
 
 
 def json_ready(value: Any) -> Any:
