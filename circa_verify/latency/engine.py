@@ -32,6 +32,7 @@ from .coarse import coarse_pass
 from .evidence import arc_count, finest_evidence
 from .goals import latency_goals
 from .loop import GHOST, Loop
+from .slack import latency_slack
 from .timed import least_fixpoint
 from .witness import witness
 
@@ -39,7 +40,7 @@ __all__ = ["verify_latency", "GHOST"]
 
 
 def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False, coarse: bool = True,
-                   goals: bool = True) -> Verdict:
+                   goals: bool = True, slack: bool = True) -> Verdict:
     """Verify ``plan`` under the latency-bound semantics (SEMANTICS.md s. 4).
 
     Returns a :class:`~circa_verify.results.Verdict` with ``engine="latency"``:
@@ -59,6 +60,11 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
     the step to the finest partition), ``iterations`` (alternations of
     reachability and preemption), ``thresholds`` (most ``W`` threshold sets
     for one transition), ``layers``, ``bdd_nodes``, ``seconds``, ``backend``.
+
+    A verified plan carries ``slack`` (:func:`~circa_verify.latency.slack.latency_slack`:
+    the tightest preemption of the finest graph; ``slack=False`` skips it).
+    When the coarse pass proved the plan, the finest fixpoint is computed
+    for it (``slack_seconds`` in ``stats``: the time that took).
     """
     started = time.perf_counter()
     loop = Loop(plan, backend)
@@ -73,6 +79,10 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
                          reachable_states=None, iterations=None, seconds=time.perf_counter() - started)
             verdict = Verdict("latency", True, None, stats, graph if evidence else None)
             verdict.goals = latency_goals(loop) if goals else None
+            if slack:
+                slack_started = time.perf_counter()
+                verdict.slack = latency_slack(loop, least_fixpoint(loop))
+                stats["slack_seconds"] = time.perf_counter() - slack_started
             return verdict
     fix = least_fixpoint(loop)
     sp = loop.space
@@ -90,8 +100,13 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
     if sp.is_empty(bad):
         stats["arcs"] = arc_count(loop, fix)
         graph = finest_evidence(loop, fix) if evidence else None
+        verdict = Verdict("latency", True, None, stats, graph, latency_goals(loop, fix) if goals else None)
+        if slack:
+            slack_started = time.perf_counter()
+            verdict.slack = latency_slack(loop, fix)
+            stats["slack_seconds"] = time.perf_counter() - slack_started
         stats["seconds"] = time.perf_counter() - started
-        return Verdict("latency", True, None, stats, graph, latency_goals(loop, fix) if goals else None)
+        return verdict
     trace = witness(loop, fix)
     stats["arcs"] = arc_count(loop, fix)
     stats["seconds"] = time.perf_counter() - started
