@@ -51,6 +51,7 @@ from . import dbm
 from .evidence import zone_evidence
 from .goals import zone_goals
 from .replay import replay_run
+from .slack import zone_slack
 from .trace import build_trace
 
 __all__ = ["verify_zone", "ZoneSearch", "SearchResult"]
@@ -596,7 +597,8 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: boo
     reachable symbolic states as an inductive invariant (JSON-ready).
     ``progress(explored, waiting)`` is called now and then on long searches.
     ``goals``: a verified plan of a domain with GOALS gets its
-    :class:`~circa_verify.results.GoalReport` (:mod:`.goals`).
+    :class:`~circa_verify.results.GoalReport` (:mod:`.goals`). A verified
+    plan carries ``slack`` (:func:`.slack.zone_slack`).
     """
     started = time.perf_counter()
     loop = build_closed_loop(plan)
@@ -621,6 +623,7 @@ def verify_zone(plan: Plan, *, evidence: bool = False, progress=None, goals: boo
     # how much the locations share their zones
     stats["distinct zones"] = result.distinct_zones
     verdict = Verdict(engine="zone", verified=True, stats=stats)
+    verdict.slack = zone_slack(search, result.stored)
     if evidence:
         verdict.evidence = zone_evidence(loop, {location: [search.zone(k) for k in zones]
                                                 for location, zones in result.stored.items()})

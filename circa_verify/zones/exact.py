@@ -112,7 +112,8 @@ def verify_exact(plan: Plan, *, backend: str = "auto", evidence: bool = False, p
     ``latency-proof``, ``zone-restricted`` or ``zone``. A violation always
     carries the zone engine's exact timed counterexample; a verified plan's
     evidence is the latency plan graph (route ``latency-proof``) or the zone
-    invariant (route ``zone``)."""
+    invariant (route ``zone``); its ``slack`` is that of the route's engine
+    (``Slack.engine`` says which)."""
     started = time.perf_counter()
     latency = verify_latency(plan, backend=backend, evidence=evidence, goals=goals)
     latency_seconds = round(time.perf_counter() - started, 6)
@@ -120,7 +121,8 @@ def verify_exact(plan: Plan, *, backend: str = "auto", evidence: bool = False, p
         stats = dict(latency.stats)
         stats.update(route="latency-proof", **{"latency seconds": latency_seconds})
         stats["seconds"] = round(time.perf_counter() - started, 6)
-        return Verdict("exact", True, None, stats, latency.evidence, latency.goals, route="latency-proof")
+        return Verdict("exact", True, None, stats, latency.evidence, latency.goals, route="latency-proof",
+                       slack=latency.slack)
     if latency.trace is None:
         raise RuntimeError("a latency violation without its counterexample (internal error)")
     loop = build_closed_loop(plan)
@@ -134,4 +136,5 @@ def verify_exact(plan: Plan, *, backend: str = "auto", evidence: bool = False, p
     stats = dict(zone.stats)
     stats.update(route="zone", **{"latency seconds": latency_seconds}, **restricted)
     stats["seconds"] = round(time.perf_counter() - started, 6)
-    return Verdict("exact", zone.verified, zone.trace, stats, zone.evidence, zone.goals, route="zone")
+    return Verdict("exact", zone.verified, zone.trace, stats, zone.evidence, zone.goals, route="zone",
+                   slack=zone.slack)
