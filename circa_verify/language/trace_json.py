@@ -47,7 +47,9 @@ def _reason_data(reason: Reason) -> dict[str, Any]:
 
 
 def step_data(number: int, step: TraceStep) -> dict[str, Any]:
-    return {
+    """One step as JSON-ready data; ``dwell``/``dwell_source`` only on the
+    steps that carry them (``dwell`` ``null``: infinite)."""
+    data = {
         "step": number,
         "transition": step.transition,
         "kind": step.kind,
@@ -61,6 +63,11 @@ def step_data(number: int, step: TraceStep) -> dict[str, Any]:
         "rule": step.rule,
         "note": step.note or None,
     }
+    if step.dwell is not None or step.dwell_source:
+        # a latency counterexample's step out of a node its L_min charges (issue 14, item 3)
+        data["dwell"] = exact_text(step.dwell)
+        data["dwell_source"] = step.dwell_source
+    return data
 
 
 def trace_to_data(trace: Trace) -> dict[str, Any]:
@@ -103,6 +110,8 @@ def trace_from_data(data: Any, source: str = "the replay file") -> Trace:
             ghost=item.get("ghost") if isinstance(item.get("ghost"), str) else None,
             rule=item.get("rule") if isinstance(item.get("rule"), int) else None,
             note=str(item.get("note", "") or ""),
+            dwell=_time(item.get("dwell"), where, "dwell"),
+            dwell_source=str(item.get("dwell_source", "") or ""),
         ))
     reason_data = body.get("reason") if isinstance(body.get("reason"), Mapping) else {}
     kind = str(reason_data.get("kind", "failure-outcome"))

@@ -209,6 +209,20 @@ class TimedBounds:
         return max((level for level in self.levels if self.loop.space.subset(single, self.ge[level])),
                    default=Fraction(0))
 
+    def at_least(self, weight: Fraction) -> Set:
+        """The enabled nodes with ``W(t, n) >= weight`` (``0 < weight <=
+        dmin(t)``): a threshold set (``W`` is a sum of dwell values, so
+        ``weight`` rounds up to the next threshold), or the enumerated
+        nodes' weights read."""
+        sp = self.loop.space
+        if self.explicit:
+            return self.loop.union_of(sp.state(node) for key, node in self._nodes.items()
+                                      if self._weights[key] is None or self._weights[key] >= weight)
+        k = bisect.bisect_left(self.levels, weight)
+        if k == len(self.levels):
+            return sp.empty
+        return self.ge[self.levels[k]]
+
     def lmin(self, node: Mapping[str, str]) -> Fraction:
         """``L_min(t, node)``."""
         if self.explicit:

@@ -11,6 +11,7 @@ outcome.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Iterator, Mapping, Sequence
 
@@ -21,7 +22,7 @@ from ..semantics.definitions import arcs_of
 from .loop import GHOST, Loop, Set, SingleNodeSets
 from .timed import Fixpoint, timed_bounds
 
-__all__ = ["witness", "shortest_chain", "chain_steps"]
+__all__ = ["witness", "shortest_chain", "chain_steps", "charged_chain", "ChargedChain"]
 
 
 def _false_literal(pre: Sequence[Literal], values: Mapping[str, str]) -> Literal | None:
@@ -32,17 +33,50 @@ def _false_literal(pre: Sequence[Literal], values: Mapping[str, str]) -> Literal
 
 
 def witness(loop: Loop, fix: Fixpoint) -> Trace:
-    """A shortest counterexample, from the BFS layers backwards."""
+    """The counterexample, from the BFS layers backwards: a shortest path
+    to a violation; for a missed preemption of a timed ``t``, the path
+    that runs along the chain of enabling predecessors its ``L_min``
+    charges (:func:`charged_chain`): a shortest path to the earliest link
+    (where ``t`` became enabled), then each link in turn, each step out of
+    a link carrying its ``D_max`` as ``dwell``, then the failure."""
     chain = shortest_chain(loop, fix, loop.bad(fix.reached, fix.unpreempted))
     if chain is None:
         raise RuntimeError("no witness node (internal error)")
-    first, steps = chain_steps(loop, chain)
-    reason, final = _reason(loop, fix, chain[-1][0])
+    target = chain[-1][0]
+    reason, final, charged = _reason(loop, fix, target)
+    if charged is not None and charged.links:
+        earliest = charged.links[-1][0]
+        prefix = shortest_chain(loop, fix, loop.space.state(earliest))
+        if prefix is None:
+            raise RuntimeError("the chain's earliest node is not reached (internal error)")
+        first, steps = chain_steps(loop, prefix)
+        steps.extend(_link_steps(loop, charged, target))
+        since = len(steps) - len(charged.links)
+        total = sum((d for d in charged.dwells + [reason.left] if d is not None), Fraction(0))
+        infinite = any(d is None for d in charged.dwells + [reason.left])
+        where = "from the initial state" if since == 0 else f"since step {since}"
+        enough = "inf" if infinite else format_time(total)
+        final = replace(final, note=f"{charged.threat.name} has been enabled {where}: the dwells since add up to "
+                                    f"{enough}, not less than its MIN-DELAY {format_time(charged.threat.dmin)}")
+    else:
+        first, steps = chain_steps(loop, chain)
     if final is not None:
         steps.append(final)
     state0 = loop.world.encode(dict(first))
     return Trace(engine="latency", initial=first, steps=tuple(steps), reason=reason,
                  initial_rule=loop.world.rule_of(state0))
+
+
+def _link_steps(loop: Loop, chain: ChargedChain, target: Mapping[str, str]) -> list[TraceStep]:
+    """The steps along ``chain`` from its earliest link to ``target``,
+    each with the dwell of the link it leaves."""
+    steps = []
+    nodes = [link[0] for link in chain.links]
+    for k in range(len(chain.links) - 1, -1, -1):
+        node, d, source, (name, kind, why) = chain.links[k]
+        after = target if k == 0 else nodes[k - 1]
+        steps.append(replace(_step(loop, node, after, name, kind, why), dwell=d, dwell_source=source))
+    return steps
 
 
 def shortest_chain(loop: Loop, fix: Fixpoint, region: Set
@@ -145,59 +179,121 @@ def _predecessor(loop: Loop, fix: Fixpoint, node: Mapping[str, str], layer: Set
     return None
 
 
-def _lmin_at(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) -> tuple[Fraction, str]:
-    """``L_min(t, node)`` of the finest graph, from the weight sets, and the
-    chain of enabling predecessors it comes from (the seed's DFS path)."""
+@dataclass
+class ChargedChain:
+    """The chain of enabling predecessors the ``L_min`` of a missed
+    preemption charges (SEMANTICS.md section 4): ``links[0]`` is the
+    latest, an enabling predecessor of the failing node of the heaviest
+    weight ``W(t, .)``, each next one an enabling predecessor of the one
+    before of the weight that realizes it, until the weights are used up
+    (``W = D_max``) or the dwells reach ``dmin(t)`` (``L_min`` is 0).
+    Each link is ``(node, D_max, its source, label of the arc out of it
+    towards the failing node)``. ``endless``: a cycle of enabling
+    predecessors of dwell 0 makes ``W`` infinite, shown once round."""
+
+    threat: Transition
+    lmin: Fraction
+    links: list[tuple[dict[str, str], Fraction | None, str, tuple[str, str, str]]]
+    endless: bool = False
+
+    @property
+    def dwells(self) -> list[Fraction | None]:
+        return [d for _node, d, _source, _label in self.links]
+
+
+#: the most links a chain that goes round a cycle of enabling predecessors shows
+MAX_LINKS = 5000
+
+
+def charged_chain(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) -> ChargedChain:
+    """The :class:`ChargedChain` of ``t`` at ``node``, read from the
+    latency engine's weight sets (:meth:`TimedBounds.at_least`) along arcs
+    of the fixpoint labelled other than ``t``, among the reached nodes
+    enabling ``t``: its dwells are exactly ``dmin(t) - L_min(t, node)``
+    (or reach ``dmin(t)`` when ``L_min`` is 0)."""
     sp = loop.space
     bounds = timed_bounds(loop, t, fix.reached, fix.unpreempted)
-    enabled = bounds.enabled
-    weight = bounds.weight
-
-    chain: list[tuple[dict[str, str], Fraction | None, str]] = []
+    lmin = bounds.lmin(node)
+    chain = ChargedChain(t, lmin, [])
+    needed = t.dmin - lmin if lmin > 0 else t.dmin   # the weight the next link must have
     current = dict(node)
-    seen = {tuple(sorted(current.items()))}
-    cycle = False
-    total = Fraction(0)
-    while len(chain) < 6 and total < t.dmin and not cycle:
-        best: tuple[Fraction, dict[str, str], str] | None = None
-        for found, label in _predecessor_sets(loop, fix, current, enabled, exclude=t):
-            for candidate in sp.iter_states(found):
-                w = weight(candidate)
-                if best is None or w > best[0]:
-                    best = (w, dict(candidate), label[0])
-        if best is None:
-            break
-        previous = best[1]
-        key = tuple(sorted(previous.items()))
-        cycle = key in seen
-        seen.add(key)
-        state = loop.world.encode({f.name: previous[f.name] for f in loop.domain.features})
-        ghost = None if previous[GHOST] == "none" else int(previous[GHOST])
-        d, _source = loop.dwell_of(state, ghost)
-        chain.append((previous, d, best[2]))
+    seen: set[tuple[tuple[str, str], ...]] = set()
+    while needed > 0 and len(chain.links) < MAX_LINKS:
+        heavy = sp.intersect(bounds.enabled, bounds.at_least(needed))
+        found = _heaviest_predecessor(loop, fix, t, current, heavy)
+        if found is None:
+            raise RuntimeError(f"no enabling predecessor of weight {needed} (internal error)")
+        previous, label = found
+        d, source = loop.dwell_of(loop.world.encode({f.name: previous[f.name] for f in loop.domain.features}),
+                                  None if previous[GHOST] == "none" else int(previous[GHOST]))
+        chain.links.append((previous, d, source, label))
         if d is None:
             break
-        total += d
+        key = (tuple(sorted(previous.items())), (needed,))
+        if d == 0 and key in seen:
+            chain.endless = True
+            break
+        seen.add(key)
+        needed -= d
         current = previous
-    lmin = bounds.lmin(node)
-    if not chain:
-        return lmin, f"no enabling predecessor: L_min({t.name}) = dmin = {format_time(t.dmin)}"
-    features = [f.name for f in loop.domain.features]
-    parts = []
-    for previous, d, label in chain:
-        where = ", ".join(f"{f}={previous[f]}" for f in features)
-        if previous[GHOST] != "none":
-            where += f", ghost {loop.rules[int(previous[GHOST])].action}"
-        parts.append(f"{where} (D_max {format_time(d)}, then {label})")
-    text = (f"L_min({t.name}) = {format_time(lmin)}: {format_time(t.dmin)} less the dwell of its enabling "
-            f"predecessors, latest first: " + "; ".join(parts))
-    if cycle:
-        text += " (a cycle of enabling predecessors: the path cost reaches dmin, L_min is 0)"
-    return lmin, text
+    return chain
 
 
-def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]) -> tuple[Reason, TraceStep | None]:
-    """Why the last node of the trace is a violation (and the step to FAILURE)."""
+def _heaviest_predecessor(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str], heavy: Set
+                          ) -> tuple[dict[str, str], tuple[str, str, str]] | None:
+    """A node of ``heavy`` with an arc labelled other than ``t`` to
+    ``node``, in the earliest BFS layer (a shorter run to it), and the
+    arc's label."""
+    sp = loop.space
+    options = list(_predecessor_sets(loop, fix, node, heavy, exclude=t))
+    for layer in fix.layers:
+        for found, label in options:
+            picked = sp.pick(sp.intersect(found, layer))
+            if picked is not None:
+                return picked, label
+    return None
+
+
+def _minus(dmin: Fraction, dwells: Sequence[Fraction | None]) -> str:
+    """``30 s - 11.12 s - 10.62 s``, with runs of three or more equal
+    dwells as ``k x 2 s``."""
+    text = format_time(dmin)
+    k = 0
+    while k < len(dwells):
+        run = 1
+        while k + run < len(dwells) and dwells[k + run] == dwells[k]:
+            run += 1
+        value = format_time(dwells[k]) if dwells[k] is not None else "inf"
+        if run >= 3:
+            text += f" - {run} x {value}"
+        else:
+            text += f" - {value}" * run
+        k += run
+    return text
+
+
+def _arithmetic(chain: ChargedChain) -> str:
+    """``L_min(t) = 30 s - 11.12 s - 10.62 s = 8.26 s``: the dwells of the
+    chain, latest first (or how they reach ``dmin``)."""
+    t, name = chain.threat, chain.threat.name
+    if not chain.links:
+        return f"L_min({name}) = dmin = {format_time(t.dmin)} (no enabling predecessor)"
+    if chain.endless:
+        return (f"L_min({name}) = 0 s (a cycle of enabling predecessors of dwell 0 without end, shown once "
+                f"round: the path cost reaches dmin {format_time(t.dmin)})")
+    dwells = chain.dwells
+    if chain.lmin > 0:
+        return f"L_min({name}) = {_minus(t.dmin, dwells)} = {format_time(chain.lmin)}"
+    total = "inf" if any(d is None for d in dwells) else format_time(sum(dwells, Fraction(0)))
+    return (f"L_min({name}) = max(0 s, {_minus(t.dmin, dwells)}) = 0 s (the chain's dwells, {total} in all, "
+            f"reach dmin {format_time(t.dmin)})")
+
+
+def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]
+            ) -> tuple[Reason, TraceStep | None, ChargedChain | None]:
+    """Why the last node of the trace is a violation, the step to FAILURE,
+    and for a missed preemption of a timed ``t`` the chain its ``L_min``
+    charges."""
     sp = loop.space
     features = [f.name for f in loop.domain.features]
     values = {f: node[f] for f in features}
@@ -208,7 +304,7 @@ def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]) -> tuple[Reason,
         a, b = pair
         message = (f"rules {a} ({loop.rules[a].action}) and {b} ({loop.rules[b].action}) both hold in "
                    f"{loop.world.describe(state)}")
-        return Reason("ambiguous", message, rules=(a, b)), None
+        return Reason("ambiguous", message, rules=(a, b)), None, None
     here = sp.state(node)
     failing = {arc.transition for arc in loop.arcs(here, fix.unpreempted)
                if arc.failure and not arc.via.volitional}
@@ -216,17 +312,24 @@ def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]) -> tuple[Reason,
         if t.name not in failing:
             continue
         d, source = loop.dwell_of(state, ghost)
-        lmin, story = _lmin_at(loop, fix, t, node) if t.dmin > 0 else (Fraction(0), ("an event: L_min = 0" if t.kind is Kind.EVENT else "MIN-DELAY 0: L_min = 0"))
         if d is None:
             left_text = "D_max = inf (no rule applies)"
             label = "D_max"
         else:
             left_text = f"{source} = {format_time(d)}"
             label = source
-        message = f"{left_text} is not < L_min({t.name}) = {format_time(lmin)}"
+        if t.dmin > 0:
+            chain = charged_chain(loop, fix, t, node)
+            lmin = chain.lmin
+            message = f"{_arithmetic(chain)}; {left_text} is not < {format_time(lmin)}"
+        else:
+            chain, lmin = None, Fraction(0)
+            story = "an event: L_min = 0" if t.kind is Kind.EVENT else "MIN-DELAY 0: L_min = 0"
+            message = f"{left_text} is not < L_min({t.name}) = 0 s ({story})"
+        final = replace(_step(loop, node, None, t.name, t.kind.value, ""), dwell=d,
+                        dwell_source=source if d is not None else "no rule applies")
         return (Reason("missed-preemption", message, transition=t.name, left=d, right=lmin,
-                       left_label=label, right_label=f"L_min({t.name})"),
-                _step(loop, node, None, t.name, t.kind.value, story))
+                       left_label=label, right_label=f"L_min({t.name})"), final, chain)
     acting = ghost if ghost is not None else loop.world.rule_of(state)
     if acting is not None:
         action = loop.domain.transition(loop.rules[acting].action)
@@ -239,11 +342,11 @@ def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]) -> tuple[Reason,
                        f"({literal.feature}={values[literal.feature]})")
             return (Reason("inappropriate-action", message, transition=action.name, rules=(acting,),
                            precondition=str(literal)),
-                    _step(loop, node, None, action.name, kind, "inappropriate"))
+                    _step(loop, node, None, action.name, kind, "inappropriate"), None)
         if action.leads_to_failure:
             message = f"{action.name} (rule {acting}) has the outcome failure"
             return (Reason("failure-outcome", message, transition=action.name, rules=(acting,)),
-                    _step(loop, node, None, action.name, kind, "failure-outcome"))
+                    _step(loop, node, None, action.name, kind, "failure-outcome"), None)
     raise RuntimeError("the witness node is not a violation (internal error)")
 
 
