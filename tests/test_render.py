@@ -65,7 +65,8 @@ def test_text_trace_reads_as_the_interface_asks(in_data):
     assert lines[0] == "emergency-tie.yaml: VIOLATION (latency engine)"
     assert lines[2].startswith("  0. initial: emergency=nil")
     assert "1. emergency-alert (event, delay in [0 s, inf]): emergency nil -> T" in lines[3]
-    assert "2. emergency-failure (temporal, delay in [30 s, inf]) -> FAILURE" in lines[4]
+    assert ("2. emergency-failure (temporal, delay in [30 s, inf]), after a dwell up to 30 s "
+            "(R(push-emergency-button)) -> FAILURE") in lines[4]
     assert lines[-1] == ("Why: missed preemption: R(push-emergency-button) = 30 s is not < "
                          "L_min(emergency-failure) = 30 s")
 

@@ -321,7 +321,10 @@ def _reason(loop: Loop, fix: Fixpoint, node: Mapping[str, str]
         if t.dmin > 0:
             chain = charged_chain(loop, fix, t, node)
             lmin = chain.lmin
-            message = f"{_arithmetic(chain)}; {left_text} is not < {format_time(lmin)}"
+            if chain.links:
+                message = f"{_arithmetic(chain)}; {left_text} is not < {format_time(lmin)}"
+            else:   # L_min = dmin, the MIN-DELAY the failure step shows
+                message = f"{left_text} is not < L_min({t.name}) = {format_time(lmin)}"
         else:
             chain, lmin = None, Fraction(0)
             story = "an event: L_min = 0" if t.kind is Kind.EVENT else "MIN-DELAY 0: L_min = 0"

@@ -56,10 +56,10 @@ def _step_lines(plan: Plan, number: int, step: TraceStep) -> list[str]:
     head = f"  {number}. "
     if step.delay is not None:
         head += f"after {format_time(step.delay)}: "
+    head += f"{step.transition} ({_timing_text(step)})"
     if step.dwell is not None or step.dwell_source:
         # a latency counterexample's step out of a node its L_min arithmetic charges
-        head += f"after a dwell up to {format_time(step.dwell)} ({step.dwell_source}): "
-    head += f"{step.transition} ({_timing_text(step)})"
+        head += f", after a dwell up to {format_time(step.dwell)} ({step.dwell_source})"
     if step.state is None:
         head += " -> FAILURE"
         lines = [head]
