@@ -126,6 +126,8 @@ def _build_parser() -> argparse.ArgumentParser:
     verify.add_argument("--svg", metavar="FILE", help="write the plan graph as SVG (needs Graphviz 'dot')")
     verify.add_argument("--timeline", metavar="FILE", help="write an SVG timeline of the counterexample")
     verify.add_argument("--output", "-o", metavar="FILE", help="write the report to FILE instead of standard output")
+    verify.add_argument("--min-margin", metavar="TIME",
+                        help="fail (exit 1) a verified plan whose tightest preemption slack is below TIME, e.g. 1s")
     _common(verify)
 
     lint = sub.add_parser("lint", help="parse and check domain and plan files; print a summary")
@@ -257,6 +259,7 @@ def _cmd_verify(args, out: _Output) -> int:
     for option in ("dot", "svg", "timeline"):
         if getattr(args, option) and len(args.plans) > 1:
             raise InputError(f"--{option} draws one plan: give one plan with it")
+    min_margin = _parse_cli_time(args.min_margin, "--min-margin")
     # output paths are checked when written, after the verdicts: a path that
     # cannot be written never costs the verdict (INTERFACE.md section 3)
     items = []
@@ -324,7 +327,7 @@ def _cmd_verify(args, out: _Output) -> int:
             sys.stderr.write("\n")
         items.append((plan, verdict))
         if args.format in ("text", "json"):
-            reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
+            reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet, min_margin=min_margin))
             if streaming:
                 out.result(reports.pop())
         if verdict.verified and not_written:
@@ -340,12 +343,12 @@ def _cmd_verify(args, out: _Output) -> int:
                     out.error(unwritten[-1])
             else:
                 out.info(f"certificate written to {cert_path}")
-        if not verdict.verified:
+        if not verdict.verified or verdict.below_margin(min_margin):
             worst = max(worst, EXIT_VIOLATION)
     if args.format == "sarif":
-        reports = [render_sarif(items, problems=problems)]
+        reports = [render_sarif(items, problems=problems, min_margin=min_margin)]
     elif args.format == "junit":
-        reports = [render_junit(items, problems=problems)]
+        reports = [render_junit(items, problems=problems, min_margin=min_margin)]
     elif args.format == "json" and len(args.plans) > 1:
         reports = ["[\n" + ",\n".join(r.rstrip("\n") for r in reports) + "\n]"]
     if not streaming:

@@ -189,6 +189,13 @@ class Verdict:
     route: str | None = None
     slack: Slack | None = None
 
+    def below_margin(self, min_margin: Fraction | None) -> bool:
+        """A verified plan whose tightest preemption slack is below
+        ``min_margin`` (``circa-verify --min-margin``; issue 14, item 2).
+        A plan without a slack (no preemption to measure) is never below."""
+        return (min_margin is not None and self.verified and self.slack is not None
+                and self.slack.value < min_margin)
+
     @property
     def proof_engine(self) -> str:
         """The engine whose search made this answer: ``engine``, or for

@@ -25,6 +25,7 @@ import os
 import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -33,8 +34,9 @@ from ..language.errors import InputError
 from ..language.model import Plan, SourceLocation
 from ..results import REASON_KINDS, Trace, TraceStep, Verdict
 from ..semantics.budget import ResourceLimitReached
-from ..language.times import format_time
+from ..language.times import exact_text, format_time
 from .goals import goal_heading
+from .slack import margin_failure, slack_data, slack_line
 from .text import render_verdict
 
 __all__ = ["render_sarif", "render_junit", "SARIF_SCHEMA_URI", "SARIF_RULES", "trace_text", "Problem",
@@ -106,7 +108,24 @@ GOAL_RULE: tuple[str, str, str] = (
     "Informational (seed: the planner drives the system towards the goal propositions): the plan is "
     "verified; the note says whether the goal is reachable and which goal literals no reachable state satisfies.",
 )
-_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS + ("goal",)}
+#: The SARIF rules of the tightest preemption (issue 14, item 2): a note on
+#: every verified plan that has one, an error when it is below ``--min-margin``.
+SLACK_RULES: dict[str, tuple[str, str, str]] = {
+    "slack": (
+        "PreemptionSlack",
+        "The tightest preemption of a verified plan",
+        "Informational: the smallest L_min(t, S) - D_max(S) over the plan graph (latency engine, SEMANTICS.md "
+        "section 4) or dmin(t) - sup x_t over the reachable zones (zone engine, section 3), for a transition "
+        "t to failure the controller preempts: how much slower it may become before the plan fails.",
+    ),
+    "min-margin": (
+        "MarginTooSmall",
+        "A verified plan's tightest preemption slack is below --min-margin",
+        "The plan is verified, but the controller preempts a transition to failure with less time to spare "
+        "than --min-margin asks: a change that eats the margin would make it fail.",
+    ),
+}
+_RULE_IDS = {kind: f"circa/{kind}" for kind in REASON_KINDS + PROBLEM_KINDS + ("goal",) + tuple(SLACK_RULES)}
 
 
 @dataclass(frozen=True)
@@ -255,14 +274,15 @@ def _code_flow(plan: Plan, trace: Trace, base: str) -> dict[str, Any]:
 # -- SARIF -----------------------------------------------------------------------------
 
 def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = None,
-                 problems: Sequence[Problem] = ()) -> str:
+                 problems: Sequence[Problem] = (), min_margin: Fraction | None = None) -> str:
     """One SARIF 2.1.0 log with one run: the tool, its rules (one per reason
     kind, and one per kind of :class:`Problem`), one result per violation and
-    one per problem. Paths are relative to ``base`` (default: the current
-    directory, the repository root in CI)."""
+    one per problem; a verified plan's tightest preemption is a ``note``
+    (an ``error`` when below ``min_margin``). Paths are relative to ``base``
+    (default: the current directory, the repository root in CI)."""
     root = os.path.abspath(base or os.getcwd())
-    kinds = list(REASON_KINDS + PROBLEM_KINDS) + ["goal"]
-    descriptions = {**SARIF_RULES, **PROBLEM_RULES, "goal": GOAL_RULE}
+    kinds = list(REASON_KINDS + PROBLEM_KINDS) + ["goal"] + list(SLACK_RULES)
+    descriptions = {**SARIF_RULES, **PROBLEM_RULES, "goal": GOAL_RULE, **SLACK_RULES}
     rules = []
     for kind in kinds:
         name, short, full = descriptions[kind]
@@ -271,7 +291,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             "name": name,
             "shortDescription": {"text": short},
             "fullDescription": {"text": full},
-            "defaultConfiguration": {"level": "note" if kind == "goal" else "error"},
+            "defaultConfiguration": {"level": "note" if kind in ("goal", "slack") else "error"},
             "properties": {"tags": ["real-time", "verification", "circa"]},
         })
     results = []
@@ -290,6 +310,9 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
         if verdict.verified:
             if verdict.goals is not None:
                 results.append(_goal_result(plan, verdict, kinds.index("goal"), root))
+            if verdict.slack is not None:
+                kind = "min-margin" if verdict.below_margin(min_margin) else "slack"
+                results.append(_slack_result(plan, verdict, kind, kinds.index(kind), root, min_margin))
             continue
         trace = verdict.trace
         kind = trace.reason.kind if trace is not None else "failure-outcome"
@@ -374,6 +397,26 @@ def _goal_result(plan: Plan, verdict: Verdict, index: int, root: str) -> dict[st
     }
 
 
+def _slack_result(plan: Plan, verdict: Verdict, kind: str, index: int, root: str,
+                  min_margin: Fraction | None) -> dict[str, Any]:
+    """A verified plan's tightest preemption, at the domain line of its
+    transition: a ``note``, or an ``error`` below ``min_margin``."""
+    slack = verdict.slack
+    span = plan.domain.transition(slack.transition).span
+    text = slack_line(plan, verdict)
+    if kind == "min-margin":
+        text = f"{margin_failure(verdict, min_margin)}\n\n{text}"
+    return {
+        "ruleId": _RULE_IDS[kind],
+        "ruleIndex": index,
+        "level": "error" if kind == "min-margin" else "note",
+        "message": {"text": f"{plan.path}: {text}"},
+        "locations": [{"physicalLocation": _physical(span, plan.domain.path, root)}],
+        "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), "slack": slack_data(slack),
+                       **_route(verdict)},
+    }
+
+
 def _route(verdict: Verdict) -> dict[str, str]:
     """The route of engine ``exact`` that answered, as a property (none for the other engines)."""
     return {} if verdict.route is None else {"route": verdict.route}
@@ -396,13 +439,15 @@ def _xml_text(text: str) -> str:
 
 
 def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-verify",
-                 problems: Sequence[Problem] = ()) -> str:
+                 problems: Sequence[Problem] = (), min_margin: Fraction | None = None) -> str:
     """One ``<testsuites>`` holding one ``<testsuite>`` with one
     ``<testcase>`` per plan; a violation is a ``<failure>`` whose ``message``
     is the reason and whose text is the trace; a plan that could not be read
     is an ``<error>``, a plan for which no controller was found a
-    ``<failure>``."""
-    failures = sum(1 for _, verdict in items if not verdict.verified)
+    ``<failure>``. A verified plan's tightest preemption is a ``<property>``
+    (``slack``, ``slack-transition``, ``slack-node``); below ``min_margin``
+    the plan is a ``<failure>`` of type ``min-margin``."""
+    failures = sum(1 for _, verdict in items if not verdict.verified or verdict.below_margin(min_margin))
     failures += sum(1 for p in problems if p.kind == "no-plan")
     errors = sum(1 for p in problems if p.kind in ("input-error", "resource-limit"))
     tests = len(items) + len(problems)
@@ -430,8 +475,18 @@ def render_junit(items: Sequence[tuple[Plan, Verdict]], *, suite: str = "circa-v
         else:
             if verdict.goals is not None:
                 goal = properties_of_case if properties_of_case is not None else ET.SubElement(case, "properties")
+                properties_of_case = goal
                 ET.SubElement(goal, "property", name="goal-reachable", value=str(verdict.goals.reachable).lower())
                 ET.SubElement(goal, "property", name="goal-unmet", value=_xml_text(" ".join(verdict.goals.unmet)))
+            if verdict.slack is not None:
+                held = properties_of_case if properties_of_case is not None else ET.SubElement(case, "properties")
+                ET.SubElement(held, "property", name="slack", value=exact_text(verdict.slack.value))
+                ET.SubElement(held, "property", name="slack-transition", value=verdict.slack.transition)
+                ET.SubElement(held, "property", name="slack-node", value=_xml_text(verdict.slack.node))
+            if verdict.below_margin(min_margin):
+                message = margin_failure(verdict, min_margin)
+                failure = ET.SubElement(case, "failure", message=_xml_text(message), type="min-margin")
+                failure.text = _xml_text(text) + "\n"
             out = ET.SubElement(case, "system-out")
             out.text = _xml_text(text) + "\n"
     for problem in problems:

@@ -23,6 +23,7 @@ from ..results import Trace, TraceStep, Verdict, json_ready
 from ..language.times import format_time
 from ..language.trace_json import trace_to_data
 from .goals import goal_data, goal_summary
+from .slack import margin_data, margin_failure, slack_data, slack_line
 
 __all__ = ["render_verdict", "render_trace", "run_lines", "verdict_to_data", "FORMATS"]
 
@@ -185,16 +186,22 @@ def _engine_text(verdict: Verdict) -> str:
     return f"{verdict.engine} engine, {ROUTE_TEXT[verdict.route]}"
 
 
-def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
+def _render_text(plan: Plan, verdict: Verdict, quiet: bool, min_margin: Fraction | None = None) -> str:
     engine = _engine_text(verdict)
     if verdict.verified:
+        below = verdict.below_margin(min_margin)
         line = f"{plan.path}: verified ({engine}): FAILURE is unreachable and no reachable state is ambiguous"
         if quiet:
+            if below:
+                return f"{plan.path}: MARGIN ({verdict.engine} engine): {margin_failure(verdict, min_margin)}"
             return f"{plan.path}: verified ({engine})"
         details = _stats_text(verdict)
         text = line + (f"\n  ({details})" if details else "")
+        text += "\n  " + slack_line(plan, verdict, min_margin)
         if verdict.goals is not None:
             text += "\n" + "\n".join(goal_summary(plan, verdict.goals, run_lines))
+        if below:
+            text += f"\n{plan.path}: MARGIN: {margin_failure(verdict, min_margin)}"
         return text
     trace = verdict.trace
     if trace is None:
@@ -206,9 +213,10 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool) -> str:
 
 # -- JSON ---------------------------------------------------------------------
 
-def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
+def verdict_to_data(plan: Plan, verdict: Verdict, min_margin: Fraction | None = None) -> dict[str, Any]:
     """A verdict as JSON-ready data (``goals`` only for a verified plan of
-    a domain with GOALS)."""
+    a domain with GOALS; ``slack`` the tightest preemption of a verified
+    plan, else null; ``min_margin`` only when asked for)."""
     data = {
         "plan": str(plan.path),
         "engine": verdict.engine,
@@ -220,16 +228,22 @@ def verdict_to_data(plan: Plan, verdict: Verdict) -> dict[str, Any]:
         data["route"] = verdict.route
     if verdict.goals is not None:
         data["goals"] = goal_data(verdict.goals)
+    data["slack"] = slack_data(verdict.slack)
+    if min_margin is not None:
+        data["min_margin"] = margin_data(verdict, min_margin)
     return data
 
 
-def render_verdict(plan: Plan, verdict: Verdict, fmt: str = "text", *, quiet: bool = False) -> str:
+def render_verdict(plan: Plan, verdict: Verdict, fmt: str = "text", *, quiet: bool = False,
+                   min_margin: Fraction | None = None) -> str:
     """The verdict as ``text`` or ``json`` (INTERFACE.md section 3).
 
     ``quiet`` shortens text to one line; JSON is always complete.
+    ``min_margin`` (``--min-margin``): a verified plan whose slack is below
+    it says so (:meth:`Verdict.below_margin`).
     """
     if fmt == "text":
-        return _render_text(plan, verdict, quiet)
+        return _render_text(plan, verdict, quiet, min_margin)
     if fmt == "json":
-        return json.dumps(verdict_to_data(plan, verdict), indent=2, sort_keys=True)
+        return json.dumps(verdict_to_data(plan, verdict, min_margin), indent=2, sort_keys=True)
     raise ValueError(f"unknown format {fmt!r}; choose one of: {', '.join(FORMATS)}")
