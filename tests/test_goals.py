@@ -137,7 +137,8 @@ def test_sarif_carries_the_goal_as_a_note_and_junit_as_properties(blocked, capsy
     case = ET.fromstring(text).find(".//testcase")
     assert case.find("failure") is None
     props = {p.get("name"): p.get("value") for p in case.find("properties")}
-    assert props == {"goal-reachable": "true", "goal-unmet": ""}
+    assert props == {"goal-reachable": "true", "goal-unmet": "", "slack": "3/5", "slack-transition": "collision",
+                     "slack-node": "motion=moving, brake=released, obstacle=near"}   # and the tightest preemption
 
 
 def test_no_goals_section_without_goals(capsys):

@@ -189,14 +189,17 @@ def test_min_margin_sarif_and_junit(capsys):
     verdict = api.verify(plan, "latency", evidence=False)
     items = [(plan, verdict)]
     run_ = json.loads(render_sarif(items, base=str(ROOT)))["runs"][0]
-    notes = [r for r in run_["results"] if r["ruleId"] == "circa/slack"]
-    assert len(notes) == 1 and notes[0]["level"] == "note" and not [r for r in run_["results"]
-                                                                   if r["level"] == "error"]
-    assert notes[0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"] == "models/puma.circa"
-    assert notes[0]["properties"]["slack"]["value"] == "3/10"
+    assert [r["ruleId"] for r in run_["results"]] == ["circa/goal"]      # the slack is no finding
+    assert run_["properties"]["slack"] == [{"plan": "models/puma.yaml", "engine": "latency", "value": "3/10",
+                                            "transition": "emergency-failure", "node": verdict.slack.node,
+                                            "lmin": "157/20", "dmax": "151/20"}]
     failing = json.loads(render_sarif(items, base=str(ROOT), min_margin=Fraction(1)))["runs"][0]["results"]
-    assert [r["level"] for r in failing if r["ruleId"] == "circa/min-margin"] == ["error"]
-    assert "below --min-margin 1 s" in failing[-1]["message"]["text"]
+    assert [(r["ruleId"], r["level"]) for r in failing] == [("circa/goal", "note"), ("circa/min-margin", "error")]
+    assert "below --min-margin 1 s" in failing[1]["message"]["text"]
+    where = failing[1]["locations"][0]["physicalLocation"]
+    assert where["artifactLocation"]["uri"] == "models/puma.circa"
+    line = (ROOT / "models/puma.circa").read_text().splitlines()[where["region"]["startLine"] - 1]
+    assert "emergency-failure" in line
     root = ET.fromstring(render_junit(items).split("\n", 1)[1])
     props = {p.get("name"): p.get("value") for p in root.iter("property")}
     assert props["slack"] == "3/10" and props["slack-transition"] == "emergency-failure"

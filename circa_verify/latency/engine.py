@@ -64,7 +64,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
     A verified plan carries ``slack`` (:func:`~circa_verify.latency.slack.latency_slack`:
     the tightest preemption of the finest graph; ``slack=False`` skips it).
     When the coarse pass proved the plan, the finest fixpoint is computed
-    for it (``slack_seconds`` in ``stats``: the time that took).
+    for it (``benchmarks/bench_slack.py`` measures what that costs).
     """
     started = time.perf_counter()
     loop = Loop(plan, backend)
@@ -80,9 +80,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
             verdict = Verdict("latency", True, None, stats, graph if evidence else None)
             verdict.goals = latency_goals(loop) if goals else None
             if slack:
-                slack_started = time.perf_counter()
                 verdict.slack = latency_slack(loop, least_fixpoint(loop))
-                stats["slack_seconds"] = time.perf_counter() - slack_started
             return verdict
     fix = least_fixpoint(loop)
     sp = loop.space
@@ -102,9 +100,7 @@ def verify_latency(plan: Plan, *, backend: str = "auto", evidence: bool = False,
         graph = finest_evidence(loop, fix) if evidence else None
         verdict = Verdict("latency", True, None, stats, graph, latency_goals(loop, fix) if goals else None)
         if slack:
-            slack_started = time.perf_counter()
             verdict.slack = latency_slack(loop, fix)
-            stats["slack_seconds"] = time.perf_counter() - slack_started
         stats["seconds"] = time.perf_counter() - started
         return verdict
     trace = witness(loop, fix)

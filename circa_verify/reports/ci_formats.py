@@ -108,16 +108,10 @@ GOAL_RULE: tuple[str, str, str] = (
     "Informational (seed: the planner drives the system towards the goal propositions): the plan is "
     "verified; the note says whether the goal is reachable and which goal literals no reachable state satisfies.",
 )
-#: The SARIF rules of the tightest preemption (issue 14, item 2): a note on
-#: every verified plan that has one, an error when it is below ``--min-margin``.
+#: The SARIF rule of a verified plan whose tightest preemption (issue 14,
+#: item 2) is below ``--min-margin``. Every verified plan's tightest
+#: preemption is in the run's ``properties.slack`` (one entry per plan).
 SLACK_RULES: dict[str, tuple[str, str, str]] = {
-    "slack": (
-        "PreemptionSlack",
-        "The tightest preemption of a verified plan",
-        "Informational: the smallest L_min(t, S) - D_max(S) over the plan graph (latency engine, SEMANTICS.md "
-        "section 4) or dmin(t) - sup x_t over the reachable zones (zone engine, section 3), for a transition "
-        "t to failure the controller preempts: how much slower it may become before the plan fails.",
-    ),
     "min-margin": (
         "MarginTooSmall",
         "A verified plan's tightest preemption slack is below --min-margin",
@@ -277,8 +271,9 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
                  problems: Sequence[Problem] = (), min_margin: Fraction | None = None) -> str:
     """One SARIF 2.1.0 log with one run: the tool, its rules (one per reason
     kind, and one per kind of :class:`Problem`), one result per violation and
-    one per problem; a verified plan's tightest preemption is a ``note``
-    (an ``error`` when below ``min_margin``). Paths are relative to ``base``
+    one per problem, one per verified plan below ``min_margin``; the run's
+    ``properties.slack`` lists each verified plan's tightest preemption
+    (the JSON ``slack`` object, with its ``plan``). Paths are relative to ``base``
     (default: the current directory, the repository root in CI)."""
     root = os.path.abspath(base or os.getcwd())
     kinds = list(REASON_KINDS + PROBLEM_KINDS) + ["goal"] + list(SLACK_RULES)
@@ -291,10 +286,11 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             "name": name,
             "shortDescription": {"text": short},
             "fullDescription": {"text": full},
-            "defaultConfiguration": {"level": "note" if kind in ("goal", "slack") else "error"},
+            "defaultConfiguration": {"level": "note" if kind == "goal" else "error"},
             "properties": {"tags": ["real-time", "verification", "circa"]},
         })
     results = []
+    slacks: list[dict[str, Any]] = []   # the run's property: each verified plan's tightest preemption
     artifacts: dict[str, int] = {}
     artifact_list: list[dict[str, Any]] = []
 
@@ -311,8 +307,9 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             if verdict.goals is not None:
                 results.append(_goal_result(plan, verdict, kinds.index("goal"), root))
             if verdict.slack is not None:
-                kind = "min-margin" if verdict.below_margin(min_margin) else "slack"
-                results.append(_slack_result(plan, verdict, kind, kinds.index(kind), root, min_margin))
+                slacks.append({"plan": _uri(plan.path, root), **slack_data(verdict.slack)})
+            if verdict.below_margin(min_margin):
+                results.append(_margin_result(plan, verdict, kinds.index("min-margin"), root, min_margin))
             continue
         trace = verdict.trace
         kind = trace.reason.kind if trace is not None else "failure-outcome"
@@ -377,6 +374,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             "invocations": [invocation],
             "columnKind": "unicodeCodePoints",
             "results": results,
+            "properties": {"slack": slacks},
         }],
     }
     return json.dumps(log, indent=2, ensure_ascii=False) + "\n"
@@ -397,21 +395,22 @@ def _goal_result(plan: Plan, verdict: Verdict, index: int, root: str) -> dict[st
     }
 
 
-def _slack_result(plan: Plan, verdict: Verdict, kind: str, index: int, root: str,
-                  min_margin: Fraction | None) -> dict[str, Any]:
-    """A verified plan's tightest preemption, at the domain line of its
-    transition: a ``note``, or an ``error`` below ``min_margin``."""
+def _margin_result(plan: Plan, verdict: Verdict, index: int, root: str, min_margin: Fraction) -> dict[str, Any]:
+    """A verified plan whose tightest preemption is below ``min_margin``:
+    an ``error`` at the domain line of the transition preempted."""
     slack = verdict.slack
     span = plan.domain.transition(slack.transition).span
-    text = slack_line(plan, verdict)
-    if kind == "min-margin":
-        text = f"{margin_failure(verdict, min_margin)}\n\n{text}"
+    text = f"{margin_failure(verdict, min_margin)}\n\n{slack_line(plan, verdict)}"
     return {
-        "ruleId": _RULE_IDS[kind],
+        "ruleId": _RULE_IDS["min-margin"],
         "ruleIndex": index,
-        "level": "error" if kind == "min-margin" else "note",
+        "level": "error",
         "message": {"text": f"{plan.path}: {text}"},
         "locations": [{"physicalLocation": _physical(span, plan.domain.path, root)}],
+        "partialFingerprints": {
+            "circaMargin/v1": hashlib.sha256(
+                "\0".join([_uri(plan.path, root), "min-margin", slack.transition]).encode()).hexdigest(),
+        },
         "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), "slack": slack_data(slack),
                        **_route(verdict)},
     }

@@ -70,8 +70,8 @@ def slack_data(slack: Slack | None) -> dict[str, Any] | None:
 
 def margin_data(verdict: Verdict, min_margin: Fraction) -> dict[str, Any]:
     """The JSON ``min_margin`` object: the time asked for, whether the plan
-    holds it (null for a violation: it fails anyway), and the failure
-    sentence when it does not."""
+    holds it, and the failure sentence when it does not (verified plans:
+    a violation fails anyway)."""
     below = verdict.below_margin(min_margin)
-    return {"required": exact_text(min_margin), "met": (not below) if verdict.verified else None,
+    return {"required": exact_text(min_margin), "met": not below,
             "message": margin_failure(verdict, min_margin) if below else None}

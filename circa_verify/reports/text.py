@@ -197,9 +197,9 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool, min_margin: Fraction
             return f"{plan.path}: verified ({engine})"
         details = _stats_text(verdict)
         text = line + (f"\n  ({details})" if details else "")
-        text += "\n  " + slack_line(plan, verdict, min_margin)
         if verdict.goals is not None:
             text += "\n" + "\n".join(goal_summary(plan, verdict.goals, run_lines))
+        text += "\n" + slack_line(plan, verdict, min_margin)
         if below:
             text += f"\n{plan.path}: MARGIN: {margin_failure(verdict, min_margin)}"
         return text
@@ -215,8 +215,8 @@ def _render_text(plan: Plan, verdict: Verdict, quiet: bool, min_margin: Fraction
 
 def verdict_to_data(plan: Plan, verdict: Verdict, min_margin: Fraction | None = None) -> dict[str, Any]:
     """A verdict as JSON-ready data (``goals`` only for a verified plan of
-    a domain with GOALS; ``slack`` the tightest preemption of a verified
-    plan, else null; ``min_margin`` only when asked for)."""
+    a domain with GOALS; ``slack``, a verified plan's tightest preemption
+    or null, and ``min_margin`` when asked for: only on verified plans)."""
     data = {
         "plan": str(plan.path),
         "engine": verdict.engine,
@@ -228,9 +228,10 @@ def verdict_to_data(plan: Plan, verdict: Verdict, min_margin: Fraction | None = 
         data["route"] = verdict.route
     if verdict.goals is not None:
         data["goals"] = goal_data(verdict.goals)
-    data["slack"] = slack_data(verdict.slack)
-    if min_margin is not None:
-        data["min_margin"] = margin_data(verdict, min_margin)
+    if verdict.verified:   # a counterexample's object keeps its fields (``circa-verify check`` reads it)
+        data["slack"] = slack_data(verdict.slack)
+        if min_margin is not None:
+            data["min_margin"] = margin_data(verdict, min_margin)
     return data
 
 
