@@ -27,6 +27,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Mapping
 
+import numpy as np
+
 from ..results import Slack
 from . import dbm
 
@@ -41,23 +43,28 @@ def zone_slack(search, stored: Mapping) -> Slack | None:
     watched = [(t, loop.clock_of[t.name]) for t in loop.clocked if t.dmin > 0 and t.leads_to_failure]
     if not watched:
         return None
+    # the upper bound ``x - 0 <= c`` of every clock in every interned zone, in one table
+    size = search.size
+    table = np.frombuffer(b"".join(search.zone_bytes), dtype=search.dtype).reshape(-1, size, size)[:, :, 0]
+    unbounded = dbm.INF32 if search.dtype == np.int32 else dbm.INF
     best: tuple[Fraction, str, object] | None = None
-    for location, numbers in stored.items():
-        state = location[0]
-        if state is None or not numbers:
+    for t, clock in watched:
+        numbers: list[int] = []
+        owners: list[object] = []
+        for location, held in stored.items():
+            if location[0] is not None and held and t.name in loop.enabled(location[0]):
+                numbers.extend(held)
+                owners.extend([location] * len(held))
+        if not numbers:
             continue
-        enabled = loop.enabled(state)
-        for t, clock in watched:
-            if t.name not in enabled:
-                continue
-            codes = [int(search.zone(k)[clock, 0]) for k in numbers]
-            finite = [c for c in codes if c < dbm.INF]
-            if not finite:
-                continue
-            top = max(finite)
-            value = t.dmin - loop.seconds(dbm.bound_value(top))
-            if best is None or value < best[0]:
-                best = (value, t.name, location)
+        tops = table[np.asarray(numbers), clock]
+        tops = np.where(tops >= unbounded, -1, tops)   # no finite bound: none in a verified plan
+        k = int(tops.argmax())
+        if tops[k] < 0:
+            continue
+        value = t.dmin - loop.seconds(dbm.bound_value(int(tops[k])))
+        if best is None or value < best[0]:
+            best = (value, t.name, owners[k])
     if best is None:
         return None
     value, name, location = best
