@@ -60,6 +60,9 @@ def witness(loop: Loop, fix: Fixpoint) -> Trace:
                                     f"{enough}, not less than its MIN-DELAY {format_time(charged.threat.dmin)}")
     else:
         first, steps = chain_steps(loop, chain)
+        if charged is not None and final is not None:
+            final = replace(final, note=f"no enabling predecessor of {charged.threat.name} leads here: L_min is its "
+                                        f"MIN-DELAY {format_time(charged.threat.dmin)}")
     if final is not None:
         steps.append(final)
     state0 = loop.world.encode(dict(first))
