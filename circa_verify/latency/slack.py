@@ -6,10 +6,11 @@ firing may lead to FAILURE is preempted at a node ``S`` iff
 ``L_min(t, S) - D_max(S)``, how much later the controller could leave ``S``
 before ``t`` might fire there. :func:`latency_slack` is the smallest slack
 over the reached nodes of the finest plan graph, read symbolically: the
-reached nodes enabling ``t`` grouped by ``L_min`` (the weight sets of
-:class:`~circa_verify.latency.timed.TimedBounds`) meet the nodes grouped by
-``D_max`` (:attr:`Loop.dwell_classes`); no state is enumerated, one node is
-picked to name the minimum.
+reached nodes enabling ``t`` grouped by ``D_max`` (:attr:`Loop.dwell_classes`),
+and in each group the smallest ``L_min`` above that ``D_max`` read off the
+weight sets (:meth:`~circa_verify.latency.timed.TimedBounds.tightest`, a
+bisection over the thresholds); no state is enumerated, one node is picked
+to name the minimum.
 """
 
 from __future__ import annotations
@@ -46,17 +47,16 @@ def latency_slack(loop: Loop, fix: Fixpoint) -> Slack | None:
         if not t.leads_to_failure:
             continue
         bounds = timed_bounds(loop, t, fix.reached, fix.unpreempted)
-        for lmin, part in bounds.lmin_classes():
-            # the largest D_max below L_min present in this class gives its smallest slack
-            for d, dwell_part in reversed(loop.dwell_classes):
-                if d >= lmin:
-                    continue
-                where = sp.intersect(part, dwell_part)
-                if sp.is_empty(where):
-                    continue
-                if best is None or lmin - d < best[0]:
-                    best = (lmin - d, t.name, lmin, d, where)
-                break
+        for d, dwell_part in loop.dwell_classes:
+            part = sp.intersect(bounds.enabled, dwell_part)
+            if sp.is_empty(part):
+                continue
+            found = bounds.tightest(part, d)
+            if found is None:
+                continue
+            lmin, where = found
+            if best is None or lmin - d < best[0]:
+                best = (lmin - d, t.name, lmin, d, where)
     if best is None:
         return None
     value, name, lmin, d, where = best

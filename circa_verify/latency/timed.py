@@ -233,6 +233,41 @@ class TimedBounds:
                 return lmin_from_weights(self.t.dmin, [level])
         return lmin_from_weights(self.t.dmin, [])
 
+    def tightest(self, part: Set, dwell: Fraction) -> tuple[Fraction, Set] | None:
+        """The smallest ``L_min(t, n)`` above ``dwell`` over the nodes ``n``
+        of ``part`` (enabled nodes of ``D_max = dwell``) where ``t`` is
+        preempted, and those nodes; None when it is preempted at none.
+        Symbolically: the preempted ones have no enabling predecessor in
+        ``Ge_c``, ``c`` the threshold of ``dmin - dwell``; the heaviest
+        predecessor among them is the largest level whose ``Post`` meets
+        them, found by bisection (``Post(Ge_s)`` shrinks as ``s`` grows), so
+        only a few images are made, not one per level."""
+        sp = self.loop.space
+        if dwell >= self.t.dmin:   # L_min <= dmin: preempted nowhere
+            return None
+        if self.explicit:
+            found = [(lmin, sp.intersect(piece, part)) for lmin, piece in self.lmin_classes() if lmin > dwell]
+            found = [(lmin, where) for lmin, where in found if not sp.is_empty(where)]
+            return found[0] if found else None
+        k = bisect.bisect_left(self.levels, self.t.dmin - dwell)
+        preempted = part if k == len(self.levels) else sp.difference(part, self._post(self.levels[k]))
+        if sp.is_empty(preempted):
+            return None
+        low, high = 0, k   # the levels below index k: find the largest whose Post meets ``preempted``
+        while low < high:
+            middle = (low + high) // 2
+            if sp.is_empty(sp.intersect(preempted, self._post(self.levels[middle]))):
+                high = middle
+            else:
+                low = middle + 1
+        if low == 0:   # no enabling predecessor there
+            return lmin_from_weights(self.t.dmin, []), sp.difference(preempted, self._post(self.levels[0]))
+        level = self.levels[low - 1]
+        where = sp.intersect(preempted, self._post(level))
+        if low < len(self.levels):
+            where = sp.difference(where, self._post(self.levels[low]))
+        return lmin_from_weights(self.t.dmin, [level]), where
+
     def lmin_classes(self) -> list[tuple[Fraction, Set]]:
         """The enabled nodes by their ``L_min`` value."""
         sp = self.loop.space
