@@ -18,14 +18,21 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from circa_verify import api
 from circa_verify.cli import main
-from circa_verify.language.families import alarms_min_whole_deadline, load_member
+from circa_verify.language.families import alarms_latency_threshold, alarms_min_whole_deadline, load_member
 from circa_verify.language.model import Plan
 from circa_verify.latency.engine import verify_latency
 from circa_verify.reports.ci_formats import render_junit, render_sarif
 from circa_verify.reports.text import render_verdict
+from circa_verify.semantics.plangraph import explicit_plan_graph
+import circa_verify.latency.timed as timed
+from circa_verify.latency.loop import Loop
+from circa_verify.latency.slack import latency_slack
+from circa_verify.latency.timed import least_fixpoint
+from circa_verify.results import Slack
 from circa_verify.zones.engine import verify_zone
 from circa_verify.zones.exact import verify_exact
 
@@ -83,6 +90,16 @@ def test_slack_of_shipped_plans_is_critical(name, engine):
     assert_slack_is_critical(plan, engine)
 
 
+@pytest.mark.parametrize("name", ["models/aircraft.yaml", "models/attitude.yaml", "models/cassini.yaml",
+                                  "models/puma.yaml", "models/reactor.yaml", "models/rover.yaml",
+                                  "tests/cases/puma-fig3.yaml", "tests/cases/two-taps-stated.yaml"])
+def test_zone_slack_is_at_least_the_latency_slack(name):
+    plan = api.load_plan(str(ROOT / name))
+    latency, zone = verify_latency(plan), verify_zone(plan)
+    assert latency.verified and zone.verified
+    assert zone.slack.value >= latency.slack.value > 0
+
+
 def test_latency_slack_reads_both_sides():
     plan = api.load_plan(str(ROOT / "models/puma.yaml"))
     slack = verify_latency(plan).slack
@@ -116,22 +133,62 @@ def test_no_slack_when_nothing_must_be_preempted():
     assert verify_latency(api.load_plan(str(CASES / "fig2.yaml"))).slack is None   # a violation has none
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(random_plans.plans(times=[Fraction(1, 2), Fraction(1), Fraction(2), Fraction(3), Fraction(5)],
-                          wcets=[Fraction(1, 2), Fraction(1)], need_temporal=True))
-def test_zone_slack_is_at_least_the_latency_slack(plan):
-    """SEMANTICS.md section 5: ``L_min`` bounds from below how long ``t``
-    has been enabled and ``D_max`` from above how long the run stays, so on a
-    plan the latency bounds verify the exact slack is never smaller."""
-    latency = verify_latency(plan)
-    if not latency.verified:
-        return
-    zone = verify_zone(plan)
-    assert zone.verified
-    if latency.slack is None:
-        assert zone.slack is None
-    elif zone.slack is not None:
-        assert zone.slack.value >= latency.slack.value > 0
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(2, 3), st.sampled_from([Fraction(1, 2), Fraction(1), Fraction(7, 4)]),
+       st.sampled_from([Fraction(0), Fraction(1, 4)]), st.sampled_from([Fraction(1, 10), Fraction(1), Fraction(7, 2)]))
+def test_alarms_slack_is_the_deadline_above_the_threshold(n, wcet, test_time, extra):
+    """The alarms family verifies under the latency bounds iff the deadline
+    is above ``(2n - 1)(n + 1)(test_time + wcet)`` (families.py, derived by
+    hand): the latency slack is the deadline's excess over it, exactly. The
+    zone slack is never smaller (SEMANTICS.md section 5: ``L_min`` bounds
+    from below how long the threat has been enabled, ``D_max`` from above how
+    long a run stays); both are critical."""
+    threshold = alarms_latency_threshold(n, wcet, test_time)
+    plan = load_member("alarms", n, threshold + extra, wcet=wcet, test_time=test_time)
+    latency, zone = verify_latency(plan), verify_zone(plan)
+    assert latency.slack.value == extra and latency.slack.transition == f"alarm-{n}-missed"
+    assert zone.slack.value >= latency.slack.value
+    for engine in ENGINES:
+        assert_slack_is_critical(plan, engine)
+
+
+def reading(plan: Plan, backend: str = "auto") -> Slack | None:
+    """:func:`latency_slack` on the finest fixpoint of any plan (verified or
+    not: the preempted nodes of a failing plan have slacks too)."""
+    loop = Loop(plan, backend)
+    return latency_slack(loop, least_fixpoint(loop))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_plans.plans(times=[Fraction(1, 2), Fraction(1), Fraction(2), Fraction(3), Fraction(5), Fraction(8)],
+                          wcets=[Fraction(1, 2), Fraction(1), Fraction(2)], need_temporal=True, failure_one_in=2))
+def test_latency_slack_is_the_explicit_graphs(plan):
+    """The symbolic reading equals the smallest ``L_min - D_max`` over the
+    preempted bounds of the explicit finest plan graph (enumerated states,
+    no BDD), threshold sets or enumerated bounds alike, and names a node
+    that has it."""
+    graph = explicit_plan_graph(plan)
+    failing = {t.name for t in plan.domain.nonvolitional if t.leads_to_failure and t.dmin > 0}
+    expected = [(b.lmin - b.dmax, b) for b in graph.bounds
+                if b.transition in failing and b.preempted and b.dmax is not None]
+    saved = timed.MAX_THRESHOLDS
+    timed.MAX_THRESHOLDS = 0
+    try:
+        enumerated = reading(plan)
+    finally:
+        timed.MAX_THRESHOLDS = saved
+    for slack in (reading(plan), enumerated):
+        if not expected:
+            assert slack is None
+            continue
+        value = min(v for v, _ in expected)
+        assert slack.value == value > 0
+        values = dict(part.split("=", 1) for part in slack.node.split(", ") if "=" in part)
+        ghost = slack.node.split(", ghost ")[1] if ", ghost " in slack.node else None
+        ghosts = [None] if ghost is None else [i for i, a in enumerate(graph.rule_actions) if a == ghost]
+        nodes = [n for n in (graph.find(values, g) for g in ghosts) if n is not None]
+        assert any(v == value and b.transition == slack.transition and b.node == n.id and b.lmin == slack.lmin
+                   and b.dmax == slack.dmax for v, b in expected for n in nodes)
 
 
 # -- reports and --min-margin --------------------------------------------------------
