@@ -151,7 +151,7 @@ def test_long_chains_stay_readable():
     assert len(text.splitlines()) == 2 * n + 5   # verdict, title, initial, 2n steps, note, Why
     selfloop = api.load_plan(str(HERE / "cases/selfloop.yaml"))
     text = render_verdict(selfloop, verify_latency(selfloop))
-    assert "3-6. the step above, 4 more times" in text and "10 s - 5 x 2 s" in text
+    assert "3-6. the step above, 4 more times (dwells up to 8 s in all)" in text and "10 s - 5 x 2 s" in text
 
 
 def test_puma_slow_golden(golden, monkeypatch):
@@ -164,3 +164,23 @@ def test_puma_slow_golden(golden, monkeypatch):
     data = json.loads(render_verdict(plan, verdict, "json"))
     data.pop("stats")
     golden("latency-puma-slow.json", json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def test_a_chain_round_a_cycle_repeats_it_until_the_dwells_reach_dmin():
+    """A cycle of enabling predecessors (W infinite, L_min 0): the chain
+    goes round it as often as its dwells need to reach MIN-DELAY, and the
+    text folds the rounds."""
+    from dataclasses import replace
+
+    plan = api.load_plan(str(HERE / "cases/selfloop.yaml"))
+    domain = plan.domain
+    transitions = tuple(replace(t, min_delay=Fraction(2000)) if t.name == "burn-out" else t
+                        for t in domain.transitions)
+    plan = replace(plan, domain=replace(domain, transitions=transitions))
+    trace = verify_latency(plan).trace
+    assert len(trace.steps) == 1002 and trace.reason.right == 0
+    assert_told_as_one_run(plan, trace, explicit_plan_graph(plan))
+    assert "L_min(burn-out) = max(0 s, 2000 s - 1000 x 2 s) = 0 s" in trace.reason.message
+    text = render_trace(plan, trace)
+    assert "3-1001. the step above, 999 more times (dwells up to 1998 s in all)" in text
+    assert len(text.splitlines()) == 8

@@ -192,20 +192,24 @@ class ChargedChain:
     (``W = D_max``) or the dwells reach ``dmin(t)`` (``L_min`` is 0).
     Each link is ``(node, D_max, its source, label of the arc out of it
     towards the failing node)``. ``endless``: a cycle of enabling
-    predecessors of dwell 0 makes ``W`` infinite, shown once round."""
+    predecessors of dwell 0 makes ``W`` infinite, shown once round;
+    ``truncated``: the chain stops at :data:`MAX_LINKS` links before its
+    dwells reach ``dmin``."""
 
     threat: Transition
     lmin: Fraction
     links: list[tuple[dict[str, str], Fraction | None, str, tuple[str, str, str]]]
     endless: bool = False
+    truncated: bool = False
 
     @property
     def dwells(self) -> list[Fraction | None]:
         return [d for _node, d, _source, _label in self.links]
 
 
-#: the most links a chain that goes round a cycle of enabling predecessors shows
-MAX_LINKS = 5000
+#: the most links a chain shows (one going round a cycle of enabling
+#: predecessors repeats it until its dwells reach dmin)
+MAX_LINKS = 100_000
 
 
 def charged_chain(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, str]) -> ChargedChain:
@@ -220,7 +224,7 @@ def charged_chain(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, s
     chain = ChargedChain(t, lmin, [])
     needed = t.dmin - lmin if lmin > 0 else t.dmin   # the weight the next link must have
     current = dict(node)
-    seen: set[tuple[tuple[str, str], ...]] = set()
+    at: dict[tuple[tuple[str, str], ...], int] = {}   # a node of the chain -> its first link's index
     while needed > 0 and len(chain.links) < MAX_LINKS:
         heavy = sp.intersect(bounds.enabled, bounds.at_least(needed))
         found = _heaviest_predecessor(loop, fix, t, current, heavy)
@@ -229,16 +233,30 @@ def charged_chain(loop: Loop, fix: Fixpoint, t: Transition, node: Mapping[str, s
         previous, label = found
         d, source = loop.dwell_of(loop.world.encode({f.name: previous[f.name] for f in loop.domain.features}),
                                   None if previous[GHOST] == "none" else int(previous[GHOST]))
+        key = tuple(sorted(previous.items()))
+        if key in at:
+            # round a cycle of enabling predecessors (W is infinite, L_min 0): each of its
+            # links weighs at least what it was picked for, so going round again is a chain too
+            cycle = chain.links[at[key]:]
+            total = sum((link[1] for link in cycle), Fraction(0)) if all(link[1] is not None for link in cycle) \
+                else None
+            if total == 0:
+                chain.endless = True
+                break
+            while needed > 0 and len(chain.links) < MAX_LINKS:
+                for link in cycle:
+                    chain.links.append(link)
+                    needed -= link[1] if link[1] is not None else needed
+                    if needed <= 0 or len(chain.links) >= MAX_LINKS:
+                        break
+            break
+        at[key] = len(chain.links)
         chain.links.append((previous, d, source, label))
         if d is None:
             break
-        key = (tuple(sorted(previous.items())), (needed,))
-        if d == 0 and key in seen:
-            chain.endless = True
-            break
-        seen.add(key)
         needed -= d
         current = previous
+    chain.truncated = needed > 0 and not chain.endless and bool(chain.links) and chain.links[-1][1] is not None
     return chain
 
 
@@ -285,6 +303,9 @@ def _arithmetic(chain: ChargedChain) -> str:
         return (f"L_min({name}) = 0 s (a cycle of enabling predecessors of dwell 0 without end, shown once "
                 f"round: the path cost reaches dmin {format_time(t.dmin)})")
     dwells = chain.dwells
+    if chain.truncated:
+        return (f"L_min({name}) = {format_time(chain.lmin)} (the first {len(dwells)} links of its chain of enabling "
+                f"predecessors shown, {format_time(sum(dwells, Fraction(0)))} of dwell in all)")
     if chain.lmin > 0:
         return f"L_min({name}) = {_minus(t.dmin, dwells)} = {format_time(chain.lmin)}"
     total = "inf" if any(d is None for d in dwells) else format_time(sum(dwells, Fraction(0)))

@@ -143,6 +143,9 @@ def run_lines(plan: Plan, initial_state: Sequence[tuple[str, str]], initial_rule
         delays = [step.delay for step in steps[first - 1:last]]
         if all(delay is not None for delay in delays):
             summary += f" ({format_time(sum(delays, Fraction(0)))} in all)"
+        dwells = [step.dwell for step in steps[first - 1:last]]
+        if all(dwell is not None for dwell in dwells):   # a latency chain round a cycle
+            summary += f" (dwells up to {format_time(sum(dwells, Fraction(0)))} in all)"
         lines.append(summary)
         index = last
     return lines
