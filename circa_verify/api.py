@@ -273,7 +273,10 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
         bytes), its paths relative to ``certificate``, else to the plan's
         ``certificate:``, else to the plan's folder (None without evidence,
         or when the plan or domain is not a file); ``plan``, the plan
-        verified (the synthesized one, if any); ``synthesis``.
+        verified (the synthesized one, if any); ``synthesis``; ``slack``,
+        the tightest preemption of a verified plan
+        (:class:`~circa_verify.results.Slack`, None when nothing must be
+        preempted; :meth:`Verdict.below_margin` is ``--min-margin``).
 
     Raises
     ------
@@ -291,6 +294,9 @@ def verify(plan: PathLike | Plan | SynthesisResult, engine: str | None = None, b
     >>> step = verify("models/puma-slow.yaml").trace.steps[0]
     >>> step.transition
     'part-arrives'
+    >>> slack = verify("models/puma.yaml", evidence=False).slack
+    >>> slack.transition, slack.value, slack.lmin - slack.dmax
+    ('emergency-failure', Fraction(3, 10), Fraction(3, 10))
     >>> goals = verify("models/rover.yaml", engine="zone").goals
     >>> goals.reachable, [s.transition for s in goals.steps]
     (True, ['release-brake', 'start-drive'])
