@@ -13,7 +13,7 @@ from ..semantics.plangraph import PlanGraph, PlanNode
 from ..results import Trace
 from ..language.times import format_time
 
-__all__ = ["render_dot"]
+__all__ = ["render_dot", "trace_path"]
 
 _HIGHLIGHT = "#d62728"
 
@@ -43,7 +43,7 @@ def _node_label(graph: PlanGraph, node: PlanNode) -> str:
     return "\n".join(lines)
 
 
-def _trace_path(graph: PlanGraph, trace: Trace) -> tuple[list[int | None], set[tuple[int, int | None, str]]]:
+def trace_path(graph: PlanGraph, trace: Trace) -> tuple[list[int | None], set[tuple[int, int | None, str]]]:
     """The nodes and arcs of ``graph`` the trace walks through (as far as it
     matches: a zone trace may leave the latency graph)."""
     node = graph.find(trace.initial, None)
@@ -73,7 +73,7 @@ def _trace_path(graph: PlanGraph, trace: Trace) -> tuple[list[int | None], set[t
 
 def render_dot(graph: PlanGraph, trace: Trace | None = None) -> str:
     """The plan graph as DOT text; the trace's nodes and arcs in red."""
-    path, trace_arcs = _trace_path(graph, trace) if trace is not None else ([], set())
+    path, trace_arcs = trace_path(graph, trace) if trace is not None else ([], set())
     on_path = {n for n in path if n is not None}
     lines = ["digraph plan_graph {", "  rankdir=LR;", '  node [shape=box, fontname="Helvetica", fontsize=10];',
              '  edge [fontname="Helvetica", fontsize=9];']

@@ -24,7 +24,7 @@ from ..language.times import format_time
 from ..language.trace_json import trace_to_data
 from .goals import goal_data, goal_summary
 
-__all__ = ["render_verdict", "render_trace", "run_lines", "verdict_to_data", "FORMATS"]
+__all__ = ["render_verdict", "render_trace", "run_lines", "verdict_to_data", "reason_title", "FORMATS"]
 
 #: the formats this module renders (SARIF and JUnit live in ``ci_formats``)
 FORMATS = ("text", "json")
@@ -230,3 +230,9 @@ def render_verdict(plan: Plan, verdict: Verdict, fmt: str = "text", *, quiet: bo
     if fmt == "json":
         return json.dumps(verdict_to_data(plan, verdict), indent=2, sort_keys=True)
     raise ValueError(f"unknown format {fmt!r}; choose one of: {', '.join(FORMATS)}")
+
+
+def reason_title(kind: str) -> str:
+    """How the text report names a reason kind (``missed preemption``),
+    for the other renderers (HTML) to say it the same way."""
+    return _REASON_TITLES.get(kind, kind)
