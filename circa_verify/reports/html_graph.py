@@ -4,10 +4,11 @@ Seed, Figure 5 draws plan graphs as boxes (a node's states, its rule, the
 pending ghost and ``D_max``) joined by arrows labelled with transitions; so
 does :mod:`circa_verify.reports.dot`, for Graphviz. The HTML page must not
 need Graphviz at run time and must be the same bytes for the same run, so
-this module lays the graph out itself: columns are the breadth-first layers
+this module lays the graph out itself: rows are the breadth-first layers
 from the initial nodes (SEMANTICS.md section 4: the graph grows from the
-initial nodes ``(s, none)``), ``FAILURE`` in a column of its own after the
-last, nodes in a column in id order. A renderer only: it draws the
+initial nodes ``(s, none)``), a layer of many nodes wrapped over several
+rows, ``FAILURE`` in a row of its own at the bottom; arcs down go straight,
+arcs up or along a row bend round the left. A renderer only: it draws the
 :class:`~circa_verify.semantics.plangraph.PlanGraph` and the trace's path
 (:func:`circa_verify.reports.dot.trace_path`) it is given.
 """
@@ -18,13 +19,13 @@ from html import escape
 
 from ..language.times import format_time
 from ..results import Trace
-from ..semantics.plangraph import PlanGraph, PlanNode
+from ..semantics.plangraph import PlanArc, PlanGraph, PlanNode
 from .dot import trace_path
 
 __all__ = ["render_graph_svg", "graph_layers"]
 
 HIGHLIGHT = "#b42318"   # the counterexample: dark red, 6.6:1 on white, and drawn thicker and dashed-free
-_BOX_W, _LINE_H, _PAD, _COL_GAP, _ROW_GAP = 250, 14, 6, 110, 26
+_BOX_W, _LINE_H, _PAD, _COL_GAP, _ROW_GAP, _TOP, _LEFT, _PER_ROW = 230, 14, 6, 60, 70, 40, 170, 4
 
 
 def graph_layers(graph: PlanGraph) -> list[list[int]]:
@@ -79,28 +80,29 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
     """The plan graph as an ``<svg>`` element for an HTML page (no XML
     namespace attribute: HTML parses inline SVG without it). ``ident`` makes
     the element ids unique on the page; ``caption`` is its accessible name.
-    The trace's nodes and arcs are drawn thick and dark red, and their
-    labels say "(counterexample)", so the path reads without colour."""
+    The trace's nodes and arcs are drawn thick and dark red, a node's text
+    says "(on the counterexample)" and an arc's label starts with the
+    numbers of the steps that take it, so the path reads without colour."""
     path, trace_arcs = trace_path(graph, trace) if trace is not None else ([], set())
     on_path = {n for n in path if n is not None}
     layers = graph_layers(graph)
-    has_failure = any(arc.target is None for arc in graph.arcs)
+    has_failure = any(arc.target is None for arc in graph.arcs) or None in path
     lines_of = {node.id: _node_lines(graph, node) for node in graph.nodes}
-    height_of = {i: len(lines) * _LINE_H + 2 * _PAD for i, lines in lines_of.items()}
+    height_of = {i: (len(lines) + (1 if i in on_path else 0)) * _LINE_H + 2 * _PAD for i, lines in lines_of.items()}
     place: dict[int | None, tuple[float, float, float]] = {}   # id -> (x, y, height)
-    column_heights = []
-    for column, layer in enumerate(layers):
-        y = 40.0
-        for node_id in layer:
-            place[node_id] = (20.0 + column * (_BOX_W + _COL_GAP), y, height_of[node_id])
-            y += height_of[node_id] + _ROW_GAP
-        column_heights.append(y)
-    total_h = max(column_heights + [120.0]) + 20
+    row_of: dict[int | None, int] = {}
+    rows = [layer[k:k + _PER_ROW] for layer in layers for k in range(0, len(layer), _PER_ROW)]
     if has_failure:
-        place[None] = (20.0 + len(layers) * (_BOX_W + _COL_GAP), 40.0, 3 * _LINE_H + 2 * _PAD)
-    columns = len(layers) + (1 if has_failure else 0)
-    width = 40 + columns * _BOX_W + max(0, columns - 1) * _COL_GAP
-    height = int(total_h)
+        rows.append([None])   # type: ignore[list-item]
+    y = float(_TOP)
+    for row, members in enumerate(rows):
+        tallest = max(height_of.get(m, 2 * _LINE_H + 2 * _PAD) for m in members)   # type: ignore[arg-type]
+        for column, node_id in enumerate(members):
+            place[node_id] = (_LEFT + column * (_BOX_W + _COL_GAP), y, height_of.get(node_id, tallest))   # type: ignore[arg-type]
+            row_of[node_id] = row
+        y += tallest + _ROW_GAP
+    height = int(y)
+    width = int(_LEFT + max(len(r) for r in rows) * (_BOX_W + _COL_GAP) + 170)
     out = [f'<svg class="graph" role="img" aria-labelledby="{ident}-title" width="{width}" height="{height}" '
            f'viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif" font-size="11">',
            f'<title id="{ident}-title">{escape(caption)}</title>',
@@ -110,51 +112,71 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
            f'<marker id="{ident}-arrow-hot" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" '
            f'orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="{HIGHLIGHT}"/></marker>',
            "</defs>",
-           f'<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>',
-           f'<text x="10" y="20" font-size="12">{escape(_clip(caption, 140))}</text>']
-    # arcs first, under the boxes; parallel arcs between two nodes fan out
-    fan: dict[tuple[int, int | None], int] = {}
-    for arc in graph.arcs:
-        key = (arc.source, arc.target)
-        offset = fan.get(key, 0)
-        fan[key] = offset + 1
+           f'<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>']
+    # arcs first, under the boxes; the arcs of one node start and end at staggered heights
+    steps_of: dict[tuple[int, int | None, str], list[int]] = {}
+    for k in range(len(path) - 1):
+        if path[k] is not None and trace is not None and k < len(trace.steps):
+            steps_of.setdefault((path[k], path[k + 1], trace.steps[k].transition), []).append(k + 1)   # type: ignore[arg-type]
+    drawn = list(graph.arcs) + [PlanArc(s, t, name, "failure") for s, t, name in sorted(
+        trace_arcs - {(a.source, a.target, a.transition) for a in graph.arcs}, key=str)]
+    outgoing: dict[int, int] = {}
+    incoming: dict[int | None, int] = {}
+    for arc in drawn:
+        out_k = outgoing.get(arc.source, 0)
+        outgoing[arc.source] = out_k + 1
+        in_k = incoming.get(arc.target, 0)
+        incoming[arc.target] = in_k + 1
         sx, sy, sh = place[arc.source]
         tx, ty, th = place[arc.target]
-        hot = (arc.source, arc.target, arc.transition) in trace_arcs
+        key = (arc.source, arc.target, arc.transition)
+        hot = key in trace_arcs
         colour = HIGHLIGHT if hot else "#333333"
         label = arc.transition + (" (ghost)" if arc.kind == "ghost" else "") + \
-            (" (inappropriate)" if arc.why == "inappropriate" else "") + (" (counterexample)" if hot else "")
+            (" (inappropriate)" if arc.why == "inappropriate" else "")
+        if hot:
+            numbers = steps_of.get(key, [])
+            label = (f"[step {', '.join(map(str, numbers))}] " if numbers else "[counterexample] ") + label
         dash = ' stroke-dasharray="5,3"' if arc.kind == "event" else ""
         stroke_w = 3 if hot else (1.8 if arc.kind in ("action", "ghost") else 1.1)
         marker = f"url(#{ident}-arrow-hot)" if hot else f"url(#{ident}-arrow)"
-        if arc.target == arc.source:
-            x0, y0 = sx + _BOX_W, sy + 12 + 10 * offset
-            d = f"M {x0:.1f} {y0:.1f} C {x0 + 50:.1f} {y0 - 25:.1f}, {x0 + 50:.1f} {y0 + 35:.1f}, {x0:.1f} {y0 + 14:.1f}"
-            lx, ly = x0 + 42, y0 - 8
-        else:
-            forward = tx > sx
-            x0 = sx + (_BOX_W if forward else 0) if tx != sx else sx + _BOX_W
-            x1 = tx + (0 if forward else _BOX_W) if tx != sx else tx + _BOX_W
-            y0 = sy + min(sh - 4, 12 + 12 * offset)
-            y1 = ty + min(th - 4, th / 2 + 8 * offset)
-            bend = 0 if forward else (60 + 14 * offset)
-            if tx == sx:
-                bend = 60 + 14 * offset
-            cx = (x0 + x1) / 2 + (bend if tx == sx else 0)
-            cy = (y0 + y1) / 2 - (bend if tx < sx else 0)
-            d = f"M {x0:.1f} {y0:.1f} Q {cx:.1f} {cy:.1f} {x1:.1f} {y1:.1f}"
-            lx, ly = (x0 + 2 * cx + x1) / 4, (y0 + 2 * cy + y1) / 4 - 3
+        clip = 60
+        if arc.target == arc.source:   # a loop on the right side
+            x0, y0 = sx + _BOX_W, sy + 10 + 9 * (out_k % 4)
+            d = f"M {x0:.1f} {y0:.1f} C {x0 + 45:.1f} {y0 - 18:.1f}, {x0 + 45:.1f} {y0 + 26:.1f}, {x0:.1f} {y0 + 10:.1f}"
+            lx, ly, anchor = x0 + 34, y0 - 6, "start"
+            clip = 22
+        elif row_of[arc.target] > row_of[arc.source] + 1:   # down past other rows: round the right
+            x0, y0 = sx + _BOX_W, sy + min(sh - 4, 10 + 9 * (out_k % 4))
+            x1, y1 = tx + _BOX_W, ty + min(th - 4, th / 2 + 9 * (in_k % 3))
+            bend = max(sx, tx) + _BOX_W + 34 + 12 * (out_k % 4)
+            d = f"M {x0:.1f} {y0:.1f} C {bend:.1f} {y0:.1f}, {bend:.1f} {y1:.1f}, {x1:.1f} {y1:.1f}"
+            lx, ly, anchor = 0.25 * (x0 + x1) + 0.5 * bend + 3, (y0 + y1) / 2, "start"
+            clip = 26
+        elif row_of[arc.target] > row_of[arc.source]:   # down to the next row: bottom side to top side
+            x0, y0 = sx + _BOX_W / 2 - 40 + 16 * (out_k % 6), sy + sh
+            x1, y1 = tx + _BOX_W / 2 - 40 + 16 * (in_k % 6), ty
+            d = f"M {x0:.1f} {y0:.1f} L {x1:.1f} {y1:.1f}"
+            along = 0.3 + 0.2 * (out_k % 3)
+            lx, ly, anchor = x0 + (x1 - x0) * along + 4, y0 + (y1 - y0) * along + 3, "start"
+        else:   # up, or along a row: out of the left side and round
+            x0, y0 = sx, sy + min(sh - 4, 10 + 9 * (out_k % 4))
+            x1, y1 = tx, ty + min(th - 4, th / 2 + 9 * (in_k % 3))
+            bend = min(sx, tx) - 34 - 12 * (in_k % 4)
+            d = f"M {x0:.1f} {y0:.1f} C {bend:.1f} {y0:.1f}, {bend:.1f} {y1:.1f}, {x1:.1f} {y1:.1f}"
+            lx, ly, anchor = 0.25 * (x0 + x1) + 0.5 * bend - 3, (y0 + y1) / 2, "end"
+            clip = 26
         out.append(f'<g class="arc{" hot" if hot else ""}"><title>{escape(label)}</title>'
                    f'<path d="{d}" fill="none" stroke="{colour}" stroke-width="{stroke_w}"{dash} marker-end="{marker}"/>'
-                   f'<text x="{lx:.1f}" y="{ly:.1f}" font-size="10" text-anchor="middle" fill="{colour}" '
-                   f'paint-order="stroke" stroke="white" stroke-width="3">{escape(_clip(label, 46))}</text></g>')
+                   f'<text x="{lx:.1f}" y="{ly:.1f}" font-size="10" text-anchor="{anchor}" fill="{colour}" '
+                   f'paint-order="stroke" stroke="white" stroke-width="3">{escape(_clip(label, clip))}</text></g>')
     for node in graph.nodes:
         x, y, h = place[node.id]
         hot = node.id in on_path
         fill = "#fde2e1" if node.ambiguous is not None else "#ffffff"
         stroke = HIGHLIGHT if hot else "#333333"
         node_lines = lines_of[node.id] + (["(on the counterexample)"] if hot else [])
-        h_drawn = h + (_LINE_H if hot else 0)
+        h_drawn = h
         out.append(f'<g class="node{" hot" if hot else ""}"><title>node {node.id}: {escape("; ".join(node_lines))}</title>'
                    f'<rect x="{x:.1f}" y="{y:.1f}" width="{_BOX_W}" height="{h_drawn}" rx="4" fill="{fill}" '
                    f'stroke="{stroke}" stroke-width="{3 if hot else 1.2}"/>')

@@ -55,6 +55,7 @@ pre { background: #f6f8fa; border: 1px solid #d0d7de; padding: .6rem .8rem; over
 .why { border-left: 4px solid #a40e26; padding: .3rem .7rem; background: #fdf5f4; }
 .note { color: #444444; }
 figure { margin: .6rem 0 1rem; overflow-x: auto; }
+figure svg { max-width: 100%; height: auto; }
 figcaption { font-size: .9rem; color: #333333; margin-bottom: .3rem; }
 dl.facts { display: grid; grid-template-columns: max-content 1fr; gap: .15rem 1rem; }
 dl.facts dt { font-weight: 600; }
