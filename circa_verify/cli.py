@@ -20,6 +20,7 @@ import difflib
 import json
 import os
 import re
+import shlex
 import sys
 import traceback
 from fractions import Fraction
@@ -125,6 +126,7 @@ def _build_parser() -> argparse.ArgumentParser:
     verify.add_argument("--dot", metavar="FILE", help="write the plan graph as Graphviz DOT, counterexample highlighted")
     verify.add_argument("--svg", metavar="FILE", help="write the plan graph as SVG (needs Graphviz 'dot')")
     verify.add_argument("--timeline", metavar="FILE", help="write an SVG timeline of the counterexample")
+    verify.add_argument("--html", metavar="FILE", help="write one self-contained HTML page of the whole run")
     verify.add_argument("--output", "-o", metavar="FILE", help="write the report to FILE instead of standard output")
     _common(verify)
 
@@ -183,6 +185,7 @@ def _build_parser() -> argparse.ArgumentParser:
                           help="chance that a drawn delay lies exactly at one of its bounds (ties are real)")
     simulate.add_argument("--format", choices=("text", "json"), default="text",
                           help="text, or json: the summary, worst responses and failing runs as data")
+    simulate.add_argument("--html", metavar="FILE", help="write the summary and failing runs as one HTML page")
     _common(simulate, engine=False, fmt=False)
     return parser
 
@@ -268,6 +271,7 @@ def _cmd_verify(args, out: _Output) -> int:
     # plans that gave no verdict still reach every report (a gate loses none)
     problems = []
     unwritten: list[InputError] = []  # outputs that could not be written: said after the verdicts, exit 2
+    html_runs: list[dict] = []  # each plan as met, in order, for --html
     for path in args.plans:
         try:
             plan = _plan_file(path, "verify")
@@ -275,6 +279,7 @@ def _cmd_verify(args, out: _Output) -> int:
             # one bad plan does not stop the others: report it, go on, exit 2
             out.error(error)
             problems.append(input_problem(path, error))
+            html_runs.append(dict(path=path, problem=problems[-1], error=error))
             if args.format == "json":
                 reports.append(json.dumps(_problem_data(problems[-1]), indent=2, sort_keys=True))
             elif args.format == "text" and not streaming:
@@ -291,12 +296,14 @@ def _cmd_verify(args, out: _Output) -> int:
                 synthesis = api.synthesize(plan, backend=args.backend)
             except ResourceLimitReached as stop:
                 problems.append(_limit_reached(path, stop, args, reports, streaming))
+                html_runs.append(dict(path=path, problem=problems[-1]))
                 continue
             if synthesis.plan is None:
                 why = synthesis.why
                 text = f"{plan.path}: " + render_no_plan(synthesis)
                 problems.append(no_plan_problem(plan, why.message if why else "no controller found", text,
                                                 why.transition if why else None))
+                html_runs.append(dict(path=path, plan=plan, problem=problems[-1]))
                 if args.format == "json":
                     data = _problem_data(problems[-1])
                     data["why"] = no_plan_data(synthesis)
@@ -314,15 +321,17 @@ def _cmd_verify(args, out: _Output) -> int:
         cert_path, cert_place, not_written = _certificate_path(plan, engine, args)
         progress = _zone_progress(engine)
         try:
-            verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path), progress=progress)
+            verdict = api.verify(target, engine, args.backend, evidence=bool(cert_path or args.html), progress=progress)
         except ResourceLimitReached as stop:
             if progress is not None:
                 sys.stderr.write("\n")
             problems.append(_limit_reached(path, stop, args, reports, streaming))
+            html_runs.append(dict(path=path, problem=problems[-1]))
             continue
         if progress is not None and verdict.stats.get("zones explored", 0) >= 2000:
             sys.stderr.write("\n")
         items.append((plan, verdict))
+        html_runs.append(dict(path=path, plan=plan, verdict=verdict))
         if args.format in ("text", "json"):
             reports.append(render_verdict(plan, verdict, args.format, quiet=args.quiet))
             if streaming:
@@ -340,6 +349,7 @@ def _cmd_verify(args, out: _Output) -> int:
                     out.error(unwritten[-1])
             else:
                 out.info(f"certificate written to {cert_path}")
+                html_runs[-1]["certificate_path"] = cert_path
         if not verdict.verified:
             worst = max(worst, EXIT_VIOLATION)
     if args.format == "sarif":
@@ -364,6 +374,12 @@ def _cmd_verify(args, out: _Output) -> int:
         for error in _pictures(plan, verdict, args, out, protect=inputs):
             out.error(error)
             unwritten.append(error)
+    if args.html:
+        from .reports.html import PlanRun, render_html_report  # deferred: startup time
+
+        runs = [PlanRun(**run) for run in html_runs]
+        unwritten.extend(_write_html(args, out, lambda volatile: render_html_report(
+            runs, command=_command_line(args), volatile=volatile), inputs))
     bad_input = bool(unwritten) or any(problem.kind == "input-error" for problem in problems)
     stopped = any(problem.kind == "resource-limit" for problem in problems)
     return EXIT_BAD_INPUT if bad_input else EXIT_LIMIT if stopped else worst
@@ -412,6 +428,25 @@ def _certificate_path(plan, engine: str, args) -> tuple[str | None, OutputPlace,
             f"(the plan's certificate is the {plan.engine or 'latency'} engine's); use --cert to write it")
     return named, OutputPlace("certificate:", plan.span_of("certificate"), width=len(plan.certificate or ""),
                               hint="--cert PATH writes the certificate elsewhere, --no-cert writes none"), ""
+
+
+def _command_line(args) -> str:
+    """The command as the user typed it, for a report to show."""
+    return shlex.join(["circa-verify", *getattr(args, "words", [])])
+
+
+def _write_html(args, out: _Output, render: Callable[[bool], str], protect: Sequence[str]) -> list[InputError]:
+    """Write the ``--html`` page (``render(volatile)``) after the verdicts:
+    the error if it cannot be written (said here; the caller exits 2).
+    ``SOURCE_DATE_EPOCH`` set (reproducible builds) leaves out the times."""
+    try:
+        write_output(args.html, render(not os.environ.get("SOURCE_DATE_EPOCH")), OutputPlace("--html"),
+                     protect=protect, keep_user_files=True)
+    except InputError as error:
+        out.error(error)
+        return [error]
+    out.info(f"HTML report written to {args.html}")
+    return []
 
 
 def _pictures(plan, verdict, args, out: _Output, protect: Sequence[str]) -> list[InputError]:
@@ -633,12 +668,20 @@ def _cmd_simulate(args, out: _Output) -> int:
         out.result(json.dumps(simulation_data(report), indent=2))
     else:
         out.result(render_simulation_line(report) if args.quiet else render_simulation(report))
+    unwritten = []
+    if args.html:
+        from .reports.html import render_simulation_html  # deferred: startup time
+
+        unwritten = _write_html(args, out, lambda volatile: render_simulation_html(
+            report, plan, command=_command_line(args), volatile=volatile), [args.plan, plan.domain.path])
     if report.replay is not None and not report.failed and not all(check.ok for check in report.replay):
         # the run is not one the simulated world can take: the file is bad input, not a pass
         first = next(check for check in report.replay if not check.ok)
         raise InputError(f"{args.replay} does not replay on {args.plan}: step {first.step} ({first.transition}): "
                          f"{first.message}", hint="replay a counterexample the zone engine wrote for this plan: "
                          "circa-verify PLAN.yaml --engine zone --format json -o TRACE.json")
+    if unwritten:
+        return EXIT_BAD_INPUT
     return EXIT_VIOLATION if report.failures else EXIT_OK
 
 
@@ -701,6 +744,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
     out = _Output(quiet=getattr(args, "quiet", False))
+    args.words = words
     try:
         with active(_budget(args)):
             return _HANDLERS[args.command](args, out)

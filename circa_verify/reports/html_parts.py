@@ -54,6 +54,7 @@ pre { background: #f6f8fa; border: 1px solid #d0d7de; padding: .6rem .8rem; over
 .stopped { color: #3b4450; background: #eceff3; }
 .why { border-left: 4px solid #a40e26; padding: .3rem .7rem; background: #fdf5f4; }
 .note { color: #444444; }
+.nowrap { white-space: nowrap; }
 figure { margin: .6rem 0 1rem; overflow-x: auto; }
 figure svg { max-width: 100%; height: auto; }
 figcaption { font-size: .9rem; color: #333333; margin-bottom: .3rem; }
@@ -132,8 +133,9 @@ def _rule_text(plan: Plan | None, rule: int | None) -> str:
 def _timing(step: TraceStep) -> str:
     bounds = f"[{format_time(step.dmin) if step.dmin is not None else '0 s'}, {format_time(step.dmax)}]"
     if step.delay is not None:
-        return f"after {escape(format_time(step.delay))}<br><span class=\"note\">bounds {escape(bounds)}</span>"
-    return f"in {escape(bounds)}"
+        return (f'<span class="nowrap">after {escape(format_time(step.delay))}</span><br>'
+                f'<span class="note nowrap">bounds {escape(bounds)}</span>')
+    return f'<span class="nowrap">in {escape(bounds)}</span>'
 
 
 def run_table(plan: Plan | None, initial: Sequence[tuple[str, str]], initial_rule: int | None,
