@@ -46,12 +46,12 @@ def test_the_set_up_keeps_its_two_commands():
 
 
 @pytest.mark.parametrize("command, words", [
-    ("verify", ["--no-cert", "--cert", "-o", "--dot", "--svg", "--timeline", "--format"]),
+    ("verify", ["--no-cert", "--cert", "-o", "--dot", "--svg", "--timeline", "--html", "--format"]),
     ("check", ["--plan"]),
     ("synth", ["-o", "--force", "--no-abstraction"]),
     ("taps", ["-o", "--force"]),
     ("export", ["-o", "--force", ".q", "--encoding", "symbolic", "states"]),
-    ("simulate", ["--replay", "--horizon"]),
+    ("simulate", ["--replay", "--horizon", "--html"]),
 ])
 def test_the_command_table_names_each_commands_options(command, words):
     row = _command_rows()[command]
