@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import hashlib
 import io
 import os
 import re
 from fractions import Fraction
+from html import escape
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -30,12 +32,13 @@ from casebook import copy_cases
 from circa_verify import api
 from circa_verify.cli import main
 from circa_verify.language.errors import InputError
+from circa_verify.reports.goals import goal_heading
 from circa_verify.reports.html import PlanRun, render_html_report, render_margin_html
 from circa_verify.results import Margin, MarginReport, Slack
+import headless
 from headless import decode_png, pixel_facts, render
 
 VOID = {"meta", "br", "hr", "img", "input", "link", "col", "area", "base", "wbr", "source", "track", "embed"}
-# SVG elements that may close themselves (<path .../>): html.parser reports them as start-end
 WIDTH, HEIGHT = 1200, 900
 
 
@@ -288,7 +291,6 @@ def test_a_written_certificate_is_summarized(folder, tmp_path):
     assert code == 0 and cert.exists()
     text = page.read_text()
     check_page_text(text)
-    import hashlib
     digest = hashlib.sha256((folder / "emergency.yaml").read_bytes()).hexdigest()
     assert digest in text and str(cert) in text and "plan-graph nodes" in text
 
@@ -319,7 +321,6 @@ def test_slack_margins_and_dwell_are_shown_when_given(case, tmp_path):
 
 
 def test_no_chromium_fails_under_ci_and_skips_elsewhere(monkeypatch):
-    import headless
     monkeypatch.setenv("PATH", "")
     monkeypatch.setenv("CI", "true")
     with pytest.raises(pytest.fail.Exception, match="CI"):
@@ -327,3 +328,51 @@ def test_no_chromium_fails_under_ci_and_skips_elsewhere(monkeypatch):
     monkeypatch.delenv("CI")
     with pytest.raises(pytest.skip.Exception):
         headless.find_chromium()
+
+
+def test_plans_without_a_verdict_and_synthesized_plans_are_on_the_page(folder, tmp_path):
+    (folder / "slow-no-controller.yaml").write_text("domain: emergency-slow.circa\n")
+    (folder / "emergency-no-controller.yaml").write_text("domain: emergency.circa\n")
+    page = tmp_path / "planned.html"
+    code, stdout, _ = run_cli("verify", str(folder / "slow-no-controller.yaml"), str(folder / "emergency-no-controller.yaml"),
+                              "--no-cert", "--html", str(page))
+    assert code == 1
+    text = page.read_text()
+    check_page_text(text)
+    assert "NO PLAN FOUND" in text and "the planner found none" in text
+    planned = api.verify(api.load_plan(str(folder / "emergency-no-controller.yaml")), "latency", evidence=False)
+    assert planned.verified and "\u2713 VERIFIED" in text, "the synthesized plan's verdict"
+
+
+def test_a_search_stopped_at_a_resource_limit_is_on_the_page(folder, tmp_path):
+    page = tmp_path / "limit.html"
+    code, _, stderr = run_cli("verify", str(folder / "emergency.yaml"), "--max-memory", "1K", "--no-cert",
+                              "--html", str(page))
+    assert code == 4 and "no verdict" in stderr
+    text = page.read_text()
+    check_page_text(text)
+    assert "STOPPED AT A RESOURCE LIMIT" in text and "--max-memory" in text
+
+
+def test_the_goal_report_of_a_verified_plan_is_on_the_page(tmp_path):
+    models = Path(__file__).resolve().parent.parent / "models"
+    page = tmp_path / "goals.html"
+    code, _, _ = run_cli("verify", str(models / "puma.yaml"), "--no-cert", "--html", str(page))
+    assert code == 0
+    text = page.read_text()
+    check_page_text(text)
+    goals = api.verify(api.load_plan(str(models / "puma.yaml")), "latency", evidence=False).goals
+    assert goals is not None
+    assert "<h4>Goals</h4>" in text and escape(goal_heading(goals)) in text
+
+
+def test_simulate_html_of_a_replayed_counterexample(folder, tmp_path):
+    trace = tmp_path / "ghost-trace.json"
+    run_cli("verify", str(folder / "ghost.yaml"), "--engine", "zone", "--format", "json", "-o", str(trace))
+    page = tmp_path / "replay.html"
+    code, _, _ = run_cli("simulate", str(folder / "ghost.yaml"), "--replay", str(trace), "--html", str(page))
+    assert code == 1
+    text = page.read_text()
+    check_page_text(text)
+    assert "Replay of a" in text and "failure reached at" in text and "Replayed run" in text
+    assert "\u2713 OK" in text, "each replayed step the world could take"
