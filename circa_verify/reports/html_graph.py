@@ -107,9 +107,9 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
            f'viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif" font-size="11">',
            f'<title id="{ident}-title">{escape(caption)}</title>',
            "<defs>",
-           f'<marker id="{ident}-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" '
+           f'<marker id="{ident}-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerUnits="userSpaceOnUse" markerWidth="10" markerHeight="10" '
            'orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="#333333"/></marker>',
-           f'<marker id="{ident}-arrow-hot" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" '
+           f'<marker id="{ident}-arrow-hot" viewBox="0 0 10 10" refX="10" refY="5" markerUnits="userSpaceOnUse" markerWidth="10" markerHeight="10" '
            f'orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="{HIGHLIGHT}"/></marker>',
            "</defs>",
            f'<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>']
@@ -120,6 +120,7 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
             steps_of.setdefault((path[k], path[k + 1], trace.steps[k].transition), []).append(k + 1)   # type: ignore[arg-type]
     drawn = list(graph.arcs) + [PlanArc(s, t, name, "failure") for s, t, name in sorted(
         trace_arcs - {(a.source, a.target, a.transition) for a in graph.arcs}, key=str)]
+    labels: list[str] = []
     outgoing: dict[int, int] = {}
     incoming: dict[int | None, int] = {}
     for arc in drawn:
@@ -167,9 +168,12 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
             lx, ly, anchor = 0.25 * (x0 + x1) + 0.5 * bend - 3, (y0 + y1) / 2, "end"
             clip = 26
         out.append(f'<g class="arc{" hot" if hot else ""}"><title>{escape(label)}</title>'
-                   f'<path d="{d}" fill="none" stroke="{colour}" stroke-width="{stroke_w}"{dash} marker-end="{marker}"/>'
-                   f'<text x="{lx:.1f}" y="{ly:.1f}" font-size="10" text-anchor="{anchor}" fill="{colour}" '
-                   f'paint-order="stroke" stroke="white" stroke-width="3">{escape(_clip(label, clip))}</text></g>')
+                   f'<path d="{d}" fill="none" stroke="{colour}" stroke-width="{stroke_w}"{dash} marker-end="{marker}"/></g>')
+        # labels go over the boxes, drawn last
+        bold = ' font-weight="bold"' if hot else ""
+        labels.append(f'<text x="{lx:.1f}" y="{ly:.1f}" font-size="10" text-anchor="{anchor}" fill="{colour}" '
+                      f'paint-order="stroke" stroke="white" stroke-width="3"{bold}>'
+                      f'<title>{escape(label)}</title>{escape(_clip(label, clip))}</text>')
     for node in graph.nodes:
         x, y, h = place[node.id]
         hot = node.id in on_path
@@ -195,5 +199,6 @@ def render_graph_svg(graph: PlanGraph, trace: Trace | None, *, ident: str, capti
                    f'stroke="{HIGHLIGHT}" stroke-width="{3 if hot else 1.5}"/>'
                    f'<text x="{x + _BOX_W / 2:.1f}" y="{y + h / 2 + 4:.1f}" text-anchor="middle" font-weight="bold" '
                    f'fill="{HIGHLIGHT}">FAILURE</text></g>')
+    out.extend(labels)
     out.append("</svg>")
     return "\n".join(out)
