@@ -34,6 +34,7 @@ from circa_verify.cli import main
 from circa_verify.language.errors import InputError
 from circa_verify.reports.goals import goal_heading
 from circa_verify.reports.html import PlanRun, render_html_report, render_margin_html
+from circa_verify.reports.html_parts import MAX_STEPS_SHOWN
 from circa_verify.results import Margin, MarginReport, Slack
 import headless
 from headless import decode_png, pixel_facts, render
@@ -376,3 +377,16 @@ def test_simulate_html_of_a_replayed_counterexample(folder, tmp_path):
     check_page_text(text)
     assert "Replay of a" in text and "failure reached at" in text and "Replayed run" in text
     assert "\u2713 OK" in text, "each replayed step the world could take"
+
+
+def test_a_very_long_run_shows_its_beginning_and_its_end(case):
+    plan = case("flicker.yaml")
+    verdict = api.verify(plan, "zone", evidence=False)
+    steps = verdict.trace.steps
+    looping = steps[:-1] * (MAX_STEPS_SHOWN // max(1, len(steps) - 1) + 2) + steps[-1:]
+    long = dataclasses.replace(verdict, trace=dataclasses.replace(verdict.trace, steps=looping))
+    text = render_html_report([PlanRun(plan.path, plan, long)], volatile=False)
+    check_page_text(text)
+    assert f"{len(looping) - MAX_STEPS_SHOWN} steps left out here" in text
+    assert f'<th scope="row">{len(looping)}</th>' in text and "\u2192 FAILURE" in text, "the last step, into FAILURE"
+    assert f'<th scope="row">{MAX_STEPS_SHOWN * 3 // 4 + 1}</th>' not in text
