@@ -345,6 +345,7 @@ def _cmd_verify(args, out: _Output) -> int:
                              protect=inputs, keep_user_files=True)
             except InputError as error:
                 unwritten.append(error)
+                html_runs[-1]["notes"] = [error]
                 if streaming:
                     out.error(unwritten[-1])
             else:

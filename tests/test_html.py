@@ -390,3 +390,13 @@ def test_a_very_long_run_shows_its_beginning_and_its_end(case):
     assert f"{len(looping) - MAX_STEPS_SHOWN} steps left out here" in text
     assert f'<th scope="row">{len(looping)}</th>' in text and "\u2192 FAILURE" in text, "the last step, into FAILURE"
     assert f'<th scope="row">{MAX_STEPS_SHOWN * 3 // 4 + 1}</th>' not in text
+
+
+def test_a_certificate_that_could_not_be_written_is_said_on_the_page(folder, tmp_path):
+    page = tmp_path / "unwritten.html"
+    code, stdout, stderr = run_cli("verify", str(folder / "emergency.yaml"), "--cert", str(tmp_path / "no" / "c.json"),
+                                   "--html", str(page))
+    assert code == 2 and "verified" in stdout and "--cert" in stderr
+    text = page.read_text()
+    check_page_text(text)
+    assert "Outputs not written" in text and "--cert: cannot write" in text
