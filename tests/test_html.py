@@ -400,3 +400,17 @@ def test_a_certificate_that_could_not_be_written_is_said_on_the_page(folder, tmp
     text = page.read_text()
     check_page_text(text)
     assert "Outputs not written" in text and "--cert: cannot write" in text
+
+
+def test_of_a_big_plan_graph_the_counterexample_path_is_drawn(tmp_path):
+    models = Path(__file__).resolve().parent.parent / "models"
+    page = tmp_path / "puma-slow.html"
+    code, _, _ = run_cli("verify", str(models / "puma-slow.yaml"), "--no-cert", "--html", str(page))
+    assert code == 1
+    text = page.read_text()
+    check_page_text(text)
+    found = re.search(r"the (\d+) of its (\d+) nodes the counterexample goes through", text)
+    assert found and int(found.group(1)) < int(found.group(2))
+    trace = api.verify(api.load_plan(str(models / "puma-slow.yaml")), "latency", evidence=False).trace
+    for number, step in enumerate(trace.steps, 1):
+        assert re.search(rf"\[step (\d+, )*{number}(, \d+)*\] {re.escape(step.transition)}", text), step

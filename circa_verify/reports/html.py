@@ -22,6 +22,7 @@ leaves them out, for tests and reproducible artifacts.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -38,6 +39,7 @@ from ..semantics.plangraph import explicit_plan_graph
 from ..simulator.report import SimulationReport
 from .ci_formats import Problem
 from .goals import goal_heading
+from .dot import trace_path
 from .html_graph import render_graph_svg
 from .html_parts import badge, error_block, page, run_table, table, timeline_figure, verdict_badge, why_paragraph
 from .simulation import describe_distributions
@@ -48,7 +50,8 @@ __all__ = ["PlanRun", "render_html_report", "render_simulation_html", "render_ma
 
 #: the plan graph is drawn for domains of at most this many states (it is enumerated)
 MAX_GRAPH_STATES = 4096
-#: ... and of at most this many nodes (a bigger picture does not read)
+#: ... and of at most this many nodes (a bigger picture does not read; of a bigger graph, the
+#: nodes a latency counterexample goes through are drawn)
 MAX_GRAPH_NODES = 60
 
 _MARGIN_KIND_NAMES = {"min-delay": "MIN-DELAY", "max-delay": "MAX-DELAY", "wcet": "WORST-CASE-EXEC-TIME",
@@ -225,11 +228,20 @@ def _plan_graph(run: PlanRun, ident: str) -> str:
         return (f"<h4>Plan graph</h4>\n<p class=\"note\">Not drawn: the domain has {states} states (more than "
                 f"{MAX_GRAPH_STATES}); <code>--dot FILE</code> writes it for Graphviz.</p>")
     graph = explicit_plan_graph(plan)
+    part = ""
     if len(graph.nodes) > MAX_GRAPH_NODES:
-        return (f"<h4>Plan graph</h4>\n<p class=\"note\">Not drawn: {len(graph.nodes)} nodes (more than "
-                f"{MAX_GRAPH_NODES}); <code>--dot FILE</code> writes it for Graphviz.</p>")
+        shown = {node for node in trace_path(graph, verdict.trace)[0] if node is not None} \
+            if verdict.engine == "latency" and verdict.trace is not None else set()
+        if not shown or len(shown) > MAX_GRAPH_NODES:
+            return (f"<h4>Plan graph</h4>\n<p class=\"note\">Not drawn: {len(graph.nodes)} nodes (more than "
+                    f"{MAX_GRAPH_NODES}); <code>--dot FILE</code> writes it for Graphviz.</p>")
+        # a big graph: the nodes the counterexample goes through, and the arcs among them
+        part = f": the {len(shown)} of its {len(graph.nodes)} nodes the counterexample goes through"
+        graph = dataclasses.replace(graph, nodes=tuple(n for n in graph.nodes if n.id in shown),
+                                    arcs=tuple(a for a in graph.arcs if a.source in shown
+                                               and (a.target is None or a.target in shown)))
     if verdict.engine == "latency":
-        caption = f"Latency plan graph of {plan.path} (SEMANTICS.md section 4)" + \
+        caption = f"Latency plan graph of {plan.path} (SEMANTICS.md section 4){part}" + \
             (", the counterexample drawn thick in dark red" if verdict.trace is not None else "")
         trace = verdict.trace
     else:

@@ -55,7 +55,7 @@ def graph_layers(graph: PlanGraph) -> list[list[int]]:
 def _node_lines(graph: PlanGraph, node: PlanNode) -> list[str]:
     lines = []
     for cube in node.cubes[:3]:
-        lines.append(", ".join(f"{f}={'|'.join(vs)}" for f, vs in cube) if cube else "(any state)")
+        lines.extend(_wrapped([f"{f}={'|'.join(vs)}" for f, vs in cube]) if cube else ["(any state)"])
     if len(node.cubes) > 3:
         lines.append(f"... ({len(node.cubes) - 3} more cubes)")
     if node.rule is None:
@@ -69,6 +69,18 @@ def _node_lines(graph: PlanGraph, node: PlanNode) -> list[str]:
         lines.append("(initial)")
     if node.ambiguous is not None:
         lines.append(f"AMBIGUOUS: rules {node.ambiguous[0]} and {node.ambiguous[1]}")
+    return lines
+
+
+def _wrapped(items: list[str], width: int = 40) -> list[str]:
+    """``items`` joined by commas, over as many lines of about ``width``
+    characters as they need (a node's states are read in full)."""
+    lines = [""]
+    for item in items:
+        if lines[-1] and len(lines[-1]) + len(item) + 2 > width:
+            lines[-1] += ","
+            lines.append("")
+        lines[-1] += (", " if lines[-1] else "") + item
     return lines
 
 
