@@ -17,6 +17,7 @@ from __future__ import annotations
 import base64
 import json
 import os
+import select
 import shutil
 import struct
 import subprocess
@@ -71,8 +72,8 @@ _LAYOUT = """JSON.stringify({
 
 
 class _Pipe:
-    def __init__(self, write_fd: int, read_fd: int) -> None:
-        self.write_fd, self.read_fd = write_fd, read_fd
+    def __init__(self, write_fd: int, read_fd: int, timeout: float) -> None:
+        self.write_fd, self.read_fd, self.timeout = write_fd, read_fd, timeout
         self.buffer = b""
         self.next_id = 0
 
@@ -86,6 +87,9 @@ class _Pipe:
 
     def receive(self) -> dict:
         while b"\0" not in self.buffer:
+            ready, _, _ = select.select([self.read_fd], [], [], self.timeout)
+            if not ready:
+                raise TimeoutError(f"Chromium did not answer within {self.timeout} s")
             chunk = os.read(self.read_fd, 1 << 20)
             if not chunk:
                 raise RuntimeError("Chromium closed its DevTools pipe")
@@ -125,7 +129,7 @@ def render(page: Path, *, width: int = 1200, height: int = 900, timeout: float =
                                    stdout=subprocess.DEVNULL, stderr=log)
         os.close(to_browser_r)
         os.close(from_browser_w)
-        pipe = _Pipe(to_browser_w, from_browser_r)
+        pipe = _Pipe(to_browser_w, from_browser_r, timeout)
         try:
             target = pipe.call("Target.createTarget", {"url": "about:blank"})["targetId"]
             session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
@@ -147,7 +151,7 @@ def render(page: Path, *, width: int = 1200, height: int = 900, timeout: float =
             os.close(to_browser_w)
             os.close(from_browser_r)
             try:
-                process.wait(timeout=timeout)
+                process.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
