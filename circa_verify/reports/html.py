@@ -107,7 +107,7 @@ def _engine_cell(run: PlanRun) -> tuple[str, str]:
 
 def _seconds(run: PlanRun) -> str:
     seconds = run.verdict.stats.get("seconds") if run.verdict is not None else None
-    return f"{seconds:.3f} s" if isinstance(seconds, (int, float)) else "&#8212;"
+    return f'<span class="nowrap">{seconds:.3f} s</span>' if isinstance(seconds, (int, float)) else "&#8212;"
 
 
 def _detail(run: PlanRun) -> str:
