@@ -381,7 +381,7 @@ def _cmd_verify(args, out: _Output) -> int:
     if args.html:
         from .reports.html import PlanRun, render_html_report  # deferred: startup time
 
-        runs = [PlanRun(**run) for run in html_runs]
+        runs = [PlanRun(**run, min_margin=min_margin) for run in html_runs]
         unwritten.extend(_write_html(args, out, lambda volatile: render_html_report(
             runs, command=_command_line(args), volatile=volatile), inputs))
     bad_input = bool(unwritten) or any(problem.kind == "input-error" for problem in problems)

@@ -32,6 +32,7 @@ from casebook import copy_cases
 from circa_verify import api
 from circa_verify.cli import main
 from circa_verify.language.errors import InputError
+from circa_verify.language.times import format_time
 from circa_verify.reports.goals import goal_heading
 from circa_verify.reports.html import PlanRun, render_html_report, render_margin_html
 from circa_verify.reports.html_parts import MAX_STEPS_SHOWN
@@ -414,3 +415,23 @@ def test_of_a_big_plan_graph_the_counterexample_path_is_drawn(tmp_path):
     trace = api.verify(api.load_plan(str(models / "puma-slow.yaml")), "latency", evidence=False).trace
     for number, step in enumerate(trace.steps, 1):
         assert re.search(rf"\[step (\d+, )*{number}(, \d+)*\] {re.escape(step.transition)}", text), step
+
+
+def test_a_plan_below_min_margin_is_not_shown_as_passing(folder, tmp_path):
+    """``--min-margin`` fails a verified plan whose slack is too small: the
+    page says so in words (the badge and the plan's section), as the exit
+    code does, and a margin it meets passes on the page too."""
+    plan = str(folder / "emergency.yaml")
+    verdict = api.verify(plan, evidence=False)
+    assert verdict.verified and verdict.slack is not None
+    page = tmp_path / "margin.html"
+    above = format_time(verdict.slack.value + 1).replace(" ", "")
+    code, _, _ = run_cli("verify", plan, "--no-cert", "--min-margin", above, "--html", str(page))
+    assert code == 1
+    shown, _ = check_rendered(page)
+    assert "VERIFIED, BELOW --min-margin" in shown.text and "Below the margin:" in shown.text
+    code, _, _ = run_cli("verify", plan, "--no-cert", "--min-margin", format_time(verdict.slack.value).replace(" ", ""),
+                         "--html", str(page))
+    assert code == 0
+    shown, _ = check_rendered(page)
+    assert "BELOW" not in shown.text and "\u2713 VERIFIED" in shown.text

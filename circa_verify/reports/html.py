@@ -26,7 +26,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from fractions import Fraction  # noqa: F401  (the doctests')
+from fractions import Fraction
 from html import escape
 from typing import Any, Sequence
 
@@ -65,7 +65,9 @@ class PlanRun:
     limit: :class:`~circa_verify.reports.ci_formats.Problem`) with the
     ``error`` of a bad input; ``margins`` from ``circa-verify margin``;
     ``certificate_path`` where its certificate was written, if it was;
-    ``notes``: errors about this plan's outputs (a file not written)."""
+    ``notes``: errors about this plan's outputs (a file not written);
+    ``min_margin``: ``verify --min-margin``, under which a verified plan's
+    slack fails it (``below margin``)."""
 
     path: str
     plan: Plan | None = None
@@ -75,13 +77,18 @@ class PlanRun:
     margins: MarginReport | None = None
     certificate_path: str | None = None
     notes: list[InputError] = field(default_factory=list)
+    min_margin: Fraction | None = None
 
 
 def outcome_of(run: PlanRun) -> str:
-    """``verified``, ``violation``, ``bad input``, ``no plan`` or ``resource limit``."""
+    """``verified``, ``below margin`` (verified, but its slack is below
+    ``--min-margin``), ``violation``, ``bad input``, ``no plan`` or
+    ``resource limit``."""
     if run.problem is not None:
         return {"input-error": "bad input", "resource-limit": "resource limit"}.get(run.problem.kind, "no plan")
     if run.verdict is not None:
+        if run.verdict.below_margin(run.min_margin):
+            return "below margin"
         return "verified" if run.verdict.verified else "violation"
     if run.margins is not None:
         return "verified" if run.margins.verdict == "verified" else "violation"
@@ -284,6 +291,10 @@ def _plan_section(run: PlanRun, number: int, volatile: bool) -> str:
         engine = f"{verdict.engine} engine" + (f", {ROUTE_TEXT[verdict.route]}" if verdict.route in ROUTE_TEXT else "")
         if verdict.verified:
             out.append(f"<p>Verified ({escape(engine)}): FAILURE is unreachable and no reachable state is ambiguous.</p>")
+            if verdict.below_margin(run.min_margin):
+                out.append(f"<p><strong>Below the margin:</strong> the tightest preemption slack "
+                           f"{_time(verdict.slack.value)} is below <code>--min-margin</code> {_time(run.min_margin)} "
+                           f"(exit 1).</p>")
         else:
             out.append(f"<p>Violation ({escape(engine)}).</p>")
         if run.plan.domain is not None:

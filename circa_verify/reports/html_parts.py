@@ -75,6 +75,7 @@ a { color: #0550ae; }
 _BADGES = {
     "verified": ("verified", "\u2713 VERIFIED"),
     "violation": ("violation", "\u2717 VIOLATION"),
+    "below margin": ("violation", "\u2717 VERIFIED, BELOW --min-margin"),
     "bad input": ("bad-input", "! BAD INPUT"),
     "no plan": ("no-plan", "\u2717 NO PLAN FOUND"),
     "resource limit": ("stopped", "\u25a0 STOPPED AT A RESOURCE LIMIT"),
