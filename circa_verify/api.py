@@ -25,7 +25,7 @@ import time
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence, Union
 
 from .language.errors import InputError, did_you_mean
 from .language.grammar import load_domain as _load_domain_file
@@ -33,7 +33,7 @@ from .language.limits import load_json_file
 from .language.model import Domain, Plan
 from .language.plan import ENGINES
 from .language.plan import load_plan as _load_plan_file
-from .results import Trace, Verdict
+from .results import MarginReport, Trace, Verdict
 from .semantics import budget as _budget
 from .semantics.budget import ResourceLimitReached
 from .symbolic import BACKENDS as _BDD_PACKAGES
@@ -66,6 +66,7 @@ __all__ = [
     "simulate",
     "export",
     "check_certificate",
+    "margins",
     "require_controller",
     "ExportedModel",
     "CertificateCheck",
@@ -186,6 +187,8 @@ _INSTEAD = {
               "does not; --engine latency verifies without enumerating states",
     "simulate": "fewer --runs or a shorter --horizon, or allow more with --timeout SECONDS",
     "check": "allow more with --max-memory SIZE / --timeout SECONDS",
+    "margin": "fewer parameters (--param KIND(NAME)), --engine latency (its structure needs fewer "
+              "verifications), or allow more with --max-memory SIZE / --timeout SECONDS",
 }
 
 
@@ -576,6 +579,75 @@ def export(plan: PathLike | Plan, to: str, *, encoding: str = "symbolic", max_me
             return ExportedModel(to, export_tchecker(loaded, encoding))
         model, query = export_uppaal(loaded, encoding)
         return ExportedModel(to, model, query)
+
+
+# -- margins ----------------------------------------------------------------------
+
+def margins(plan: PathLike | Plan, engine: str | None = None, *, params: Sequence[str] | None = None,
+            backend: str = "auto", max_memory: int | None = None,
+            timeout: float | Fraction | None = None) -> MarginReport:
+    """Per timing parameter, the exact critical value where the verdict
+    changes, all other parameters held (issue 14, item 1;
+    :mod:`circa_verify.margins`): moving the way that hurts a verified plan,
+    the way that helps a failing one (repair hints).
+
+    Parameters
+    ----------
+    plan : path or Plan
+        A plan without a controller is synthesized first (as :func:`verify`
+        does) and the synthesized controller's margins are computed
+        (``stats["synthesized"]``); when none is found the report's verdict
+        is ``no plan found``, with no margins.
+    engine : {"latency", "zone", "exact"}, optional
+        As for :func:`verify`.
+    params : list of str, optional
+        The parameters, as ``--param`` names them (``wcet(grab)``,
+        ``min-delay(emergency-failure)``, ``test-time``); default: all.
+    max_memory, timeout : optional
+        Resource limits of the whole computation (every verification).
+
+    Returns
+    -------
+    MarginReport
+        ``verdict``; ``margins``, one :class:`~circa_verify.results.Margin`
+        per parameter (``critical`` exact, None when the verdict never
+        changes in the legal range; ``critical_verdict``, the verdict *at*
+        it; ``method``); ``stats`` (``verifications``, ``seconds``).
+
+    Raises
+    ------
+    InputError
+        Bad input, an unknown engine or backend, or a ``params`` entry that
+        names no parameter of the plan (with the closest names).
+
+    Examples
+    --------
+    >>> report = margins("models/puma.yaml", params=["min-delay(emergency-failure)"])
+    >>> m = report.margins[0]
+    >>> report.verdict, m.value, m.critical, m.critical_verdict
+    ('verified', Fraction(30, 1), Fraction(12, 1), 'violation')
+    """
+    from .margins import plan_margins, select_parameters  # deferred: startup time
+
+    loaded = load_plan(plan)
+    chosen = engine_for(loaded, engine)
+    _check_backend(backend)
+    with _limits("margin", max_memory, timeout):
+        synthesized = loaded.rules is None
+        if synthesized:
+            result = synthesize(loaded, backend=backend)
+            if result.plan is None:
+                why = result.why.message if result.why is not None else "no controller found"
+                return MarginReport(loaded.path, chosen, "no plan found", [], {"synthesized": True, "why": why})
+            loaded = result.plan
+        selected = select_parameters(loaded, params)
+
+        def run(candidate: Plan) -> Verdict:
+            return verify(candidate, chosen, backend, evidence=False)
+
+        report = plan_margins(loaded, chosen, run, selected)
+    report.stats["synthesized"] = synthesized
+    return report
 
 
 # -- re-checking -----------------------------------------------------------------

@@ -216,7 +216,8 @@ class Margin:
     hurts a verified plan (a delay down, a time or bound up) or helps a
     failing one, at which the verdict changes (None: it never does);
     ``critical_verdict`` the verdict *at* ``critical`` (``verified`` or
-    ``violation``); ``method`` one of :data:`MARGIN_METHODS`.
+    ``violation``); ``method`` one of :data:`MARGIN_METHODS`; ``note``
+    what was checked; ``verifications`` how many verifications it took.
     """
 
     kind: str
@@ -226,16 +227,25 @@ class Margin:
     critical_verdict: str | None
     method: str
     note: str = ""
+    verifications: int = 0
+
+    @property
+    def margin(self) -> Fraction | None:
+        """How far the critical value lies from the plan's value (None: no change)."""
+        return None if self.critical is None else abs(self.critical - self.value)
 
 
 @dataclass
 class MarginReport:
-    """``circa-verify margin`` for one plan: its verdict and the margins."""
+    """``circa-verify margin`` for one plan: its verdict and the margins;
+    ``stats``: verifications, seconds, and whether the controller was
+    synthesized first."""
 
     plan: str
     engine: str
     verdict: str
     margins: list[Margin] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
 
 
 def json_ready(value: Any) -> Any:
