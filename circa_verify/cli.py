@@ -39,7 +39,7 @@ from .semantics.budget import Budget, ResourceLimitReached, active, default_max_
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
 FORMATS = ("text", "json", "sarif", "junit")
-COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate")
+COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate", "margin")
 
 EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_LIMIT = 0, 1, 2, 3, 4
 
@@ -184,6 +184,19 @@ def _build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--format", choices=("text", "json"), default="text",
                           help="text, or json: the summary, worst responses and failing runs as data")
     _common(simulate, engine=False, fmt=False)
+
+    margin = sub.add_parser("margin", help="per timing parameter, the exact critical value where the verdict changes",
+                            description="For each timing parameter (MIN-DELAY, MAX-DELAY, WORST-CASE-EXEC-TIME, the "
+                                        "test time, each stated response bound), all others held, the exact value "
+                                        "where the verdict changes: moving the way that hurts a verified plan, the "
+                                        "way that helps a failing one (repair hints).")
+    margin.add_argument("plans", nargs="+", metavar="PLAN.yaml")
+    margin.add_argument("--param", action="append", metavar="KIND(NAME)",
+                        help="only this parameter, e.g. wcet(grab), min-delay(emergency-failure), test-time "
+                             "(repeatable; default: all)")
+    margin.add_argument("--format", choices=("text", "json"), default="text",
+                        help="text (a table per plan), or json: one object per plan")
+    _common(margin, fmt=False)
     return parser
 
 
@@ -642,6 +655,43 @@ def _cmd_simulate(args, out: _Output) -> int:
     return EXIT_VIOLATION if report.failures else EXIT_OK
 
 
+def _cmd_margin(args, out: _Output) -> int:
+    """Each plan on its own (one JSON object per plan, a list for several);
+    with one plan, bad input and a resource limit end the run as for verify."""
+    from .reports.margins import margins_data, render_margins  # deferred: startup time
+
+    single = len(args.plans) == 1
+    entries: list[dict] = []
+    status = EXIT_OK
+    for path in args.plans:
+        try:
+            report = api.margins(_plan_file(path, "margin"), args.engine, params=args.param, backend=args.backend)
+        except InputError as error:
+            if single:
+                raise
+            out.error(error)
+            entries.append({"plan": path, "verdict": "bad input", "message": error.message})
+            status = EXIT_BAD_INPUT
+            continue
+        except ResourceLimitReached as stop:
+            if single:
+                raise
+            sys.stdout.flush()
+            sys.stderr.write(f"{path}: {stop.render()}\n")
+            entries.append({"plan": path, "verdict": "stopped at a resource limit", "message": stop.render()})
+            status = max(status, EXIT_LIMIT) if status != EXIT_BAD_INPUT else status
+            continue
+        if report.verdict == "no plan found" and status == EXIT_OK:
+            status = EXIT_VIOLATION
+        if args.format == "json":
+            entries.append(margins_data(report))
+        else:
+            out.result(("\n" if path != args.plans[0] else "") + render_margins(report, quiet=args.quiet))
+    if args.format == "json":
+        out.result(json.dumps(entries[0] if single else entries, indent=2))
+    return status
+
+
 def _progress_bar(total: int) -> Callable[[int], None]:
     def draw(done: int) -> None:
         width = 40
@@ -660,6 +710,7 @@ _HANDLERS = {
     "taps": _cmd_taps,
     "export": _cmd_export,
     "simulate": _cmd_simulate,
+    "margin": _cmd_margin,
 }
 
 

@@ -113,6 +113,19 @@ class Probe:
         return self.verdict(value).verified != self.verified
 
 
+def _decimal_below(step: Fraction) -> Fraction:
+    """The largest power of ten (in seconds) not above ``step``: a probe
+    that near a value reads well and is as safe (nearer still).
+
+    >>> _decimal_below(Fraction(1, 922))
+    Fraction(1, 1000)
+    """
+    power = Fraction(1)
+    while power > step:
+        power /= 10
+    return power
+
+
 def _gap(verdict: Verdict) -> Fraction | None:
     """``L_min - D_max`` of a latency counterexample's missed preemption."""
     trace = verdict.trace
@@ -183,7 +196,7 @@ class _Search:
         if end == p0 and not end_open:
             return self.margin(None, None, "search", f"at {what} ({format_time(end)}): it cannot move that way")
         if end_open:
-            step = Fraction(1, 2 * self.bound * self.grid)
+            step = _decimal_below(Fraction(1, 2 * self.bound * self.grid))
             near = end - self.direction * step
             if self.x(near) <= self.x(p0):
                 near = (end + p0) / 2
@@ -251,7 +264,7 @@ class _Search:
         it and the other just after it, within ``1 / (2 d A Q)`` (nearer
         than any other possible change); else the bracket shrinks."""
         d = (guess * self.grid).denominator
-        step = Fraction(1, 2 * d * self.bound * self.grid)
+        step = _decimal_below(Fraction(1, 2 * d * self.bound * self.grid))
         before, after = guess - self.direction * step, guess + self.direction * step
         if self.x(before) > self.x(self.low):
             if self.probe.changed(before):
@@ -310,7 +323,7 @@ class _Search:
         d = (tie * self.grid).denominator
         if d > self.bound:
             return None
-        step = Fraction(1, 2 * d * self.bound * self.grid)
+        step = _decimal_below(Fraction(1, 2 * d * self.bound * self.grid))
         # a tie violates; the other side (towards the plan's verdict when it verifies, beyond when it fails)
         other = tie - self.direction * step if self.probe.verified else tie + self.direction * step
         if not parameter_range(self.plan, self.parameter).contains(other):
