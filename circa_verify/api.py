@@ -625,7 +625,7 @@ def margins(plan: PathLike | Plan, engine: str | None = None, *, params: Sequenc
     >>> report = margins("models/puma.yaml", params=["min-delay(emergency-failure)"])
     >>> m = report.margins[0]
     >>> report.verdict, m.value, m.critical, m.critical_verdict
-    ('verified', Fraction(30, 1), Fraction(12, 1), 'violation')
+    ('verified', Fraction(30, 1), Fraction(297, 10), 'violation')
     """
     from .margins import plan_margins, select_parameters  # deferred: startup time
 

@@ -18,7 +18,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "circa_verify"
 STAGES = ("language", "semantics", "symbolic", "latency", "zones", "synthesis", "simulator", "certify",
-          "reports", "exporters")
+          "reports", "exporters", "margins")
 
 
 def _modules() -> dict[str, Path]:
@@ -62,10 +62,10 @@ def test_the_folders_are_the_pipeline():
     assert set(STAGES) <= present, sorted(set(STAGES) - present)
 
 
-def test_at_most_sixteen_modules_and_packages_at_the_top():
+def test_at_most_seventeen_modules_and_packages_at_the_top():
     top = [p.name for p in PACKAGE.iterdir()
            if (p.suffix == ".py") or (p.is_dir() and (p / "__init__.py").exists())]
-    assert len(top) <= 16, sorted(top)
+    assert len(top) <= 17, sorted(top)
 
 
 @pytest.mark.parametrize("name", sorted(_modules()))

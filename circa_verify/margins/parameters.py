@@ -105,7 +105,7 @@ def plan_parameters(plan: Plan) -> tuple[Parameter, ...]:
 
     >>> from circa_verify.api import load_plan
     >>> [p.selector for p in plan_parameters(load_plan("models/puma.yaml"))][:2]
-    ['min-delay(emergency-failure)', 'min-delay(part-falls)']
+    ['min-delay(emergency-failure)', 'min-delay(part-falls-off-conveyor)']
     """
     if plan.rules is None:
         raise ValueError("the plan has no controller")
@@ -251,7 +251,7 @@ def time_grid(plan: Plan) -> int:
 
     >>> from circa_verify.api import load_plan
     >>> time_grid(load_plan("models/puma.yaml"))
-    2
+    100
     """
     return math.lcm(*(v.denominator for v in _times(plan)))
 
