@@ -645,7 +645,11 @@ def margins(plan: PathLike | Plan, engine: str | None = None, *, params: Sequenc
         def run(candidate: Plan) -> Verdict:
             return verify(candidate, chosen, backend, evidence=False)
 
-        report = plan_margins(loaded, chosen, run, selected)
+        try:
+            report = plan_margins(loaded, chosen, run, selected)
+        except ResourceLimitReached as stop:
+            stop.instead = _INSTEAD["margin"]   # the whole computation stopped, not one search
+            raise
     report.stats["synthesized"] = synthesized
     return report
 

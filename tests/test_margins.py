@@ -238,3 +238,11 @@ def test_random_plans_critical_values_are_boundaries(plan):
             continue
         assert parameter_range(plan, parameter).contains(margin.critical)
         _confirm(plan, parameter, margin, "latency", verdict.verified)
+
+
+def test_margin_honours_the_timeout(capsys):
+    assert main(["margin", "models/puma.yaml", "--timeout", "1us"]) == 4
+    captured = capsys.readouterr()
+    assert "stopped at the time limit (--timeout)" in captured.err and "no verdict" in captured.err
+    assert "fewer parameters (--param KIND(NAME))" in captured.err
+    assert "critical" not in captured.out
