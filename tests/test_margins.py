@@ -246,3 +246,21 @@ def test_margin_honours_the_timeout(capsys):
     assert "stopped at the time limit (--timeout)" in captured.err and "no verdict" in captured.err
     assert "fewer parameters (--param KIND(NAME))" in captured.err
     assert "critical" not in captured.out
+
+
+def test_a_plan_without_controller_is_synthesized_first(tmp_path):
+    (tmp_path / "puma.circa").write_text(Path("models/puma.circa").read_text())
+    (tmp_path / "plan.yaml").write_text("domain: puma.circa\nschedule:\n  test-time: 10ms\n")
+    report = api.margins(tmp_path / "plan.yaml", "latency", params=["test-time"])
+    assert report.stats["synthesized"] and report.verdict == "verified"
+    margin = report.margins[0]
+    assert margin.critical is not None and margin.critical > margin.value
+    synthesized = api.synthesize(api.load_plan(tmp_path / "plan.yaml")).plan
+    _confirm(synthesized, _parameter(synthesized, "test-time", None), margin, "latency", True)
+
+
+def test_engine_exact_agrees_with_zone_on_a_margin():
+    plan = load_member("alarms", 2, alarms_latency_threshold(2) + 1)
+    exact = _margin(plan, "exact", "wcet(answer-1)")[1]
+    zone = _margin(plan, "zone", "wcet(answer-1)")[1]
+    assert (exact.critical, exact.critical_verdict) == (zone.critical, zone.critical_verdict) == (Fraction(5, 4), "violation")

@@ -278,8 +278,8 @@ class _Search:
             self.high = after
         verdict = self.probe.verdict(guess).verified
         return self.margin(guess, verdict, "search",
-                           f"search: the verdict changes at {format_time(guess)}: verified on both sides within "
-                           f"{format_time(step)}, nearer than any other change can be (denominator bound {self.bound} "
+                           f"search: the verdict changes at {format_time(guess)}: checked at it and {format_time(step)} "
+                           f"either side, nearer than any other change can be (denominator bound {self.bound} "
                            f"in units of 1/{self.grid} s)")
 
     def _structure(self, low: Fraction, high: Fraction, extra: bool = False) -> Margin | None:

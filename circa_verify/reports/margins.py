@@ -53,7 +53,8 @@ def repair_hint(margin: Margin) -> str | None:
 
 def _row(margin: Margin) -> list[str]:
     return [parameter_label(margin.kind, margin.name), format_time(margin.value), _time(margin.critical),
-            margin.critical_verdict or "-", _time(margin.margin), margin.method if margin.critical is not None else "-"]
+            margin.critical_verdict or "-", _time(margin.margin), margin.method if margin.critical is not None else "-",
+            str(margin.verifications)]
 
 
 def render_margins(report: MarginReport, *, quiet: bool = False) -> str:
@@ -75,7 +76,7 @@ def render_margins(report: MarginReport, *, quiet: bool = False) -> str:
            "response bound up)" if report.verdict == "verified" else
            "moving each the way that helps (repair hints)")
     lines = [f"{head}: {count} timing parameter{'s' if count != 1 else ''}, all others held, {way}"]
-    header = ["parameter", "value", "critical", "verdict at it", "margin", "method"]
+    header = ["parameter", "value", "critical", "verdict at it", "margin", "method", "runs"]
     rows = [header] + [_row(m) for m in report.margins]
     widths = [max(len(row[k]) for row in rows) for k in range(len(header))]
     for k, row in enumerate(rows):
@@ -93,9 +94,9 @@ def render_margins(report: MarginReport, *, quiet: bool = False) -> str:
         else:
             lines.append("No single timing parameter repairs this plan within its legal range.")
     stats = report.stats
-    lines.append(f"  ({stats.get('verifications', 0)} verifications in {stats.get('seconds', 0):.2f} s; "
-                 f"structure: from the latency bounds' linear inequalities, search: bisection over exact "
-                 f"rationals; each critical value verified at it and on both sides)")
+    lines.append(f"  ({stats.get('verifications', 0)} verifications in {stats.get('seconds', 0):.2f} s, runs: per "
+                 f"parameter; structure: from the latency bounds' linear inequalities, search: bisection over "
+                 f"exact rationals; each critical value verified at it and on both sides)")
     return "\n".join(lines)
 
 
