@@ -61,7 +61,7 @@ def test_a_plan_given_to_synth_is_told_to_verify(work, capsys):
     (["chek"], "unknown command 'chek' (did you mean check?)"),
     (["--engine", "zone", "verfy", "x.yaml"], "unknown command 'verfy' (did you mean verify?)"),
     (["Lint", "x.circa"], "unknown command 'Lint' (did you mean lint?)"),
-    (["margin", "x.yaml"], "unknown command 'margin', and no file of that name"),
+    (["frobnicate", "x.yaml"], "unknown command 'frobnicate', and no file of that name"),
 ])
 def test_an_unknown_command_is_not_read_as_a_plan(capsys, argv, said):
     assert main(argv) == 2
