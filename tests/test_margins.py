@@ -264,3 +264,13 @@ def test_engine_exact_agrees_with_zone_on_a_margin():
     exact = _margin(plan, "exact", "wcet(answer-1)")[1]
     zone = _margin(plan, "zone", "wcet(answer-1)")[1]
     assert (exact.critical, exact.critical_verdict) == (zone.critical, zone.critical_verdict) == (Fraction(5, 4), "violation")
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_plans.plans(times=TIMES, wcets=TIMES[:3], need_temporal=True, max_transitions=3, max_features=2))
+def test_random_plans_zone_critical_values_are_boundaries(plan):
+    verdict = api.verify(plan, "zone", evidence=False)
+    report = api.margins(plan, "zone")
+    for margin in report.margins:
+        if margin.critical is not None:
+            _confirm(plan, _parameter(plan, margin.kind, margin.name), margin, "zone", verdict.verified)
