@@ -127,13 +127,14 @@ def _decimal_below(step: Fraction) -> Fraction:
 
 
 def _gap(verdict: Verdict) -> Fraction | None:
-    """``L_min - D_max`` of a latency counterexample's missed preemption."""
+    """``L_min - D_max`` of a latency counterexample's missed preemption
+    (None when it has none, or its ``L_min`` is 0)."""
     trace = verdict.trace
     if trace is None or trace.reason.kind != "missed-preemption":
         return None
     reason = trace.reason
-    if reason.left is None or reason.right is None:
-        return None
+    if reason.left is None or reason.right is None or reason.right == 0:
+        return None   # an L_min floored at 0 is no affine piece to read
     return reason.right - reason.left
 
 
@@ -244,6 +245,9 @@ class _Search:
                     return found
                 continue
             self._split((self.low + self.high) / 2)
+            found = self._structure(self.low, self.high)
+            if found is not None:
+                return found
         a, b = sorted((self.low * q, self.high * q))
         simplest = simplest_between(a, b) / q
         note = (f"search: the change is the one fraction of denominator at most {self.bound} (in units of "
@@ -298,14 +302,21 @@ class _Search:
         if self.x(v1) != self.x(high if away > 0 else low):
             return None   # the nearest violating value has no missed preemption to read
         piece = _piece(first)
-        same = [(v, verdict) for v, verdict in violating[1:] if _piece(verdict) == piece]
-        if same:
-            v2, second = same[0]
+        # the next violating values beyond v1, if they miss the same preemption: three on one line
+        # are one affine piece (two suffice once the bracket is one grid cell)
+        same = [item for item in violating[1:3] if _piece(item[1]) == piece]
+        if len(same) == 2 and len(violating) > 2 and _piece(violating[1][1]) == piece:
+            (v2, second), (v3, third) = same
+            g1, g2, g3 = _gap(first), _gap(second), _gap(third)
+            if (g2 - g1) * (v3 - v1) != (g3 - g1) * (v2 - v1):
+                return None   # not one line: a kink between them
+        elif extra and len(violating) > 1 and _piece(violating[1][1]) == piece:
+            v2, second = violating[1]
         elif not extra:
             return None
         else:
-            # one more violating value of the same piece, as far beyond v1 as the bracket is wide
-            v2 = self._beyond(v1, away * (self.x(high) - self.x(low)))
+            # one more violating value near v1 (a quarter of the bracket beyond it)
+            v2 = self._beyond(v1, away * (self.x(high) - self.x(low)) / 4)
             if v2 is None or v2 in self.probe.seen:
                 return None
             self.tries += 1
