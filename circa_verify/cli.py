@@ -686,7 +686,7 @@ def _cmd_margin(args, out: _Output) -> int:
         if args.format == "json":
             entries.append(margins_data(report))
         else:
-            out.result(("\n" if path != args.plans[0] else "") + render_margins(report, quiet=args.quiet))
+            out.result(("\n" if path != args.plans[0] and not args.quiet else "") + render_margins(report, quiet=args.quiet))
     if args.format == "json":
         out.result(json.dumps(entries[0] if single else entries, indent=2))
     return status

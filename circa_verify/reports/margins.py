@@ -70,6 +70,8 @@ def render_margins(report: MarginReport, *, quiet: bool = False) -> str:
         if not changing:
             return f"{head}: no parameter changes the verdict"
         tightest = min(changing, key=lambda m: m.margin)
+        if report.verdict != "verified":
+            return f"{head}: nearest repair: {repair_hint(tightest)}"
         return (f"{head}: tightest {parameter_label(tightest.kind, tightest.name)}, critical "
                 f"{format_time(tightest.critical)} (margin {format_time(tightest.margin)})")
     way = ("moving each the way that hurts (a MIN-DELAY down, a MAX-DELAY, execution time, test time or "
