@@ -274,3 +274,12 @@ def test_random_plans_zone_critical_values_are_boundaries(plan):
     for margin in report.margins:
         if margin.critical is not None:
             _confirm(plan, _parameter(plan, margin.kind, margin.name), margin, "zone", verdict.verified)
+
+
+def test_quiet_is_one_line_per_plan(capsys):
+    assert main(["margin", "models/rover.yaml", "models/rover-slow.yaml", "--param", "test-time", "--quiet"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines == ["models/rover.yaml: verified (latency engine): tightest the test time, critical 150 ms "
+                     "(margin 150 ms)",
+                     "models/rover-slow.yaml: violation (latency engine): nearest repair: verifies if the test "
+                     "time is below 150 ms"]
