@@ -25,7 +25,7 @@ def _command_rows() -> dict[str, str]:
     for line in _section("Commands").splitlines():
         found = re.match(r"\| `circa-verify (\w+)", line)
         if found:
-            rows[found.group(1) if found.group(1) in ("lint", "check", "synth", "taps", "export", "simulate")
+            rows[found.group(1) if found.group(1) in ("lint", "check", "synth", "taps", "export", "simulate", "margin")
                  else "verify"] = line
     return rows
 
@@ -52,6 +52,7 @@ def test_the_set_up_keeps_its_two_commands():
     ("taps", ["-o", "--force"]),
     ("export", ["-o", "--force", ".q", "--encoding", "symbolic", "states"]),
     ("simulate", ["--replay", "--horizon"]),
+    ("margin", ["--param", "--engine", "--format"]),
 ])
 def test_the_command_table_names_each_commands_options(command, words):
     row = _command_rows()[command]
