@@ -172,13 +172,14 @@ def _why_not(kind: str, name: str, plan: Plan) -> str:
         t = plan.domain.transition(name)
     except KeyError:
         return f"{plan.domain.path} has no transition {name}"
+    what = f"{'an' if t.kind.value[0] in 'aeiou' else 'a'} {t.kind.value}"
     if kind == "max-delay" and t.kind is not Kind.RELIABLE:
-        return f"{name} is {'an' if t.kind is Kind.EVENT or t.kind is Kind.ACTION else 'a'} {t.kind.value}: only a reliable-temporal has a MAX-DELAY"
+        return f"{name} is {what}: only a reliable-temporal has a MAX-DELAY"
     if kind == "min-delay":
-        return f"{name} is an {t.kind.value}: only temporals have a MIN-DELAY"
+        return f"{name} is {what}: only temporals have a MIN-DELAY"
     if kind == "wcet":
         if t.kind is not Kind.ACTION:
-            return f"{name} is a {t.kind.value}: only actions have a WORST-CASE-EXEC-TIME"
+            return f"{name} is {what}: only actions have a WORST-CASE-EXEC-TIME"
         return f"no rule of the controller does {name}"
     return f"the plan states no response bound for {name} (its R comes from the loop: move wcet or test-time)"
 
