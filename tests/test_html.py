@@ -435,3 +435,24 @@ def test_a_plan_below_min_margin_is_not_shown_as_passing(folder, tmp_path):
     assert code == 0
     shown, _ = check_rendered(page)
     assert "BELOW" not in shown.text and "\u2713 VERIFIED" in shown.text
+
+
+def test_margin_html_holds_each_plans_critical_values_and_its_bad_input(folder, tmp_path):
+    """``circa-verify margin --html``: the page of the run holds every
+    plan, the critical value the command printed (exact, with its verdict),
+    and a plan that could not be read, located; the exit status stays the
+    command's (2: one plan was bad input)."""
+    page = tmp_path / "margins.html"
+    plan = str(folder / "emergency.yaml")
+    report = api.margins(plan, params=["min-delay(emergency-failure)"])
+    (margin,) = report.margins
+    assert margin.critical is not None
+    code, printed, err = run_cli("margin", plan, str(folder / "bad-name.yaml"), "--param",
+                                 "min-delay(emergency-failure)", "--html", str(page))
+    assert code == 2 and format_time(margin.critical) in printed
+    check_page_text(page.read_text())
+    shown, _ = check_rendered(page)
+    assert format_time(margin.critical) in shown.text
+    assert "MIN-DELAY" in shown.text and "emergency-failure" in shown.text
+    assert "bad-name.yaml:3:12" in shown.text and "did you mean emergency?" in shown.text
+    assert "\u2713 VERIFIED" in shown.text and "! BAD INPUT" in shown.text

@@ -1,9 +1,9 @@
 """The package's shape as issue 11 fixed it: folders by pipeline stage, no
-import cycle among its modules, no module over 800 lines, at most 16
+import cycle among its modules, no module over 800 lines, at most 17
 modules and packages at the top, and no function-level import of the
 package's own modules (an import inside a function hides the import graph)
 except those marked ``# deferred: startup time`` in :mod:`circa_verify.api`
-and :mod:`circa_verify.cli`:
+and the command line, :mod:`circa_verify.cli` (a package: the verify command apart):
 the engines a command does not run are not loaded at its start. A deferred
 import counts as an edge of the import graph all the same, so it cannot
 hide a cycle."""
@@ -92,7 +92,7 @@ def test_no_function_level_import_of_the_package():
     for name, path in modules.items():
         lines = path.read_text(encoding="utf-8").splitlines()
         for _target, node, top in _imports(name, path):
-            deferred = (name in ("circa_verify.api", "circa_verify.cli")
+            deferred = ((name == "circa_verify.api" or name == "circa_verify.cli" or name.startswith("circa_verify.cli."))
                         and lines[node.lineno - 1].endswith("# deferred: startup time"))
             if not top and not deferred:
                 hidden.add(f"{name}:{node.lineno}")
