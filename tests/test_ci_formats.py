@@ -18,6 +18,7 @@ import pytest
 from circa_verify.reports.ci_formats import render_junit, render_sarif
 from circa_verify.latency.engine import verify_latency
 from circa_verify.language.plan import load_plan
+from circa_verify.language.times import exact_text
 from circa_verify.results import Verdict
 from circa_verify.simulator.engine import simulate
 
@@ -69,6 +70,12 @@ def test_schema_file_is_the_sarif_2_1_0_schema():
     jsonschema.Draft4Validator.check_schema(SCHEMA)
 
 
+def errors_of(run: dict) -> list[dict]:
+    """The findings of a SARIF run: its error results (a verified plan's
+    tightest preemption and its goals are notes)."""
+    return [r for r in run["results"] if r["level"] == "error"]
+
+
 def test_sarif_validates_and_has_one_result_per_violation(items):
     log = validate(render_sarif(items, base=str(HERE)))
     assert log["version"] == "2.1.0"
@@ -78,12 +85,20 @@ def test_sarif_validates_and_has_one_result_per_violation(items):
     assert driver["name"] == "circa-verify" and driver["version"]
     rule_ids = [rule["id"] for rule in driver["rules"]]
     violations = [verdict for _, verdict in items if not verdict.verified]
-    assert len(run["results"]) == len(violations) == 4
-    for result in run["results"]:
+    assert len(errors_of(run)) == len(violations) == 4
+    for result in errors_of(run):
         assert result["ruleId"] in rule_ids
         assert rule_ids[result["ruleIndex"]] == result["ruleId"]
-        assert result["level"] == "error"
         assert "Counterexample" in result["message"]["text"]
+    # each verified plan's tightest preemption is a note at its transition's domain line
+    notes = [r for r in run["results"] if r["level"] == "note"]
+    slacks = [verdict.slack for _, verdict in items if verdict.verified and verdict.slack is not None]
+    assert slacks and [r["ruleId"] for r in notes] == ["circa/slack"] * len(slacks)
+    for note, slack in zip(notes, slacks):
+        assert note["properties"]["slack"]["value"] == exact_text(slack.value)
+        assert note["properties"]["slack"]["transition"] == slack.transition in note["message"]["text"]
+        where = note["locations"][0]["physicalLocation"]
+        assert slack.transition in line_at(where["artifactLocation"]["uri"], where["region"]["startLine"], HERE)
 
 
 def test_sarif_results_point_at_the_line_at_fault(items):
@@ -112,7 +127,7 @@ def test_sarif_results_point_at_the_line_at_fault(items):
 
 def test_sarif_code_flow_follows_the_trace(items):
     run = validate(render_sarif(items, base=str(HERE)))["runs"][0]
-    for result, (plan, verdict) in zip(run["results"], [i for i in items if not i[1].verified]):
+    for result, (plan, verdict) in zip(errors_of(run), [i for i in items if not i[1].verified]):
         flow = result["codeFlows"][0]["threadFlows"][0]["locations"]
         assert len(flow) == len(verdict.trace.steps) + 1
         assert flow[-1]["location"]["message"]["text"].endswith("FAILURE") or verdict.trace.reason.kind == "ambiguous"
@@ -121,7 +136,8 @@ def test_sarif_code_flow_follows_the_trace(items):
 def test_sarif_without_violations_and_with_absolute_paths(tmp_path):
     plan, verdict = zone("emergency")
     log = validate(render_sarif([(plan, verdict)], base=str(tmp_path)))
-    assert log["runs"][0]["results"] == []
+    assert errors_of(log["runs"][0]) == []
+    assert [r["ruleId"] for r in log["runs"][0]["results"]] == ["circa/slack"]
     assert log["runs"][0]["artifacts"][0]["location"]["uri"].startswith("file:///")
     validate(render_sarif([zone("fig2")], base=str(tmp_path)))
 
@@ -161,7 +177,7 @@ def test_cli_sarif_and_junit(capsys):
     plans = [str(CASES / "emergency.yaml"), str(CASES / "fig2.yaml")]
     assert main(plans + ["--engine", "zone", "--format", "sarif"]) == 1
     log = validate(capsys.readouterr().out)
-    assert len(log["runs"][0]["results"]) == 1
+    assert len(errors_of(log["runs"][0])) == 1
     assert main(plans + ["--engine", "zone", "--format", "junit"]) == 1
     root = ET.fromstring(capsys.readouterr().out.encode("utf-8"))
     assert [c.get("name") for c in root.iter("testcase")] == plans
@@ -193,7 +209,7 @@ def test_sarif_reports_unreadable_and_unplannable_plans(gate, capsys):
 
     assert main(gate + ["--no-cert", "--format", "sarif"]) == 2
     run = validate(capsys.readouterr().out)["runs"][0]
-    by_rule = {r["ruleId"]: r for r in run["results"]}
+    by_rule = {r["ruleId"]: r for r in errors_of(run)}
     assert set(by_rule) == {"circa/no-plan", "circa/input-error"}
     typo = by_rule["circa/input-error"]["locations"][0]["physicalLocation"]
     assert (typo["artifactLocation"]["uri"], typo["region"]) == ("typo.yaml", {"startLine": 3, "startColumn": 12})
@@ -243,7 +259,8 @@ def test_sarif_and_junit_for_every_case_and_engine(engine):
         verdict = verify_latency(plan) if engine == "latency" else zones.verify_zone(plan)
         items.append((plan, verdict))
     run = validate(render_sarif(items, base=str(HERE)))["runs"][0]
-    assert len(run["results"]) == sum(1 for _, v in items if not v.verified) > 0
+    assert len(errors_of(run)) == sum(1 for _, v in items if not v.verified) > 0
+    assert len(run["results"]) - len(errors_of(run)) == sum(1 for _, v in items if v.verified and v.slack is not None)
     for result in run["results"]:
         where = result["locations"][0]["physicalLocation"]
         # every result points into one of the user's files, at a real line
@@ -251,7 +268,7 @@ def test_sarif_and_junit_for_every_case_and_engine(engine):
         assert text.strip()
     root = ET.fromstring(render_junit(items).encode("utf-8"))
     assert len(list(root.iter("testcase"))) == len(items)
-    assert len(list(root.iter("failure"))) == len(run["results"])
+    assert len(list(root.iter("failure"))) == len(errors_of(run))
 
 
 def test_pre_commit_hooks_run_the_command():

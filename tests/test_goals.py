@@ -150,7 +150,7 @@ def test_no_goals_section_without_goals(capsys):
     code, text = run(capsys, str(plan), "--no-cert")
     assert code == 0 and "Goal" not in text
     code, text = run(capsys, str(plan), "--no-cert", "--format", "sarif")
-    assert json.loads(text)["runs"][0]["results"] == []
+    assert [r["ruleId"] for r in json.loads(text)["runs"][0]["results"]] == ["circa/slack"]   # no goal note
 
 
 def test_a_violation_has_no_goal_report(capsys):

@@ -246,7 +246,12 @@ def test_min_margin_sarif_and_junit(capsys):
     verdict = api.verify(plan, "latency", evidence=False)
     items = [(plan, verdict)]
     run_ = json.loads(render_sarif(items, base=str(ROOT)))["runs"][0]
-    assert [r["ruleId"] for r in run_["results"]] == ["circa/goal"]      # the slack is no finding
+    # the slack is a note (no finding), at the domain line of the transition it preempts
+    assert [(r["ruleId"], r["level"]) for r in run_["results"]] == [("circa/goal", "note"), ("circa/slack", "note")]
+    note = run_["results"][1]
+    assert "emergency-failure, slack 300 ms" in note["message"]["text"]
+    line = note["locations"][0]["physicalLocation"]["region"]["startLine"]
+    assert "emergency-failure" in (ROOT / "models/puma.circa").read_text().splitlines()[line - 1]
     assert run_["properties"]["slack"] == [{"plan": "models/puma.yaml", "engine": "latency", "value": "3/10",
                                             "transition": "emergency-failure", "node": verdict.slack.node,
                                             "lmin": "157/20", "dmax": "151/20"}]

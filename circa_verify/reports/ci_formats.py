@@ -108,10 +108,18 @@ GOAL_RULE: tuple[str, str, str] = (
     "Informational (seed: the planner drives the system towards the goal propositions): the plan is "
     "verified; the note says whether the goal is reachable and which goal literals no reachable state satisfies.",
 )
-#: The SARIF rule of a verified plan whose tightest preemption (issue 14,
-#: item 2) is below ``--min-margin``. Every verified plan's tightest
-#: preemption is in the run's ``properties.slack`` (one entry per plan).
+#: The SARIF rules of a verified plan's tightest preemption (issue 14,
+#: item 2): a ``note`` (``slack``), or an ``error`` (``min-margin``) when it
+#: is below ``--min-margin``. Every verified plan's tightest preemption is
+#: also in the run's ``properties.slack`` (one entry per plan).
 SLACK_RULES: dict[str, tuple[str, str, str]] = {
+    "slack": (
+        "PreemptionSlack",
+        "The tightest preemption slack of a verified plan",
+        "Informational: the plan is verified; the note gives the smallest time to spare by which the controller "
+        "preempts a transition to failure (L_min - D_max, or MIN-DELAY - sup x_t under the zone engine), with the "
+        "transition and the node, so a change that eats the margin shows in review.",
+    ),
     "min-margin": (
         "MarginTooSmall",
         "A verified plan's tightest preemption slack is below --min-margin",
@@ -286,7 +294,7 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
             "name": name,
             "shortDescription": {"text": short},
             "fullDescription": {"text": full},
-            "defaultConfiguration": {"level": "note" if kind == "goal" else "error"},
+            "defaultConfiguration": {"level": "note" if kind in ("goal", "slack") else "error"},
             "properties": {"tags": ["real-time", "verification", "circa"]},
         })
     results = []
@@ -310,6 +318,8 @@ def render_sarif(items: Sequence[tuple[Plan, Verdict]], *, base: str | None = No
                 slacks.append({"plan": _uri(plan.path, root), **slack_data(verdict.slack)})
             if verdict.below_margin(min_margin):
                 results.append(_margin_result(plan, verdict, kinds.index("min-margin"), root, min_margin))
+            elif verdict.slack is not None:
+                results.append(_margin_result(plan, verdict, kinds.index("slack"), root, None))
             continue
         trace = verdict.trace
         kind = trace.reason.kind if trace is not None else "failure-outcome"
@@ -395,21 +405,24 @@ def _goal_result(plan: Plan, verdict: Verdict, index: int, root: str) -> dict[st
     }
 
 
-def _margin_result(plan: Plan, verdict: Verdict, index: int, root: str, min_margin: Fraction) -> dict[str, Any]:
-    """A verified plan whose tightest preemption is below ``min_margin``:
-    an ``error`` at the domain line of the transition preempted."""
+def _margin_result(plan: Plan, verdict: Verdict, index: int, root: str, min_margin: Fraction | None) -> dict[str, Any]:
+    """A verified plan's tightest preemption, at the domain line of the
+    transition preempted: an ``error`` when it is below ``min_margin``, else
+    (``min_margin`` None) a ``note``."""
     slack = verdict.slack
     span = plan.domain.transition(slack.transition).span
-    text = f"{margin_failure(verdict, min_margin)}\n\n{slack_line(plan, verdict)}"
+    kind = "slack" if min_margin is None else "min-margin"
+    text = slack_line(plan, verdict) if min_margin is None else \
+        f"{margin_failure(verdict, min_margin)}\n\n{slack_line(plan, verdict)}"
     return {
-        "ruleId": _RULE_IDS["min-margin"],
+        "ruleId": _RULE_IDS[kind],
         "ruleIndex": index,
-        "level": "error",
+        "level": "note" if min_margin is None else "error",
         "message": {"text": f"{plan.path}: {text}"},
         "locations": [{"physicalLocation": _physical(span, plan.domain.path, root)}],
         "partialFingerprints": {
             "circaMargin/v1": hashlib.sha256(
-                "\0".join([_uri(plan.path, root), "min-margin", slack.transition]).encode()).hexdigest(),
+                "\0".join([_uri(plan.path, root), kind, slack.transition]).encode()).hexdigest(),
         },
         "properties": {"engine": verdict.engine, "plan": _uri(plan.path, root), "slack": slack_data(slack),
                        **_route(verdict)},
