@@ -66,6 +66,9 @@ def _stats_line(stats: SynthesisStats) -> str:
         line += f"; {stats.verified_reachable_states} reachable states (latency engine)"
     if stats.fallback:
         line += " (DAP gave up; the classic planner over concrete states decided)"
+    if stats.phase == "symbolic":
+        line += (f" (DAP gave up; the symbolic phase assigned actions to regions in {stats.symbolic_steps} "
+                 f"fixpoint computations, {stats.symbolic_seconds:.3f} s)")
     return line
 
 

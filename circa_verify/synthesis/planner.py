@@ -25,7 +25,13 @@ reason names the state.
 no-op walks into ("eager"), the classic planner over concrete states
 (complete: it decides and explains when no plan exists), DAP refining only
 where an assignment failed ("lazy"), with budgets growing four-fold per
-round. ``stats.phase`` says which answered.
+round. When the first eager round fails (the structure is in the timing,
+not in the features: the alarms family), the symbolic phase
+(:mod:`~circa_verify.synthesis.symbolic`: actions assigned to BDD regions of
+the latency engine's finest plan graph; issue 15) is tried once, at most
+:data:`SYMBOLIC_SECONDS`, before the classic planner; a plan of it that the
+latency engine does not verify is never returned. ``stats.phase`` says
+which answered.
 
 **Planner and scheduler in step** (seed, "Actions"; :func:`plan_search`):
 the search plans against assumed response bounds ``H``: first each action's
@@ -63,6 +69,8 @@ from .graph import AbstractPlanGraph
 from .loops import alone_response, loop_meeting, loop_responses, loop_shapes, round_robin_responses
 from .minimize import plan_tests
 from .search import RefinementSearch
+from .symbolic import symbolic_plan
+from ..semantics.bounds import response_bounds
 
 __all__ = [
     "NoPlanReason",
@@ -135,6 +143,10 @@ class SynthesisStats:
     #: seconds of the goal-directed search (run when the goal is not reachable
     #: under the first safe plan; not in ``seconds``)
     goal_seconds: float = 0.0
+    #: fixpoint computations of the symbolic phase (issue 15; 0: not run)
+    symbolic_steps: int = 0
+    #: seconds of the symbolic phase (in ``seconds``)
+    symbolic_seconds: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -419,6 +431,7 @@ def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, 
     slice_seconds = _FIRST_SLICE
     spent = 0
     result: SynthesisResult | None = None
+    symbolic_tried = False
     while True:
         last = spent + 3 * step >= budget or step >= budget
         share = budget - spent if last else step
@@ -435,6 +448,15 @@ def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, 
                                  eager=phase == "eager")
             total.add(result.stats)
             spent += result.stats.decisions
+            if phase == "eager" and not symbolic_tried and not result.found:
+                symbolic_tried = True
+                # DAP's first round failed: the structure is in the timing,
+                # not in the features; the symbolic phase is tried once
+                symbolic = _symbolic_phase(domain, backend, test_time, deadline, verify, total)
+                if symbolic is not None:
+                    total.into(symbolic.stats, started)
+                    symbolic.stats.phase = "symbolic"
+                    return symbolic
             unverified = result.found and result.verdict is not None and not result.verdict.verified
             total.rejected += 1 if unverified else 0
             if result.found and not unverified:
@@ -459,6 +481,45 @@ def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, 
         slice_seconds *= 4
 
 
+def _symbolic_phase(domain: Domain, backend: str, test_time: Fraction, deadline: float | None, verify: bool,
+                    total: "_Totals") -> SynthesisResult | None:
+    """The symbolic phase of the portfolio (:mod:`.symbolic`, issue 15): its
+    plan, re-verified by the latency engine (with ``verify``), or None when
+    it gave up or its plan did not verify (then never returned)."""
+    left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+    limit = SYMBOLIC_SECONDS if left is None else min(left, SYMBOLIC_SECONDS)
+    outcome = symbolic_plan(domain, backend=backend, test_time=test_time, seconds=limit)
+    total.symbolic_steps += outcome.steps
+    total.symbolic_seconds += outcome.seconds
+    total.sums["backtracks"] += outcome.backtracks
+    if outcome.plan is None:
+        return None
+    plan = outcome.plan
+    stats = SynthesisStats(planner="dap", taps=len(plan.rules or ()), rounds=1, symbolic_steps=outcome.steps,
+                           symbolic_seconds=outcome.seconds, plan_nodes=len(outcome.rules) + 1,
+                           backtracks=outcome.backtracks, reachable_states=outcome.reached_states)
+    nodes = tuple((tuple((name, tuple(v for f in domain.features if f.name == name for v in f.values
+                                      if v in values)) for name, values in cube), rule.action)
+                  for rule in outcome.rules for cube in rule.cubes)
+    bounds = response_bounds(plan)
+    response = tuple(dict.fromkeys((rule.action, bounds[rule.index]) for rule in plan.rules))
+    result = SynthesisResult(plan, stats, None, None, nodes, response)
+    if verify:
+        before = time.perf_counter()
+        verdict, engine = _verify(plan, backend)
+        stats.verify_seconds = time.perf_counter() - before
+        total.verify_seconds += stats.verify_seconds
+        if not verdict.verified:
+            total.rejected += 1
+            return None
+        result.verdict, result.goals = verdict, verdict.goals
+        stats.verified_by = engine
+        stats.verified_reachable_states = (verdict.stats or {}).get("reachable_states")
+    return result
+
+
+#: Seconds the symbolic phase of :func:`synthesize`'s portfolio may take at most.
+SYMBOLIC_SECONDS = 30.0
 #: The first phase time slice of :func:`synthesize`'s portfolio (seconds).
 _FIRST_SLICE = 0.5  # (the second round's slice is four times this)
 #: The first phase budget of :func:`synthesize`'s portfolio (decisions).
@@ -475,6 +536,8 @@ class _Totals:
         self.exhausted = False
         self.verify_seconds = 0.0
         self.rejected = 0
+        self.symbolic_steps = 0
+        self.symbolic_seconds = 0.0
 
     def add(self, stats: SynthesisStats) -> None:
         for name in self.NAMES:
@@ -488,6 +551,8 @@ class _Totals:
         stats.dap_exhausted = self.exhausted
         stats.verify_seconds = self.verify_seconds
         stats.rejected = self.rejected
+        stats.symbolic_steps = self.symbolic_steps
+        stats.symbolic_seconds = self.symbolic_seconds
         stats.seconds = time.perf_counter() - started - self.verify_seconds
 
 

@@ -77,8 +77,9 @@ class SymbolicOutcome:
     #: fixpoint computations (one per candidate rule list)
     steps: int = 0
     backtracks: int = 0
-    #: reached nodes ``(state, ghost)`` of the last plan graph
+    #: reached nodes ``(state, ghost)`` and world states of the last plan graph
     reached_nodes: int = 0
+    reached_states: int = 0
     seconds: float = 0.0
     rules: tuple[RegionRule, ...] = field(default=())
 
@@ -118,6 +119,7 @@ class SymbolicSearch:
         self.steps = 0
         self.backtracks = 0
         self.reached_nodes = 0
+        self.reached_states = 0
 
     def run(self) -> SymbolicOutcome:
         started = time.perf_counter()
@@ -139,8 +141,8 @@ class SymbolicSearch:
             verdict, choices = self._step(assigned)
             if verdict == "verified":
                 return SymbolicOutcome(region_plan(self.domain, assigned, self.test_time), "", self.steps,
-                                       self.backtracks, self.reached_nodes, time.perf_counter() - started,
-                                       tuple(assigned))
+                                       self.backtracks, self.reached_nodes, self.reached_states,
+                                       time.perf_counter() - started, tuple(assigned))
             if choices:
                 assigned.append(choices[0])
                 pending.append(choices[1:])
@@ -154,7 +156,7 @@ class SymbolicSearch:
                 break
             self.backtracks += 1
             assigned[-1] = pending[-1].pop(0)
-        return SymbolicOutcome(None, why, self.steps, self.backtracks, self.reached_nodes,
+        return SymbolicOutcome(None, why, self.steps, self.backtracks, self.reached_nodes, self.reached_states,
                                time.perf_counter() - started)
 
     def _step(self, assigned: list[RegionRule]) -> tuple[str, list[RegionRule]]:
@@ -165,6 +167,7 @@ class SymbolicSearch:
         sp = loop.space
         fix = least_fixpoint(loop)
         self.reached_nodes = sp.count(fix.reached)
+        self.reached_states = sp.count(sp.image(fix.reached, {GHOST: "none"}))
         if not sp.is_empty(sp.intersect(fix.reached, loop.ambiguous)):
             return "a reached state is ambiguous", []
         threats: dict[str, object] = {}
