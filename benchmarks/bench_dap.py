@@ -12,6 +12,12 @@ needs more than the limit: the largest size DAP plans in time.
 
     python benchmarks/bench_dap.py [--family puma|alarms] [--limit 60] [SIZE ...]
     python benchmarks/bench_dap.py --models      # the shipped models/*.circa
+    python benchmarks/bench_dap.py --symbolic [--family alarms] [SIZE ...]
+
+``--symbolic`` (issue 15): the portfolio with its symbolic phase, the
+portfolio without it (as before issue 15) and the classic planner, side by
+side on each size; a planner that ran out of the limit is not run on larger
+sizes.
 """
 
 from __future__ import annotations
@@ -42,9 +48,9 @@ def member(family: str, size: int):
     return parse_domain(text, f"{family}-{size}.circa")
 
 
-def plan(domain, abstraction: bool, limit: float):
+def plan(domain, abstraction: bool, limit: float, symbolic: bool = True):
     started = time.perf_counter()
-    result = synthesize(domain, abstraction=abstraction, verify=False, seconds=limit)
+    result = synthesize(domain, abstraction=abstraction, verify=False, seconds=limit, symbolic=symbolic)
     return result, time.perf_counter() - started
 
 
@@ -68,9 +74,13 @@ def main(argv=None) -> int:
     parser.add_argument("--no-beyond", action="store_true", help="skip the DAP-only larger sizes")
     parser.add_argument("--beyond-only", action="store_true", help="only the DAP-only larger sizes")
     parser.add_argument("--models", action="store_true", help="the shipped models instead of a family")
+    parser.add_argument("--symbolic", action="store_true",
+                        help="with and without the symbolic phase, and the classic planner (issue 15)")
     args = parser.parse_args(argv)
     if args.models:
         return models(args.limit)
+    if args.symbolic:
+        return symbolic_table(args.family, args.sizes or SYMBOLIC_SIZES[args.family], args.limit)
     sizes = args.sizes or DEFAULT_SIZES[args.family]
     print(f"family {args.family}, limit {args.limit:g} s per run")
     if args.beyond_only:
@@ -109,6 +119,54 @@ def main(argv=None) -> int:
     if args.no_beyond:
         return 0
     return beyond(args.family, args.limit)
+
+
+SYMBOLIC_SIZES = {
+    "puma": [8, 4096],
+    "alarms": list(range(4, 14)),
+}
+
+
+def symbolic_table(family: str, sizes: list[int], limit: float) -> int:
+    """The portfolio with its symbolic phase against the portfolio without
+    it and the classic planner (issue 15); the latency engine re-verifies
+    the plan of the first (its seconds apart)."""
+    print(f"family {family}, limit {limit:g} s per run")
+    print()
+    print("| size | states | portfolio found | phase | TAPs | symbolic steps | nodes created | s "
+          "| verified (latency, s) | without symbolic: found | phase | TAPs | nodes created | s "
+          "| classic found | TAPs | nodes created | s |")
+    print("|" + "---|" * 18)
+    timed_out: dict[str, int] = {}
+
+    def run(name: str, size: int, domain, abstraction: bool, symbolic: bool) -> list[str]:
+        if name in timed_out:
+            return [f"not run (timeout at {timed_out[name]})"] + ["-"] * (4 if name == "before" else 3)
+        result, wall = plan(domain, abstraction, limit, symbolic)
+        found = cell(result, wall, limit)[0]
+        if found == "timeout":
+            timed_out[name] = size
+        s = result.stats
+        taps = str(len(result.plan.rules)) if result.plan is not None else "-"
+        phase = [s.phase or "-"] if name == "before" else []
+        return [found] + phase + [taps, str(s.nodes_created), f"{s.seconds:.3f}"]
+
+    for size in sizes:
+        domain = member(family, size)
+        result, wall = plan(domain, True, limit, True)
+        s = result.stats
+        checked = "-"
+        if result.plan is not None:
+            started = time.perf_counter()
+            verdict = verify_latency(result.plan)
+            checked = f"{'yes' if verdict.verified else 'NO'} ({time.perf_counter() - started:.2f})"
+        now = [cell(result, wall, limit)[0], s.phase or "-",
+               str(len(result.plan.rules)) if result.plan is not None else "-", str(s.symbolic_steps),
+               str(s.nodes_created), f"{s.seconds:.3f}", checked]
+        before = run("before", size, domain, True, False)
+        classic = run("classic", size, domain, False, True)
+        print(f"| {size} | {domain.state_count()} | " + " | ".join(now + before + classic) + " |", flush=True)
+    return 0
 
 
 def models(limit: float) -> int:

@@ -338,7 +338,8 @@ def plan_search(domain: Domain, *, concrete: bool, backend: str = "auto", budget
 
 
 def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = True, budget: int = DEFAULT_BUDGET,
-               test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True) -> SynthesisResult:
+               test_time: Fraction = Fraction(0), seconds: float | None = None, verify: bool = True,
+               symbolic: bool = True) -> SynthesisResult:
     """Synthesize a controller for ``domain`` (issue 7), preferring one
     under which the goal is reachable (:func:`toward_goal`).
 
@@ -347,10 +348,11 @@ def synthesize(domain: Domain, *, backend: str = "auto", abstraction: bool = Tru
     With ``verify`` the plan is checked by the latency engine before it is
     returned (a plan it rejects is a planner bug and raises), and for a
     domain with GOALS the result's ``goals`` says whether the goal is
-    reachable under it (``goal_reason``: why not).
+    reachable under it (``goal_reason``: why not). ``symbolic`` False
+    leaves the symbolic phase out of the portfolio (as it was before issue 15).
     """
     result = _safe_plan(domain, backend=backend, abstraction=abstraction, budget=budget, test_time=test_time,
-                        seconds=seconds, verify=verify)
+                        seconds=seconds, verify=verify, symbolic=symbolic)
     if not (verify and domain.goals and result.found):
         return result
     return toward_goal(domain, result, backend=backend, budget=budget, test_time=test_time, seconds=seconds)
@@ -392,7 +394,7 @@ def toward_goal(domain: Domain, result: SynthesisResult, *, backend: str = "auto
 
 
 def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, test_time: Fraction,
-               seconds: float | None, verify: bool) -> SynthesisResult:
+               seconds: float | None, verify: bool, symbolic: bool = True) -> SynthesisResult:
     """The portfolio of :func:`synthesize` (a safe plan, goals aside).
 
     ``abstraction`` False runs the classic CIRCA planner over concrete
@@ -431,7 +433,7 @@ def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, 
     slice_seconds = _FIRST_SLICE
     spent = 0
     result: SynthesisResult | None = None
-    symbolic_tried = False
+    symbolic_tried = not symbolic
     while True:
         last = spent + 3 * step >= budget or step >= budget
         share = budget - spent if last else step
@@ -452,11 +454,11 @@ def _safe_plan(domain: Domain, *, backend: str, abstraction: bool, budget: int, 
                 symbolic_tried = True
                 # DAP's first round failed: the structure is in the timing,
                 # not in the features; the symbolic phase is tried once
-                symbolic = _symbolic_phase(domain, backend, test_time, deadline, verify, total)
-                if symbolic is not None:
-                    total.into(symbolic.stats, started)
-                    symbolic.stats.phase = "symbolic"
-                    return symbolic
+                answer = _symbolic_phase(domain, backend, test_time, deadline, verify, total)
+                if answer is not None:
+                    total.into(answer.stats, started)
+                    answer.stats.phase = "symbolic"
+                    return answer
             unverified = result.found and result.verdict is not None and not result.verdict.verified
             total.rejected += 1 if unverified else 0
             if result.found and not unverified:
