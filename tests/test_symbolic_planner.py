@@ -22,6 +22,7 @@ from circa_verify.language.grammar import load_domain, parse_domain
 from circa_verify.language.plan import load_plan
 from circa_verify.latency.engine import verify_latency
 from circa_verify.synthesis.planner import synthesize, synthesize_classic
+from circa_verify.symbolic import BACKENDS, available_backends
 from circa_verify.synthesis.symbolic import symbolic_plan
 
 from test_dap import brute_force, finest_verified, small_domains
@@ -149,3 +150,11 @@ def test_the_test_time_counts_in_every_response_bound() -> None:
     out = symbolic_plan(parse_domain(text, "alarms-3.circa"), test_time=tenth)
     assert out.plan is not None and out.plan.schedule.test_time == tenth
     assert verify_latency(out.plan).verified
+
+
+@pytest.mark.parametrize("backend", [pytest.param(name, marks=pytest.mark.skipif(
+    name not in available_backends(), reason=f"{name} is not installed")) for name in BACKENDS])
+def test_every_backend_gives_the_same_rules(backend: str) -> None:
+    reference = symbolic_plan(alarms(4))
+    out = symbolic_plan(alarms(4), backend=backend)
+    assert out.plan is not None and out.plan.rules == reference.plan.rules
