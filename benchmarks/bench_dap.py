@@ -133,10 +133,10 @@ def symbolic_table(family: str, sizes: list[int], limit: float) -> int:
     the plan of the first (its seconds apart)."""
     print(f"family {family}, limit {limit:g} s per run")
     print()
-    print("| size | states | portfolio found | phase | TAPs | symbolic steps | nodes created | s "
+    print("| size | states | portfolio found | phase | TAPs | symbolic steps | symbolic s | nodes created | s "
           "| verified (latency, s) | without symbolic: found | phase | TAPs | nodes created | s "
           "| classic found | TAPs | nodes created | s |")
-    print("|" + "---|" * 18)
+    print("|" + "---|" * 19)
     timed_out: dict[str, int] = {}
 
     def run(name: str, size: int, domain, abstraction: bool, symbolic: bool) -> list[str]:
@@ -162,7 +162,7 @@ def symbolic_table(family: str, sizes: list[int], limit: float) -> int:
             checked = f"{'yes' if verdict.verified else 'NO'} ({time.perf_counter() - started:.2f})"
         now = [cell(result, wall, limit)[0], s.phase or "-",
                str(len(result.plan.rules)) if result.plan is not None else "-", str(s.symbolic_steps),
-               str(s.nodes_created), f"{s.seconds:.3f}", checked]
+               f"{s.symbolic_seconds:.3f}", str(s.nodes_created), f"{s.seconds:.3f}", checked]
         before = run("before", size, domain, True, False)
         classic = run("classic", size, domain, False, True)
         print(f"| {size} | {domain.state_count()} | " + " | ".join(now + before + classic) + " |", flush=True)
