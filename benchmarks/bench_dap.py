@@ -13,6 +13,7 @@ needs more than the limit: the largest size DAP plans in time.
     python benchmarks/bench_dap.py [--family puma|alarms] [--limit 60] [SIZE ...]
     python benchmarks/bench_dap.py --models      # the shipped models/*.circa
     python benchmarks/bench_dap.py --symbolic [--family alarms] [SIZE ...]
+    python benchmarks/bench_dap.py --symbolic --family puma --alternate 3 8 4096
 
 ``--symbolic`` (issue 15): the portfolio with its symbolic phase, the
 portfolio without it (as before issue 15) and the classic planner, side by
@@ -76,9 +77,14 @@ def main(argv=None) -> int:
     parser.add_argument("--models", action="store_true", help="the shipped models instead of a family")
     parser.add_argument("--symbolic", action="store_true",
                         help="with and without the symbolic phase, and the classic planner (issue 15)")
+    parser.add_argument("--alternate", type=int, default=0, metavar="R",
+                        help="with --symbolic: the portfolio without and with the symbolic phase, alternating, "
+                             "R times each per size (one line per run)")
     args = parser.parse_args(argv)
     if args.models:
         return models(args.limit)
+    if args.symbolic and args.alternate:
+        return alternate(args.family, args.sizes or SYMBOLIC_SIZES[args.family], args.limit, args.alternate)
     if args.symbolic:
         return symbolic_table(args.family, args.sizes or SYMBOLIC_SIZES[args.family], args.limit)
     sizes = args.sizes or DEFAULT_SIZES[args.family]
@@ -166,6 +172,22 @@ def symbolic_table(family: str, sizes: list[int], limit: float) -> int:
         before = run("before", size, domain, True, False)
         classic = run("classic", size, domain, False, True)
         print(f"| {size} | {domain.state_count()} | " + " | ".join(now + before + classic) + " |", flush=True)
+    return 0
+
+
+def alternate(family: str, sizes: list[int], limit: float, repeat: int) -> int:
+    """The portfolio without and with its symbolic phase, alternating (the
+    load of a shared machine then falls on both alike)."""
+    print(f"family {family}, limit {limit:g} s per run, {repeat} runs each, alternating")
+    for size in sizes:
+        domain = member(family, size)
+        for _ in range(repeat):
+            for symbolic in (False, True):
+                result, wall = plan(domain, True, limit, symbolic)
+                s = result.stats
+                print(f"size {size}: symbolic {'on ' if symbolic else 'off'} found {cell(result, wall, limit)[0]}, "
+                      f"phase {s.phase}, {s.nodes_created} nodes created, {s.plan_nodes} plan nodes, "
+                      f"{s.symbolic_steps} symbolic steps, {s.seconds:.3f} s", flush=True)
     return 0
 
 
