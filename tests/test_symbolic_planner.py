@@ -158,3 +158,16 @@ def test_every_backend_gives_the_same_rules(backend: str) -> None:
     reference = symbolic_plan(alarms(4))
     out = symbolic_plan(alarms(4), backend=backend)
     assert out.plan is not None and out.plan.rules == reference.plan.rules
+
+
+def test_when_the_symbolic_phase_gives_up_the_classic_planner_answers() -> None:
+    """Cassini: eager DAP's first round fails, the symbolic phase is tried
+    and gives up (no single action helps against the attitude loss), and
+    the classic phase answers with the plan it found before issue 15."""
+    domain = load_domain(str(ROOT / "models" / "cassini.circa"))
+    result = synthesize(domain)
+    before = synthesize(domain, symbolic=False)
+    assert result.stats.symbolic_steps > 0 and before.stats.symbolic_steps == 0
+    assert result.stats.phase == before.stats.phase == "classic"
+    assert result.verdict.verified
+    assert result.plan.rules == before.plan.rules
