@@ -40,6 +40,7 @@ from .symbolic import BACKENDS as _BDD_PACKAGES
 
 if TYPE_CHECKING:
     from .simulator.report import SimulationReport
+    from .studies import SweepReport
     from .synthesis.planner import SynthesisResult
     from .synthesis.taps import TapReport
 
@@ -67,6 +68,7 @@ __all__ = [
     "export",
     "check_certificate",
     "margins",
+    "sweep",
     "require_controller",
     "ExportedModel",
     "CertificateCheck",
@@ -444,6 +446,7 @@ _NO_CONTROLLER = {
     "taps": ("to compile into TAPs", "run 'circa-verify synth {domain} -o PLAN.yaml' first (synth compiles its TAPs)"),
     "export": ("to export", "run 'circa-verify synth' first"),
     "simulate": ("to simulate", "run 'circa-verify synth' first"),
+    "sweep": ("to sweep", "run 'circa-verify synth {domain} -o PLAN.yaml' first, then sweep that plan"),
 }
 
 
@@ -658,6 +661,33 @@ def margins(plan: PathLike | Plan, engine: str | None = None, *, params: Sequenc
             raise
     report.stats["synthesized"] = synthesized
     return report
+
+
+def sweep(plan: PathLike, vary: Sequence[str], engine: str | None = None, *, backend: str = "auto",
+          workers: int | None = None, scheduler: str | None = None, store: PathLike | None = None,
+          progress: Callable[[SweepReport], None] | None = None) -> SweepReport:
+    """Verify ``plan`` at every point of the grid ``vary`` names
+    (``"min-delay(alarm-3-missed)=30s..40s/1s"``, ``"wcet(a)=1s,1.5s"``;
+    the kinds of :func:`margins`), each point in full by :func:`verify` on a
+    Dask worker: a local pool of ``workers`` processes (default one per
+    core) or the cluster at ``scheduler`` (``tcp://HOST:PORT``); ``store``
+    (sqlite) keeps the points and skips those already there (issue 16;
+    :mod:`circa_verify.studies`). Returns a ``SweepReport``, points in grid order.
+
+    >>> report = sweep("models/puma.yaml", ["test-time=10ms,1s"], workers=1)
+    >>> [(p.params["test-time"], p.verdict, p.margin) for p in report.points]
+    [('1/100', 'verified', Fraction(637, 50)), ('1', 'violation', None)]
+    """
+    from .language.limits import read_user_file  # deferred: startup time
+    from .studies import parse_axes, run_sweep  # deferred: startup time
+
+    loaded = require_controller(load_plan(plan), "sweep")
+    texts = (read_user_file(loaded.domain.path, "domain"), read_user_file(loaded.path, "plan"))
+    chosen = engine_for(loaded, engine)
+    _check_backend(backend)
+    axes = parse_axes(vary, loaded)
+    return run_sweep(loaded, texts, axes, chosen, backend, verify, workers=workers, scheduler=scheduler,
+                     store=None if store is None else os.fspath(store), progress=progress)
 
 
 # -- re-checking -----------------------------------------------------------------

@@ -1,5 +1,5 @@
 """The package's shape as issue 11 fixed it: folders by pipeline stage, no
-import cycle among its modules, no module over 800 lines, at most 17
+import cycle among its modules, no module over 800 lines, at most 18
 modules and packages at the top, and no function-level import of the
 package's own modules (an import inside a function hides the import graph)
 except those marked ``# deferred: startup time`` in :mod:`circa_verify.api`
@@ -18,7 +18,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "circa_verify"
 STAGES = ("language", "semantics", "symbolic", "latency", "zones", "synthesis", "simulator", "certify",
-          "reports", "exporters", "margins")
+          "reports", "exporters", "margins", "studies")
 
 
 def _modules() -> dict[str, Path]:
@@ -62,10 +62,11 @@ def test_the_folders_are_the_pipeline():
     assert set(STAGES) <= present, sorted(set(STAGES) - present)
 
 
-def test_at_most_seventeen_modules_and_packages_at_the_top():
+def test_at_most_eighteen_modules_and_packages_at_the_top():
+    # 18: issue 16 adds studies/ (sweeps and campaigns over many plans or runs on Dask), a stage of its own
     top = [p.name for p in PACKAGE.iterdir()
            if (p.suffix == ".py") or (p.is_dir() and (p / "__init__.py").exists())]
-    assert len(top) <= 17, sorted(top)
+    assert len(top) <= 18, sorted(top)
 
 
 @pytest.mark.parametrize("name", sorted(_modules()))

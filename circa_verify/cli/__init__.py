@@ -34,12 +34,13 @@ from ..reports.output_files import OutputPlace, check_output, write_output
 from ..semantics.budget import Budget, ResourceLimitReached, active, default_max_memory, parse_size
 from .common import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_LIMIT, EXIT_OK, EXIT_VIOLATION, _command_line, _Output,
                      _parse_cli_time, _plan_file, _progress_bar, _write_html)
+from .sweep import _cmd_sweep, add_sweep_parser
 from .verify import _cmd_verify, _location_data
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
 FORMATS = ("text", "json", "sarif", "junit")
-COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate", "margin")
+COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate", "margin", "sweep")
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -179,6 +180,7 @@ def _build_parser() -> argparse.ArgumentParser:
     margin.add_argument("--format", choices=("text", "json"), default="text",
                         help="text (a table per plan), or json: one object per plan")
     _common(margin, fmt=False)
+    add_sweep_parser(sub, _common)
     return parser
 
 
@@ -463,6 +465,7 @@ _HANDLERS = {
     "export": _cmd_export,
     "simulate": _cmd_simulate,
     "margin": _cmd_margin,
+    "sweep": _cmd_sweep,
 }
 
 
