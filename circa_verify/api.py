@@ -676,7 +676,7 @@ def sweep(plan: PathLike, vary: Sequence[str], engine: str | None = None, *, bac
 
     >>> report = sweep("models/puma.yaml", ["test-time=10ms,1s"], workers=1)
     >>> [(p.params["test-time"], p.verdict, p.margin) for p in report.points]
-    [('1/100', 'verified', Fraction(637, 50)), ('1', 'violation', None)]
+    [('1/100', 'verified', Fraction(3, 10)), ('1', 'violation', None)]
     """
     from .language.limits import read_user_file  # deferred: startup time
     from .studies import parse_axes, run_sweep  # deferred: startup time

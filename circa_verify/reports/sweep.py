@@ -25,7 +25,8 @@ __all__ = ["sweep_data", "render_sweep", "render_sweep_json", "render_sweep_csv"
 
 def summary_line(report: SweepReport) -> str:
     """``11 of 11 points: 5 verified, 6 violations`` (and what else there is)."""
-    counts = [f"{report.count(v)} {v if v != 'violation' else 'violations'}" for v in VERDICTS if report.count(v)]
+    counts = [f"{report.count(v)} {v}{'s' if v == 'violation' and report.count(v) != 1 else ''}"
+              for v in VERDICTS if report.count(v)]
     line = f"{len(report.points)} of {report.total} points: " + (", ".join(counts) if counts else "none answered")
     stored = sum(1 for p in report.points if p.stored)
     if stored and report.stats.get("run") is not None:
