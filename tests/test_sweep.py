@@ -250,3 +250,41 @@ def test_a_worker_evaluates_a_point_from_text_alone(tmp_path):
     result = evaluate_point(job, api.verify)
     alone = one_by_one(PUMA, {"test-time": Fraction(1, 100)})
     assert result["verdict"] == "verified" and Fraction(result["margin"]) == alone.slack.value
+
+
+def _svg_texts(path: Path) -> list[str]:
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    return ["".join(node.itertext()) for node in root.iter("{http://www.w3.org/2000/svg}text")]
+
+
+def test_svg_of_one_parameter_names_axes_verdicts_and_boundary(alarms4, tmp_path):
+    picture = tmp_path / "study.svg"
+    assert main(["sweep", str(alarms4), "--vary", "min-delay(alarm-4-missed)=33s..38s/1s", "--workers", "1",
+                 "--svg", str(picture), "--quiet"]) == 0
+    texts = _svg_texts(picture)
+    assert "MIN-DELAY of alarm-4-missed (s)" in texts
+    assert any(t.startswith("margin") for t in texts)
+    assert {"verified", "violation", "verdict boundary"} <= set(texts)
+
+
+def test_svg_of_two_parameters_is_a_grid_with_margins_in_cells(alarms4, cluster, tmp_path):
+    picture = tmp_path / "grid.svg"
+    assert main(["sweep", str(alarms4), "--vary", "min-delay(alarm-4-missed)=35s,36s,37s",
+                 "--vary", "wcet(answer-1)=500ms,1s", "--scheduler", cluster, "--svg", str(picture), "--quiet"]) == 0
+    texts = _svg_texts(picture)
+    assert "MIN-DELAY of alarm-4-missed (s)" in texts and "WORST-CASE-EXEC-TIME of answer-1 (s)" in texts
+    assert {"35 s", "36 s", "500 ms", "verified", "violation", "verdict boundary"} <= set(texts)
+    report = api.sweep(alarms4, ["min-delay(alarm-4-missed)=35s,36s,37s", "wcet(answer-1)=500ms,1s"],
+                       scheduler=cluster)
+    from circa_verify.language.times import format_time
+    for point in report.points:
+        if point.margin is not None:
+            assert format_time(point.margin) in texts
+
+
+def test_svg_of_three_parameters_is_refused_before_running(alarms4, capsys):
+    assert main(["sweep", str(alarms4), "--vary", "min-delay(alarm-4-missed)=35s", "--vary", "wcet(answer-1)=1s",
+                 "--vary", "test-time=0", "--svg", "x.svg"]) == 2
+    assert "one or two parameters" in capsys.readouterr().err

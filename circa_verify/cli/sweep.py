@@ -96,6 +96,11 @@ def _cmd_sweep(args, out: _Output) -> int:
         if not args.plan:
             raise InputError("sweep needs a plan: circa-verify sweep PLAN.yaml --vary 'KIND(NAME)=FROM..TO/STEP'")
         plan = _plan_file(args.plan, "sweep")
+        if args.svg:
+            from ..reports.sweep_svg import check_drawable  # deferred: startup time
+            from ..studies import parse_axes  # deferred: startup time
+
+            check_drawable(parse_axes(args.vary or [], plan))
         bar = _progress([])
         report = api.sweep(plan, args.vary or [], args.engine, backend=args.backend, workers=args.workers,
                            scheduler=args.scheduler, store=args.store, progress=bar)
