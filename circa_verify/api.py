@@ -495,7 +495,8 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
              event_mean: Fraction | None = None, temporal_mean: Fraction | None = None,
              temporal_shape: str = "exponential", bound_probability: float = 0.05,
              progress: Callable[[int], None] | None = None, max_memory: int | None = None,
-             timeout: float | Fraction | None = None) -> SimulationReport:
+             timeout: float | Fraction | None = None, workers: int | None = None,
+             scheduler: str | None = None) -> SimulationReport:
     """Run the plan's TAP loop against a randomized world (SEMANTICS.md
     section 3), or drive the world along a zone-engine counterexample.
 
@@ -513,6 +514,9 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
         The distributions of the random delays.
     progress : callable, optional
         ``progress(done)``, called now and then with the runs done.
+    workers, scheduler : optional
+        Seeded batches on ``workers`` local processes or the Dask cluster at
+        ``scheduler``: the same report (:mod:`circa_verify.studies.campaign`).
     max_memory, timeout : optional
         Resource limits, as for :func:`verify`; a simulation stopped at one
         raises :class:`ResourceLimitReached` saying how many runs were
@@ -543,10 +547,15 @@ def simulate(plan: PathLike | Plan, *, runs: int = 1000, seed: int = 0, horizon:
         source = "the replay data" if isinstance(replay, Mapping) else os.fspath(replay)
         data = replay if isinstance(replay, Mapping) else _read_json(source, "trace")
         return replay_trace(loaded, trace_from_data(data, source), source)
+    options = dict(horizon=horizon, event_mean=event_mean, temporal_mean=temporal_mean,
+                   temporal_shape=temporal_shape, bound_probability=bound_probability)
+    if workers is not None or scheduler is not None:
+        from .studies.campaign import run_campaign  # deferred: startup time
+
+        return run_campaign(loaded, runs=runs, seed=seed, options=options, workers=workers, scheduler=scheduler,
+                            progress=progress)
     with _limits("simulate", max_memory, timeout):
-        return _simulate(loaded, runs=runs, seed=seed, horizon=horizon, progress=progress, event_mean=event_mean,
-                         temporal_mean=temporal_mean, temporal_shape=temporal_shape,
-                         bound_probability=bound_probability)
+        return _simulate(loaded, runs=runs, seed=seed, progress=progress, **options)
 
 
 @dataclass(frozen=True)
@@ -666,29 +675,24 @@ def margins(plan: PathLike | Plan, engine: str | None = None, *, params: Sequenc
 def sweep(plan: PathLike, vary: Sequence[str], engine: str | None = None, *, backend: str = "auto",
           workers: int | None = None, scheduler: str | None = None, store: PathLike | None = None,
           progress: Callable[[SweepReport], None] | None = None) -> SweepReport:
-    """Verify ``plan`` at every point of the grid ``vary`` names
-    (``"min-delay(alarm-3-missed)=30s..40s/1s"``, ``"wcet(a)=1s,1.5s"``;
-    the kinds of :func:`margins`), each point in full by :func:`verify` on a
-    Dask worker: a local pool of ``workers`` processes (default one per
-    core) or the cluster at ``scheduler`` (``tcp://HOST:PORT``); ``store``
-    (sqlite) keeps the points and skips those already there (issue 16;
-    :mod:`circa_verify.studies`). Returns a ``SweepReport``, points in grid order.
+    """Verify ``plan`` at every point of the grid ``vary`` names (the kinds
+    of :func:`margins`: ``"min-delay(alarm-3-missed)=30s..40s/1s"``,
+    ``"wcet(a)=1s,1.5s"``), each point by :func:`verify` on a Dask worker: a
+    local pool of ``workers`` processes (default one per core) or the
+    cluster at ``scheduler``; ``store`` (sqlite) keeps the points and skips
+    those already there (issue 16, :mod:`circa_verify.studies`).
 
     >>> report = sweep("models/puma.yaml", ["test-time=10ms,1s"], workers=1)
     >>> [(p.params["test-time"], p.verdict, p.margin) for p in report.points]
     [('1/100', 'verified', Fraction(3, 10)), ('1', 'violation', None)]
     """
-    from .language.limits import read_user_file  # deferred: startup time
     from .studies import parse_axes, run_sweep  # deferred: startup time
 
     loaded = require_controller(load_plan(plan), "sweep")
-    texts = (read_user_file(loaded.domain.path, "domain"), read_user_file(loaded.path, "plan"))
     chosen = engine_for(loaded, engine)
     _check_backend(backend)
-    axes = parse_axes(vary, loaded)
-    return run_sweep(loaded, texts, axes, chosen, backend, verify, workers=workers, scheduler=scheduler,
-                     store=None if store is None else os.fspath(store), progress=progress)
-
+    return run_sweep(loaded, parse_axes(vary, loaded), chosen, backend, verify, workers=workers,
+                     scheduler=scheduler, store=None if store is None else os.fspath(store), progress=progress)
 
 # -- re-checking -----------------------------------------------------------------
 

@@ -173,14 +173,13 @@ def _failing_verify(plan, engine, backend, evidence, *, marker: str, always: Fra
 
 def _study(path: str, vary: list[str]):
     plan = api.load_plan(path)
-    texts = (Path(plan.domain.path).read_text(), Path(plan.path).read_text())
-    return plan, texts, parse_axes(vary, plan)
+    return plan, parse_axes(vary, plan)
 
 
 def test_a_killed_worker_loses_no_point(tmp_path):
-    plan, texts, axes = _study(PUMA, ["test-time=0,10ms,20ms,1s"])
+    plan, axes = _study(PUMA, ["test-time=0,10ms,20ms,1s"])
     marker = tmp_path / "died"
-    report = run_sweep(plan, texts, axes, "latency", "auto", functools.partial(_dying_verify, marker=str(marker)),
+    report = run_sweep(plan, axes, "latency", "auto", functools.partial(_dying_verify, marker=str(marker)),
                        workers=2)
     assert marker.exists()   # a worker process was killed
     assert report.complete and len(report.points) == 4
@@ -190,9 +189,9 @@ def test_a_killed_worker_loses_no_point(tmp_path):
 
 
 def test_a_point_that_raises_is_retried_once_then_reported_with_its_parameters(cluster, tmp_path):
-    plan, texts, axes = _study(PUMA, ["test-time=0,10ms,20ms"])
+    plan, axes = _study(PUMA, ["test-time=0,10ms,20ms"])
     verify = functools.partial(_failing_verify, marker=str(tmp_path / "once"), always=Fraction(1, 50))
-    report = run_sweep(plan, texts, axes, "latency", "auto", verify, scheduler=cluster)
+    report = run_sweep(plan, axes, "latency", "auto", verify, scheduler=cluster)
     assert (tmp_path / "once").exists()
     assert [p.verdict for p in report.points] == ["verified", "verified", "internal error"]
     assert report.points[2].params == {"test-time": "1/50"} and "always fails" in report.points[2].message
@@ -244,7 +243,8 @@ def test_a_bad_vary_is_bad_input_with_a_hint(vary, expected, capsys):
 
 
 def test_a_worker_evaluates_a_point_from_text_alone(tmp_path):
-    plan, texts, axes = _study(PUMA, ["test-time=10ms"])
+    plan = api.load_plan(PUMA)
+    texts = (Path(plan.domain.path).read_text(), Path(plan.path).read_text())
     job = {"domain": ["elsewhere/puma.circa", texts[0]], "plan": ["elsewhere/puma.yaml", texts[1]],
            "engine": "latency", "backend": "auto", "params": [["test-time", None, "1/100"]]}
     result = evaluate_point(job, api.verify)

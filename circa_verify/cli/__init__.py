@@ -165,6 +165,8 @@ def _build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--format", choices=("text", "json"), default="text",
                           help="text, or json: the summary, worst responses and failing runs as data")
     simulate.add_argument("--html", metavar="FILE", help="write the summary and failing runs as one HTML page")
+    simulate.add_argument("--workers", type=int, metavar="N", help="run in seeded batches on N local worker processes")
+    simulate.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run in seeded batches on this Dask cluster")
     _common(simulate, engine=False, fmt=False)
 
     margin = sub.add_parser("margin", help="per timing parameter, the exact critical value where the verdict changes",
@@ -379,7 +381,8 @@ def _cmd_simulate(args, out: _Output) -> int:
             report = api.simulate(plan, runs=args.runs, seed=args.seed,
                                   horizon=_parse_cli_time(args.horizon, "--horizon"), event_mean=event_mean,
                                   temporal_mean=temporal_mean, temporal_shape=args.temporal_shape,
-                                  bound_probability=args.bound_probability, progress=progress)
+                                  bound_probability=args.bound_probability, progress=progress,
+                                  workers=args.workers, scheduler=args.scheduler)
         finally:
             if progress is not None:
                 sys.stderr.write("\n")

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Callable, Sequence
 
+from ..language.limits import read_user_file
 from ..language.model import Plan
 from .grid import Axis, grid_points, point_count
 from .runner import open_client, point_job, run_jobs
@@ -76,13 +77,15 @@ def _point(axes_selectors: Sequence[str], values: Sequence[Fraction], result: di
                       None if margin is None else Fraction(margin), result.get("seconds"), result.get("message"), stored)
 
 
-def run_sweep(plan: Plan, texts: tuple[str, str], axes: Sequence[Axis], engine: str, backend: str,
-              verify: Callable[..., Any], *, workers: int | None = None, scheduler: str | None = None,
-              store: str | None = None, progress: Callable[[SweepReport], None] | None = None) -> SweepReport:
-    """Run the study of ``axes`` on ``plan`` (whose domain and plan files
-    have the ``texts``): each point not already in ``store`` goes to a
-    worker; ``progress(report)`` is called after each point answers."""
+def run_sweep(plan: Plan, axes: Sequence[Axis], engine: str, backend: str, verify: Callable[..., Any], *,
+              workers: int | None = None, scheduler: str | None = None, store: str | None = None,
+              progress: Callable[[SweepReport], None] | None = None) -> SweepReport:
+    """Run the study of ``axes`` on ``plan`` (its domain and plan files are
+    read again as text, which the workers are sent): each point not already
+    in ``store`` goes to a worker; ``progress(report)`` is called after each
+    point answers."""
     started = time.perf_counter()
+    texts = (read_user_file(plan.domain.path, "domain"), read_user_file(plan.path, "plan"))
     selectors = tuple(axis.selector for axis in axes)
     grid = list(grid_points(axes))
     report = SweepReport(plan.path, engine, selectors, [], point_count(axes))
