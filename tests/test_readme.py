@@ -25,7 +25,8 @@ def _command_rows() -> dict[str, str]:
     for line in _section("Commands").splitlines():
         found = re.match(r"\| `circa-verify (\w+)", line)
         if found:
-            rows[found.group(1) if found.group(1) in ("lint", "check", "synth", "taps", "export", "simulate", "margin")
+            rows[found.group(1) if found.group(1) in ("lint", "check", "synth", "taps", "export", "simulate", "margin",
+                                                                            "sweep")
                  else "verify"] = line
     return rows
 
@@ -51,7 +52,8 @@ def test_the_set_up_keeps_its_two_commands():
     ("synth", ["-o", "--force", "--no-abstraction"]),
     ("taps", ["-o", "--force"]),
     ("export", ["-o", "--force", ".q", "--encoding", "symbolic", "states"]),
-    ("simulate", ["--replay", "--horizon", "--html"]),
+    ("simulate", ["--replay", "--horizon", "--html", "--workers", "--scheduler"]),
+    ("sweep", ["--vary", "--engine", "--format", "-o", "--workers", "--scheduler", "--store", "--report", "--svg"]),
     ("margin", ["--param", "--engine", "--format", "--html"]),
 ])
 def test_the_command_table_names_each_commands_options(command, words):
