@@ -5,12 +5,12 @@ command-line tools (``dask scheduler`` + ``dask worker --nworkers 2`` on
 loopback), side by side in one run; and the overhead per point: the wall
 time of the study over the sum of its points' own verification times.
 
-    python benchmarks/bench_sweep.py [--runs 1000000] [--horizon TIME] [--skip-sweep] [--skip-campaign]
+    python benchmarks/bench_sweep.py [--runs 1000000] [--model PLAN.yaml] [--horizon TIME] [--skip-sweep] [--skip-campaign]
 
 The sweep: the alarms family N = 4 at D* + 1, ``min-delay(alarm-4-missed)``
 from 30 s to 40 s by 0.5 s (21 values) times ``wcet(answer-1)`` from 0.5 s to
 1.4 s by 0.1 s (10 values): 210 points, latency engine. The campaign:
-``models/rover.yaml``. Each configuration's verdicts (reports) are checked
+``--model`` (default ``models/rover.yaml``), first in one process without Dask. Each configuration's verdicts (reports) are checked
 equal to the first one's. A script, not a test: it prints wall-clock figures.
 """
 
@@ -73,6 +73,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1_000_000)
     parser.add_argument("--horizon", help="simulated time per run (default: the simulator's)")
+    parser.add_argument("--model", default="models/rover.yaml", help="the campaign's plan (default: models/rover.yaml)")
     parser.add_argument("--skip-sweep", action="store_true")
     parser.add_argument("--skip-campaign", action="store_true")
     args = parser.parse_args()
@@ -101,8 +102,8 @@ def main() -> int:
                 print(f"  {name:<22}{len(report.points):>7}{wall:>9.2f}{len(report.points) / wall:>10.1f}"
                       f"{work:>16.2f}{overhead:>19.1f}{check}", flush=True)
         if not args.skip_campaign:
-            model = str(ROOT / "models" / "rover.yaml")
-            print(f"campaign: models/rover.yaml, {args.runs:,} runs, seed 0"
+            model = str(ROOT / args.model)
+            print(f"campaign: {args.model}, {args.runs:,} runs, seed 0"
                   + (f", horizon {args.horizon}" if args.horizon else ""))
             print(f"  {'where':<22}{'runs':>10}{'wall s':>9}{'runs/s':>10}{'failures':>10}")
             started = time.perf_counter()

@@ -43,7 +43,7 @@ def add_sweep_parser(sub, common: Callable[..., None]) -> None:
     common(sweep, fmt=False)
 
 
-def _progress(total_hint: list[float]) -> Callable[[object], None] | None:
+def _progress() -> Callable[[object], None] | None:
     """The progress line on a terminal: points done, verified, violations, time left."""
     if not sys.stderr.isatty():
         return None
@@ -101,7 +101,7 @@ def _cmd_sweep(args, out: _Output) -> int:
             from ..studies import parse_axes  # deferred: startup time
 
             check_drawable(parse_axes(args.vary or [], plan))
-        bar = _progress([])
+        bar = None if args.quiet else _progress()
         report = api.sweep(plan, args.vary or [], args.engine, backend=args.backend, workers=args.workers,
                            scheduler=args.scheduler, store=args.store, progress=bar)
         if bar is not None:
