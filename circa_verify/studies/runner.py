@@ -115,7 +115,8 @@ def open_client(workers: int | None = None, scheduler: str | None = None) -> Ite
     count = workers if workers is not None else (os.cpu_count() or 1)
     if count < 1:
         raise InputError(f"--workers must be at least 1, not {count}")
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.worker.preload": ["circa_verify.studies.quiet_worker"]}):
         with LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
                           dashboard_address="127.0.0.1:0",
                           silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
