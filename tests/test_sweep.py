@@ -288,3 +288,12 @@ def test_svg_of_three_parameters_is_refused_before_running(alarms4, capsys):
     assert main(["sweep", str(alarms4), "--vary", "min-delay(alarm-4-missed)=35s", "--vary", "wcet(answer-1)=1s",
                  "--vary", "test-time=0", "--svg", "x.svg"]) == 2
     assert "one or two parameters" in capsys.readouterr().err
+
+
+def test_a_scheduler_that_does_not_answer_is_bad_input_with_a_hint(monkeypatch, capsys):
+    import circa_verify.studies.runner as runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", 2)
+    assert main(["sweep", PUMA, "--vary", "test-time=0", "--scheduler", f"tcp://127.0.0.1:{_free_port()}"]) == 2
+    err = capsys.readouterr().err
+    assert "no Dask scheduler answers there" in err and "dask scheduler" in err and "Traceback" not in err
