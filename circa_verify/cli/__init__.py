@@ -34,12 +34,13 @@ from ..reports.output_files import OutputPlace, check_output, write_output
 from ..semantics.budget import Budget, ResourceLimitReached, active, default_max_memory, parse_size
 from .common import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_LIMIT, EXIT_OK, EXIT_VIOLATION, _command_line, _Output,
                      _parse_cli_time, _plan_file, _progress_bar, _write_html)
+from .sweep import _cmd_sweep, add_sweep_parser
 from .verify import _cmd_verify, _location_data
 
 __all__ = ["main", "COMMANDS", "ENGINES", "BACKENDS", "FORMATS"]
 
 FORMATS = ("text", "json", "sarif", "junit")
-COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate", "margin")
+COMMANDS = ("verify", "lint", "check", "synth", "taps", "export", "simulate", "margin", "sweep")
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -164,6 +165,8 @@ def _build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--format", choices=("text", "json"), default="text",
                           help="text, or json: the summary, worst responses and failing runs as data")
     simulate.add_argument("--html", metavar="FILE", help="write the summary and failing runs as one HTML page")
+    simulate.add_argument("--workers", type=int, metavar="N", help="run in seeded batches on N local worker processes")
+    simulate.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run in seeded batches on this Dask cluster")
     _common(simulate, engine=False, fmt=False)
 
     margin = sub.add_parser("margin", help="per timing parameter, the exact critical value where the verdict changes",
@@ -179,6 +182,7 @@ def _build_parser() -> argparse.ArgumentParser:
     margin.add_argument("--format", choices=("text", "json"), default="text",
                         help="text (a table per plan), or json: one object per plan")
     _common(margin, fmt=False)
+    add_sweep_parser(sub, _common)
     return parser
 
 
@@ -377,7 +381,8 @@ def _cmd_simulate(args, out: _Output) -> int:
             report = api.simulate(plan, runs=args.runs, seed=args.seed,
                                   horizon=_parse_cli_time(args.horizon, "--horizon"), event_mean=event_mean,
                                   temporal_mean=temporal_mean, temporal_shape=args.temporal_shape,
-                                  bound_probability=args.bound_probability, progress=progress)
+                                  bound_probability=args.bound_probability, progress=progress,
+                                  workers=args.workers, scheduler=args.scheduler)
         finally:
             if progress is not None:
                 sys.stderr.write("\n")
@@ -463,6 +468,7 @@ _HANDLERS = {
     "export": _cmd_export,
     "simulate": _cmd_simulate,
     "margin": _cmd_margin,
+    "sweep": _cmd_sweep,
 }
 
 
