@@ -319,7 +319,7 @@ def test_slack_margins_and_dwell_are_shown_when_given(case, tmp_path):
     check_page_text(page.read_text())
     read = check_rendered(page)[0].text
     assert "response bound" in read and "29.5 s" in read and "VERIFIED" in read
-    assert "verifies if response bound of push-emergency-button is at most 29.5 s" in read, "the repair hint"
+    assert "verifies if the response bound of push-emergency-button is at most 29.5 s" in read, "the repair hint"
 
 
 def test_no_chromium_fails_under_ci_and_skips_elsewhere(monkeypatch):

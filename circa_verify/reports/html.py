@@ -34,18 +34,19 @@ from .._version import __version__
 from ..language.errors import InputError
 from ..language.model import Plan
 from ..language.times import format_time
-from ..results import Margin, MarginReport, Slack, Verdict
+from ..results import MarginReport, Slack, Verdict
 from ..semantics.plangraph import explicit_plan_graph
 from ..simulator.report import SimulationReport
 from .ci_formats import Problem
 from .goals import goal_heading
 from .dot import trace_path
 from .html_graph import render_graph_svg
+from .margins import margin_sentence
 from .html_parts import badge, error_block, page, run_table, table, timeline_figure, verdict_badge, why_paragraph
 from .simulation import describe_distributions
 from .text import ROUTE_TEXT
 
-__all__ = ["PlanRun", "render_html_report", "render_simulation_html", "render_margin_html", "outcome_of", "margin_reading",
+__all__ = ["PlanRun", "render_html_report", "render_simulation_html", "render_margin_html", "outcome_of",
            "MAX_GRAPH_STATES", "MAX_GRAPH_NODES"]
 
 #: the plan graph is drawn for domains of at most this many states (it is enumerated)
@@ -189,29 +190,6 @@ def _slack_section(slack: Slack | None) -> str:
     return "".join(parts)
 
 
-def margin_reading(plan_verdict: str, margin: Margin) -> str:
-    """The critical value as a sentence a person can act on (issue 14,
-    item 1): a delay moved down hurts, an execution time or a bound moved
-    up; a verified plan's margin says where it fails, a failing plan's
-    where it verifies; the verdict *at* the value says whether the bound is
-    reached or must be passed.
-
-    >>> margin_reading("violation", Margin("wcet", "pack", Fraction(10), Fraction(17, 2), "verified", "structure"))
-    'verifies if WORST-CASE-EXEC-TIME of pack is at most 8.5 s'
-    >>> margin_reading("verified", Margin("min-delay", "fail", Fraction(30), Fraction(4), "violation", "search"))
-    'fails if MIN-DELAY of fail is at most 4 s'
-    """
-    if margin.critical is None:
-        return "the verdict never changes"
-    what = _MARGIN_KIND_NAMES.get(margin.kind, margin.kind) + (f" of {margin.name}" if margin.name else "")
-    delay = margin.kind in ("min-delay", "max-delay")
-    downwards = delay if plan_verdict == "verified" else not delay   # the way that changes the verdict
-    reached = margin.critical_verdict != plan_verdict                  # the verdict changes at the value itself
-    relation = ("at most" if reached else "below") if downwards else ("at least" if reached else "above")
-    outcome = "fails" if plan_verdict == "verified" else "verifies"
-    return f"{outcome} if {what} is {relation} {format_time(margin.critical)}"
-
-
 def _margin_table(report: MarginReport) -> str:
     rows = []
     for m in report.margins:
@@ -219,7 +197,7 @@ def _margin_table(report: MarginReport) -> str:
         critical = "never changes" if m.critical is None else _time(m.critical)
         at = verdict_badge(m.critical_verdict) if m.critical_verdict in ("verified", "violation") else "&#8212;"
         rows.append([escape(kind), f"<code>{escape(m.name)}</code>" if m.name else "&#8212;", _time(m.value), critical,
-                     at, escape(margin_reading(report.verdict, m)), escape(m.method), escape(m.note)])
+                     at, escape(margin_sentence(report.verdict, m) or "the verdict never changes"), escape(m.method), escape(m.note)])
     caption = (f"Critical values ({report.engine} engine): each parameter moved alone, the way that "
                + ("hurts, until the plan fails" if report.verdict == "verified" else "helps, until the plan verifies"))
     return table(caption, ["parameter", "of", "value", "critical value", "verdict at it", "reading", "found by", "note"], rows,

@@ -17,7 +17,7 @@ from ..language.times import exact_decimal, format_time
 from ..margins.parameters import HURTING, parameter_label
 from ..results import Margin, MarginReport, json_ready
 
-__all__ = ["render_margins", "margins_data", "repair_hint", "exact_json"]
+__all__ = ["render_margins", "margins_data", "margin_sentence", "repair_hint", "exact_json"]
 
 
 def exact_json(value: Fraction | None) -> str | None:
@@ -36,19 +36,36 @@ def _time(value: Fraction | None) -> str:
     return "-" if value is None else format_time(value)
 
 
+def margin_sentence(plan_verdict: str, margin: Margin) -> str | None:
+    """The critical value as a sentence a person can act on: a verified
+    plan's margin says where it fails, a failing plan's where it verifies
+    (a repair hint); the verdict *at* the value says whether the bound is
+    reached (``at most``/``at least``) or must be passed (``below``/
+    ``above``). None when the verdict never changes.
+
+    >>> margin_sentence("violation", Margin("wcet", "pack", Fraction(10), Fraction(17, 2), "verified", "structure"))
+    'verifies if WORST-CASE-EXEC-TIME of pack is at most 8.5 s'
+    >>> margin_sentence("verified", Margin("min-delay", "fail", Fraction(30), Fraction(4), "violation", "search"))
+    'fails if MIN-DELAY of fail is at most 4 s'
+    >>> margin_sentence("verified", Margin("max-delay", "r", Fraction(10), Fraction(12), "violation", "search"))
+    'fails if MAX-DELAY of r is at least 12 s'
+    """
+    if margin.critical is None:
+        return None
+    verified = plan_verdict == "verified"
+    hurts_upwards = HURTING[margin.kind] > 0
+    upwards = hurts_upwards if verified else not hurts_upwards   # the way that changes the verdict
+    reached = margin.critical_verdict != plan_verdict            # the verdict changes at the value itself
+    relation = ("at least" if reached else "above") if upwards else ("at most" if reached else "below")
+    return (f"{'fails' if verified else 'verifies'} if {parameter_label(margin.kind, margin.name)} is {relation} "
+            f"{format_time(margin.critical)}")
+
+
 def repair_hint(margin: Margin) -> str | None:
     """The sentence a failing plan's margin gives: ``verifies if
     WORST-CASE-EXEC-TIME of pack-part-in-box is below 8.5 s`` (``at most``
     when the plan verifies at the critical value itself)."""
-    if margin.critical is None:
-        return None
-    label = parameter_label(margin.kind, margin.name)
-    closed = margin.critical_verdict == "verified"
-    if HURTING[margin.kind] > 0:   # a repair moves it down
-        relation = "at most" if closed else "below"
-    else:
-        relation = "at least" if closed else "above"
-    return f"verifies if {label} is {relation} {format_time(margin.critical)}"
+    return margin_sentence("violation", margin)
 
 
 def _row(margin: Margin) -> list[str]:
